@@ -1,0 +1,29 @@
+cmake_minimum_required(VERSION 3.25)
+project(peakcast VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PEAKCAST_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PEAKCAST_BUILD_BENCH "Build the Google Benchmark suite" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(PeakcastDeps)
+
+# ALGORITHMS.md §1.5: the reference runs without fast-math and without FP contraction, so
+# float results do not depend on vectorisation or on the compiler's FMA choices.
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(src)
+if(PEAKCAST_BUILD_BENCH)
+  add_subdirectory(eval/bench)
+endif()
+if(PEAKCAST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

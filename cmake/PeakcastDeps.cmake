@@ -1,0 +1,50 @@
+# Finds every dependency from its Debian 12 package; a missing one stops configuration with
+# the name of the package that provides it.
+macro(peakcast_require pkg debian)
+  find_package(${pkg} ${ARGN} QUIET)
+  if(NOT ${pkg}_FOUND)
+    message(FATAL_ERROR "peakcast: ${pkg} not found. Install the Debian package: "
+                        "apt-get install ${debian}")
+  endif()
+endmacro()
+
+peakcast_require(glm libglm-dev)
+peakcast_require(TBB libtbb-dev)
+peakcast_require(nlohmann_json nlohmann-json3-dev)
+peakcast_require(CLI11 libcli11-dev)
+peakcast_require(OpenImageIO libopenimageio-dev)
+peakcast_require(OpenEXR libopenexr-dev)
+peakcast_require(embree libembree-dev 3)
+peakcast_require(VTK libvtk9-dev COMPONENTS IOXML IOLegacy IOImage CommonDataModel CommonCore)
+if(PEAKCAST_BUILD_TESTS)
+  peakcast_require(GTest libgtest-dev)
+endif()
+if(PEAKCAST_BUILD_BENCH)
+  peakcast_require(benchmark libbenchmark-dev)
+endif()
+
+# OSMesa is optional until the GLSL path lands (gpu/).
+find_library(PEAKCAST_OSMESA_LIB OSMesa)
+if(PEAKCAST_OSMESA_LIB)
+  message(STATUS "peakcast: OSMesa found at ${PEAKCAST_OSMESA_LIB} (GLSL path: not built yet)")
+else()
+  message(STATUS "peakcast: OSMesa not found (optional; apt-get install libosmesa6-dev)")
+endif()
+
+# Debian's OpenImageIO config lists /usr/include/opencv4 among its include directories
+# although peakcast needs none of OpenCV; drop include directories that do not exist rather
+# than install OpenCV's headers.
+foreach(tgt OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${tgt})
+    get_target_property(_dirs ${tgt} INTERFACE_INCLUDE_DIRECTORIES)
+    if(_dirs)
+      set(_kept "")
+      foreach(d IN LISTS _dirs)
+        if(EXISTS "${d}" OR d MATCHES "^\\$<")
+          list(APPEND _kept "${d}")
+        endif()
+      endforeach()
+      set_target_properties(${tgt} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_kept}")
+    endif()
+  endif()
+endforeach()

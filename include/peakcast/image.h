@@ -1,0 +1,23 @@
+// peakcast — the film a render produces: RGBA plus AOVs.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace peakcast {
+
+/// Row-major, row 0 at the top. RGB is already composited over the background (S3: C + T·B);
+/// A is the accumulated opacity 1 − T. `depth` is the ray parameter t (world units from the
+/// ray origin) of the first segment that contributed (α > 0), +∞ where none did. `samples`
+/// counts the TF classifications made for the pixel.
+struct Film {
+  int width = 0, height = 0;
+  std::vector<float> rgba;
+  std::vector<float> depth;
+  std::vector<std::uint32_t> samples;
+
+  void resize(int w, int h);
+  std::size_t pixelCount() const { return std::size_t(width) * std::size_t(height); }
+};
+
+}  // namespace peakcast

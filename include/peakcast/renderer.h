@@ -1,0 +1,28 @@
+// peakcast — the CPU renderer: tiles over TBB, one ray per pixel, the shared march loop.
+#pragma once
+
+#include <cstdint>
+
+#include "peakcast/image.h"
+#include "peakcast/scene.h"
+#include "peakcast/status.h"
+
+namespace peakcast {
+
+struct RenderStats {
+  std::uint64_t rays = 0;         ///< pixels traced
+  std::uint64_t raysHit = 0;      ///< rays whose segment range is not empty
+  std::uint64_t segments = 0;     ///< segments marched
+  std::uint64_t samples = 0;      ///< TF classifications
+  std::uint64_t terminatedEarly = 0;  ///< rays stopped by ERT (T ≤ ε) before t_out
+  double wallSeconds = 0.0;       ///< render only (no loading, no writing)
+  double samplesPerSecond = 0.0;
+  int threads = 0;                ///< threads actually used
+};
+
+/// Renders `scene` into a film. Deterministic: a pixel depends only on the scene and its
+/// options, never on threads, tile size or scheduling (I8). Fails with kBadInput when the
+/// scene does not validate; a ray with more than 2^31 segments fails with kBadInput (§14.1).
+Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr);
+
+}  // namespace peakcast

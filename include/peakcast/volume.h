@@ -1,0 +1,89 @@
+// peakcast — volumes: named channels on a node-centred grid, or analytic fields
+// (ALGORITHMS.md §1.2, §12.4, C6).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "peakcast/status.h"
+
+namespace peakcast {
+
+/// How a channel's value at a world point is obtained.
+enum class FieldKind {
+  kGrid,           ///< float32 node values, trilinear reconstruction (§1.2)
+  kMarschnerLobb,  ///< ρ_ML of §12.4 on the box mapped onto [-1,1]^3 (C6)
+  kRamp,           ///< affine A·x, normalised by its min/max over the box corners (C6)
+  kSphere,         ///< |x − centre| / R_max, R_max the largest centre-to-corner distance (C6)
+};
+
+const char* fieldKindName(FieldKind kind);
+
+/// Parameters of the analytic fields (ignored for kGrid).
+struct AnalyticParams {
+  glm::dvec3 rampGradient{1.0, 0.0, 0.0};  ///< A of the ramp, world units
+  glm::dvec3 sphereCentre{0.0};            ///< world position of the sphere's centre
+  bool permuteYZX = false;                 ///< ML evaluated as ρ_ML(y, z, x) (C6)
+  double mlFrequency = 6.0;                ///< f_M
+  double mlAlpha = 0.25;                   ///< α of ρ_ML
+};
+
+/// Counts of non-finite voxels replaced at load (§1.2).
+struct SanitizeReport {
+  std::uint64_t nan = 0, negInf = 0, posInf = 0;
+  std::uint64_t total() const { return nan + negInf + posInf; }
+};
+
+struct Channel {
+  std::string name;
+  FieldKind kind = FieldKind::kGrid;
+  std::vector<float> data;  ///< kGrid only: dims.x·dims.y·dims.z values, x fastest
+  AnalyticParams analytic;
+  double lo = 0.0, hi = 0.0;  ///< min/max over the finite values (grid) or the analytic range
+  SanitizeReport sanitized;
+};
+
+/// A volume: N_x×N_y×N_z nodes (each ≥ 2) at origin + (i,j,k)⊙spacing. The box is the closed
+/// hull of the nodes (node-centred, §1.2 [S]); analytic channels use the same box.
+struct Volume {
+  glm::ivec3 dims{2, 2, 2};
+  glm::dvec3 spacing{1.0, 1.0, 1.0};
+  glm::dvec3 origin{0.0, 0.0, 0.0};
+  std::vector<Channel> channels;
+  std::string source;  ///< file path or generator name, for reports
+
+  glm::dvec3 boxLo() const { return origin; }
+  glm::dvec3 boxHi() const { return origin + glm::dvec3(dims - 1) * spacing; }
+  std::uint64_t nodeCount() const {
+    return std::uint64_t(dims.x) * std::uint64_t(dims.y) * std::uint64_t(dims.z);
+  }
+  /// Index of the named channel, or -1.
+  int findChannel(const std::string& name) const;
+  /// True when every channel is analytic (C9: dt_ref defaults to 1 world unit then).
+  bool allAnalytic() const;
+};
+
+/// Checks dims (each ≥ 2, product representable), positive finite spacing and finite origin.
+/// `where` prefixes the message ("vol.json: dims").
+Status validateGeometry(const glm::ivec3& dims, const glm::dvec3& spacing,
+                        const glm::dvec3& origin, const std::string& where);
+
+/// Replaces non-finite values as §1.2 says (NaN, −∞ → lo; +∞ → hi, with lo/hi over the finite
+/// values; all non-finite → constant 0), fills channel.lo/hi and channel.sanitized.
+void sanitizeChannel(Channel& channel);
+
+/// Makes an analytic channel over the volume's box; lo/hi are its exact range [0, 1].
+Channel makeAnalyticChannel(const std::string& name, FieldKind kind, const AnalyticParams& params);
+
+/// Samples an analytic channel at the nodes of `volume` into a kGrid channel (the same field
+/// with trilinear reconstruction error, for tests and readers).
+Channel sampleToGrid(const Volume& volume, const Channel& analytic);
+
+/// Evaluates a channel exactly at a world point (analytic) or by trilinear reconstruction
+/// (grid), in double. The point is clamped into the box.
+double evalChannel(const Volume& volume, const Channel& channel, const glm::dvec3& world);
+
+}  // namespace peakcast

@@ -1,0 +1,31 @@
+# peakcast_core: the renderer. Links neither VTK nor Embree (DESIGN.md): those stay in io and
+# oracle.
+add_library(peakcast_core STATIC
+  core/modes.cpp
+  volume/volume.cpp
+  tf/transfer_function.cpp
+  render/camera.cpp
+  render/options.cpp
+  render/film.cpp
+
+  render/renderer.cpp
+)
+target_include_directories(peakcast_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(peakcast_core PUBLIC glm::glm TBB::tbb)
+target_compile_definitions(peakcast_core PUBLIC PEAKCAST_VERSION="${PROJECT_VERSION}")
+
+# peakcast_io: scene/volume/image files (nlohmann-json, OIIO, OpenEXR, VTK).
+add_library(peakcast_io STATIC
+  io/json_reader.cpp
+  io/scene_io.cpp
+  io/raw_reader.cpp
+  io/vtk_reader.cpp
+  io/image_io.cpp
+  io/atomic_file.cpp
+)
+target_link_libraries(peakcast_io PUBLIC peakcast_core nlohmann_json::nlohmann_json
+  OpenImageIO::OpenImageIO OpenEXR::OpenEXR
+  PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::CommonDataModel VTK::CommonCore)
+
+add_executable(peakcast cli/main.cpp cli/commands.cpp)
+target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)

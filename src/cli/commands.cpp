@@ -1,0 +1,234 @@
+#include "cli/commands.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "io/atomic_file.h"
+#include "io/image_io.h"
+#include "io/scene_io.h"
+#include "io/volume_io.h"
+#include "peakcast/renderer.h"
+
+namespace peakcast::cli {
+
+namespace fs = std::filesystem;
+using io::Json;
+
+namespace {
+
+int fail(const Status& s) {
+  std::cerr << "peakcast: error: " << s.message() << "\n";
+  return s.exitCode();
+}
+int badInput(const std::string& message) { return fail(Status::badInput(message)); }
+
+/// Command-line values are checked here so that the message names the flag.
+Expected<Json> overridesToPatch(const RenderOverrides& o) {
+  Json patch = Json::object();
+  Json& r = patch["render"];
+  r = Json::object();
+  if (o.mode) {
+    if (!parseMode(*o.mode)) return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + modeNameList() + ")");
+    r["mode"] = *o.mode;
+  }
+  if (o.dt) {
+    if (!(std::isfinite(*o.dt) && *o.dt > 0.0)) return Status::badInput("--dt: must be finite and > 0");
+    r["dt"] = *o.dt;
+  }
+  if (o.ds) {
+    if (!(std::isfinite(*o.ds) && *o.ds > 0.0)) return Status::badInput("--ds: must be finite and > 0");
+    r["ds"] = *o.ds;
+  }
+  if (o.tfRes) {
+    if (*o.tfRes < 1) return Status::badInput("--tf-res: must be ≥ 1");
+    r["tf_res"] = *o.tfRes;
+  }
+  if (o.threads) {
+    if (*o.threads < 0) return Status::badInput("--threads: must be ≥ 0 (0 = all cores)");
+    r["threads"] = *o.threads;
+  }
+  if (o.tile) {
+    if (*o.tile < 1) return Status::badInput("--tile: must be ≥ 1");
+    r["tile"] = *o.tile;
+  }
+  if (o.precision) {
+    if (*o.precision != "double" && *o.precision != "float") return Status::badInput("--precision: must be double or float");
+    r["precision"] = *o.precision;
+  }
+  if (o.size) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    std::istringstream s(*o.size);
+    if (!(s >> w >> x >> h) || (x != 'x' && x != 'X') || (s >> extra) || w < 1 || h < 1)
+      return Status::badInput("--size: '" + *o.size + "' is not WxH with W, H ≥ 1 (e.g. 512x512)");
+    patch["camera"]["size"] = {w, h};
+  }
+  return patch;
+}
+
+std::string withExtension(const std::string& path, const std::string& ext) {
+  fs::path p(path);
+  p.replace_extension(ext);
+  return p.string();
+}
+
+Json statsJson(const RenderStats& s) {
+  return Json{{"rays", s.rays},
+              {"rays_hit", s.raysHit},
+              {"segments", s.segments},
+              {"samples", s.samples},
+              {"rays_terminated_early", s.terminatedEarly},
+              {"wall_seconds", s.wallSeconds},
+              {"samples_per_second", s.samplesPerSecond},
+              {"threads", s.threads}};
+}
+
+Json sanitizeJson(const Volume& v) {
+  Json j = Json::object();
+  for (const Channel& c : v.channels)
+    j[c.name] = {{"nan", c.sanitized.nan}, {"neg_inf", c.sanitized.negInf}, {"pos_inf", c.sanitized.posInf}};
+  return j;
+}
+
+void warnSanitized(const Volume& v) {
+  for (const Channel& c : v.channels) {
+    if (c.sanitized.total() == 0) continue;
+    std::cerr << "peakcast: warning: " << v.source << ": channel '" << c.name << "': replaced "
+              << c.sanitized.nan << " NaN, " << c.sanitized.negInf << " −Inf and " << c.sanitized.posInf
+              << " +Inf voxels (NaN/−Inf → " << c.lo << ", +Inf → " << c.hi << ", ALGORITHMS.md §1.2)\n";
+  }
+}
+
+}  // namespace
+
+int runRender(const RenderArgs& args) {
+  const bool isDemo = args.scene.empty();
+  const std::string out = args.output;
+  if (fs::path(out).extension() != ".exr") return badInput("-o " + out + ": the output must be an .exr path");
+  const fs::path outDir = fs::path(out).parent_path();
+  if (!outDir.empty() && !fs::is_directory(outDir))
+    return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
+  Expected<Json> patch = overridesToPatch(args.overrides);
+  if (!patch) return fail(patch.status());
+
+  Expected<io::LoadedScene> loaded = isDemo ? io::loadSceneText(io::demoSceneJson(), "<embedded demo scene>", "", *patch)
+                                            : io::loadScene(args.scene, *patch);
+  if (!loaded) return fail(loaded.status());
+  const Scene& scene = loaded->scene;
+  warnSanitized(*scene.volume);
+
+  RenderStats stats;
+  Expected<Film> film = peakcast::render(scene, &stats);
+  if (!film) return fail(film.status());
+
+  const auto writeStart = std::chrono::steady_clock::now();
+  const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));
+  const std::string side = withExtension(out, ".json");
+  Json record;
+  record["peakcast_version"] = PEAKCAST_VERSION;
+  record["scene_file"] = scene.sourcePath;
+  record["scene_hash"] = loaded->hash;
+  record["scene"] = loaded->resolved;
+  record["stats"] = statsJson(stats);
+  record["timings"] = {{"load_seconds", loaded->loadSeconds}, {"render_seconds", stats.wallSeconds}};
+  record["sanitized_voxels"] = sanitizeJson(*scene.volume);
+  record["outputs"] = {{"exr", out}, {"png", png.empty() ? Json() : Json(png)}, {"stats", side}};
+  record["aovs"] = {{"Z", "ray parameter t (world units from the ray origin) of the first contribution; +inf where none"},
+                    {"samples", "TF classifications per pixel"}};
+
+  std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
+                                          {"scene_hash", loaded->hash},
+                                          {"version", PEAKCAST_VERSION},
+                                          {"mode", std::string(modeName(scene.render.mode))},
+                                          {"stats", statsJson(stats).dump()}};
+  io::AtomicOutputs outputs;
+  if (Status s = io::writeExr(*film, outputs.add(out), meta); !s) return fail(s);
+  if (!png.empty())
+    if (Status s = io::writePng(*film, outputs.add(png)); !s) return fail(s);
+  record["timings"]["write_seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - writeStart).count();
+  {
+    const std::string temp = outputs.add(side);
+    std::ofstream f(temp, std::ios::binary);
+    f << record.dump(2) << "\n";
+    f.close();
+    if (!f) return fail(Status::failure(side + ": cannot write"));
+  }
+  if (Status s = outputs.commit(); !s) return fail(s);
+
+  if (!args.quiet) {
+    std::cout << "image: " << fs::absolute(out).string() << "\n";
+    if (!png.empty()) std::cout << "preview: " << fs::absolute(png).string() << "\n";
+    std::cout << "stats: " << fs::absolute(side).string() << "\n";
+    std::cout << std::setprecision(4) << "time: " << stats.wallSeconds << " s (" << stats.threads
+              << " threads, " << precisionName(scene.render.precision) << ", mode "
+              << modeName(scene.render.mode) << ", dt " << scene.render.dt << ")\n";
+    std::cout << "samples: " << stats.samples << " (" << std::setprecision(4) << stats.samplesPerSecond / 1e6
+              << " M samples/s)\n";
+  }
+  return 0;
+}
+
+int runInfo(const InfoArgs& args) {
+  // A scene file has "peakcast"; anything else is a volume file.
+  std::shared_ptr<const Volume> volume;
+  const std::string ext = fs::path(args.path).extension().string();
+  bool isScene = false;
+  if (ext == ".json") {
+    try {
+      const Json j = io::parseJsonFile(args.path);
+      isScene = j.is_object() && j.contains("peakcast");
+    } catch (const InputError& e) {
+      return badInput(e.message);
+    }
+  }
+  if (isScene) {
+    Expected<io::LoadedScene> s = io::loadScene(args.path);
+    if (!s) return fail(s.status());
+    volume = s->scene.volume;
+    std::cout << "scene: " << args.path << " (hash " << s->hash << "; only the channels it uses are loaded)\n";
+  } else {
+    Expected<Volume> v = io::readVolume(args.path, {}, args.path);
+    if (!v) return fail(v.status());
+    volume = std::make_shared<Volume>(std::move(v.value()));
+  }
+  const Volume& v = *volume;
+  std::cout << "volume: " << v.source << "\n"
+            << "dims: " << v.dims.x << " x " << v.dims.y << " x " << v.dims.z << "\n"
+            << "spacing: " << v.spacing.x << " " << v.spacing.y << " " << v.spacing.z << "\n"
+            << "origin: " << v.origin.x << " " << v.origin.y << " " << v.origin.z << "\n"
+            << "box: [" << v.boxLo().x << ", " << v.boxHi().x << "] x [" << v.boxLo().y << ", " << v.boxHi().y
+            << "] x [" << v.boxLo().z << ", " << v.boxHi().z << "]\n";
+  for (const Channel& c : v.channels) {
+    std::cout << "channel '" << c.name << "': " << fieldKindName(c.kind) << ", range [" << c.lo << ", " << c.hi << "]";
+    if (c.sanitized.total())
+      std::cout << ", sanitised " << c.sanitized.nan << " NaN / " << c.sanitized.negInf << " -Inf / "
+                << c.sanitized.posInf << " +Inf";
+    std::cout << "\n";
+    // Histogram over the node values (analytic fields are sampled at the nodes for this).
+    const Channel g = c.kind == FieldKind::kGrid ? Channel() : sampleToGrid(v, c);
+    const std::vector<float>& data = c.kind == FieldKind::kGrid ? c.data : g.data;
+    std::vector<std::uint64_t> bins(args.bins, 0);
+    const double lo = c.lo, hi = c.hi;
+    for (float x : data) {
+      int b = hi > lo ? int((x - lo) / (hi - lo) * args.bins) : 0;
+      bins[std::clamp(b, 0, args.bins - 1)]++;
+    }
+    const std::uint64_t peak = *std::max_element(bins.begin(), bins.end());
+    for (int b = 0; b < args.bins; ++b) {
+      const double a = lo + (hi - lo) * b / args.bins, e = lo + (hi - lo) * (b + 1) / args.bins;
+      std::cout << "  [" << std::setw(10) << std::setprecision(4) << a << ", " << std::setw(10) << e << ") "
+                << std::setw(12) << bins[b] << " " << std::string(peak ? 40 * bins[b] / peak : 0, '#') << "\n";
+    }
+  }
+  return 0;
+}
+
+}  // namespace peakcast::cli

@@ -1,0 +1,34 @@
+// peakcast CLI subcommands. Each returns the process exit code: 0 success, 2 bad input,
+// 1 any other failure (README.md "Exit codes").
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace peakcast::cli {
+
+/// Overrides that `render` and `demo` accept on top of the scene file.
+struct RenderOverrides {
+  std::optional<std::string> mode, precision, size;
+  std::optional<double> dt, ds;
+  std::optional<int> tfRes, threads, tile;
+};
+
+struct RenderArgs {
+  std::string scene;  ///< empty: the embedded demo scene
+  std::string output;
+  std::optional<std::string> png;  ///< default: OUT with .png
+  bool noPng = false;
+  bool quiet = false;
+  RenderOverrides overrides;
+};
+
+int runRender(const RenderArgs& args);
+
+struct InfoArgs {
+  std::string path;
+  int bins = 16;
+};
+int runInfo(const InfoArgs& args);
+
+}  // namespace peakcast::cli

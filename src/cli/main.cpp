@@ -1,0 +1,81 @@
+// peakcast — one binary, subcommands `render`, `demo`, `info` (STYLE.md "Errors").
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+#include "peakcast/modes.h"
+
+using namespace peakcast::cli;
+
+namespace {
+
+void addOverrides(CLI::App* cmd, RenderOverrides& o) {
+  cmd->add_option("--mode", o.mode, "Integration mode (default: the scene's; implemented: " +
+                                        peakcast::modeNameList() + ")");
+  cmd->add_option("--dt", o.dt, "World-space step Δt in world units (default: the scene's, else 1)");
+  cmd->add_option("--ds", o.ds, "TF-space step Δs in texels (default: the scene's, else 2)");
+  cmd->add_option("--tf-res", o.tfRes, "TF resolution W (default: the scene's, else 1024)");
+  cmd->add_option("--size", o.size, "Image size WxH, e.g. 512x512 (default: the scene's, else 512x512)");
+  cmd->add_option("--threads", o.threads, "Worker threads, 0 = all cores (default: the scene's, else 0)");
+  cmd->add_option("--tile", o.tile, "Tile edge in pixels (default: the scene's, else 16)");
+  cmd->add_option("--precision", o.precision, "Lane type: double (exact reference) or float (default: the scene's, else double)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"peakcast: a reference volume renderer for multidimensional peak finding.\n"
+               "Exit codes: 0 success, 2 bad input (scene, volume, options), 1 any other failure."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "peakcast " PEAKCAST_VERSION);
+
+  RenderArgs render;
+  CLI::App* r = app.add_subcommand("render", "Render a scene file to OUT.exr (+ OUT.png preview, OUT.json stats)");
+  r->add_option("scene", render.scene, "Scene file (JSON, \"peakcast\": 1)")->required();
+  r->add_option("-o,--output", render.output, "Output EXR path (must end in .exr)")->required();
+  r->add_option("--png", render.png, "PNG preview path (default: OUT with .png)");
+  r->add_flag("--no-png", render.noPng, "Do not write the PNG preview");
+  r->add_flag("-q,--quiet", render.quiet, "Print only errors");
+  addOverrides(r, render.overrides);
+
+  RenderArgs demo;
+  demo.output = "peakcast_demo.exr";
+  CLI::App* d = app.add_subcommand("demo", "Render the embedded default scene (Marschner–Lobb, sharp 1-D TF); no files needed");
+  d->add_option("-o,--output", demo.output, "Output EXR path (default: peakcast_demo.exr)");
+  d->add_option("--png", demo.png, "PNG preview path (default: OUT with .png)");
+  d->add_flag("--no-png", demo.noPng, "Do not write the PNG preview");
+  d->add_flag("-q,--quiet", demo.quiet, "Print only errors");
+  addOverrides(d, demo.overrides);
+
+  InfoArgs info;
+  CLI::App* i = app.add_subcommand("info", "Describe a scene's volume or a volume file: dims, channels, ranges, histogram");
+  i->add_option("path", info.path, "Scene (.json with \"peakcast\") or volume (.json sidecar, .vti, .vtk, .nrrd, .mha)")->required();
+  i->add_option("--bins", info.bins, "Histogram bins (default: 16)")->check(CLI::Range(1, 1000));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;  // a bad command line is bad input
+  }
+  try {
+    if (r->parsed()) return runRender(render);
+    if (d->parsed()) return runRender(demo);
+    if (i->parsed()) return runInfo(info);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "peakcast: out of memory\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "peakcast: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 1;
+}

@@ -1,0 +1,42 @@
+// peakcast — `postclass`: postclassified Riemann sum with opacity correction
+// (ALGORITHMS.md §2, S4).
+#pragma once
+
+#include <string_view>
+
+#include "core/opacity.h"
+#include "integrators/segment.h"
+
+namespace peakcast {
+
+struct Postclass {
+  static constexpr std::string_view kName = "postclass";
+
+  /// (S4): tag point t* = t1 (`back`, first order) or (t0 + t1)/2 (`mid`, second order);
+  /// α_seg = corr(a(f(R(t*))), ℓ), C_seg = α_seg·c, shaded at R(t*). With `back` the sample is
+  /// the segment's back breakpoint, shared with the next segment's front.
+  template <class L, class Tf>
+  static SegmentResult<L> integrate(Segment<L, Tf>& seg) {
+    auto& ctx = seg.ctx();
+    L tStar;
+    L mid[kMaxTfDims];
+    const L* u;
+    if (ctx.options.tagRule == TagRule::kBack) {
+      tStar = seg.t1;
+      u = seg.f1();
+    } else {
+      tStar = (seg.t0 + seg.t1) * L(0.5);
+      ctx.point(tStar, mid);
+      u = mid;
+    }
+    const TfSample<L> s = ctx.classify(u);
+    SegmentResult<L> r;
+    r.alpha = alphaFromKappa(s.kappa, seg.ell, ctx.dtRef, ctx.options.correction);
+    if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5): no shading
+    r.color = ctx.shade(tStar, u, s.color) * r.alpha;
+    r.tShade = tStar;
+    return r;
+  }
+};
+
+}  // namespace peakcast

@@ -1,0 +1,89 @@
+// peakcast — the segment: the unit every mode integrates (ALGORITHMS.md §1.4, DESIGN.md).
+#pragma once
+
+#include <cstdint>
+
+#include "core/vec.h"
+#include "peakcast/render_options.h"
+#include "peakcast/transfer_function.h"
+#include "render/shading.h"
+#include "tf/tf_eval.h"
+#include "volume/sampler.h"
+
+namespace peakcast {
+
+/// What a segment integrator returns: opacity α_seg, premultiplied colour C_seg, and the ray
+/// parameter at which it classified / shaded (the depth AOV of the first contribution).
+template <class L>
+struct SegmentResult {
+  L alpha = L(0);
+  Vec3<L> color{L(0)};
+  L tShade = L(0);
+};
+
+/// Per-ray state shared by all segments of one ray: the ray in lane precision, the sampler,
+/// the TF, shading, and the per-ray counters. One per ray, never shared between threads.
+template <class L, class Tf>
+struct RayContext {
+  const TfSpaceSampler& sampler;
+  const Tf& tf;
+  const Shader& shader;
+  Vec3<L> origin, dir;
+  L dtRef;
+  const RenderOptions& options;
+  std::uint64_t samples = 0;  ///< TF classifications on this ray
+
+  Vec3<L> position(L t) const { return origin + dir * t; }
+
+  /// u = f(R(t)) ∈ [0,1]^M.
+  void point(L t, L* u) const { sampler.eval(position(t), u); }
+
+  /// Classifies u (counts one TF sample).
+  TfSample<L> classify(const L* u) {
+    ++samples;
+    return evalTf<L>(tf, u);
+  }
+
+  /// Shaded colour at ray parameter t for TF point u (§11); unchanged when shading is off.
+  Vec3<L> shade(L t, const L* u, const Vec3<L>& color) const {
+    if (!shader.enabled()) return color;
+    return shader.shade<L>(tf, position(t), dir, u, color);
+  }
+};
+
+/// One segment [t0, t1] of a ray, with f(R(t0)) and f(R(t1)) evaluated on demand and shared
+/// with the neighbouring segments by the march loop (§1.6: each breakpoint once).
+template <class L, class Tf>
+class Segment {
+ public:
+  L t0, t1, ell;
+  bool isLast;  ///< the ray's last segment (C5: it owns its back endpoint)
+
+  Segment(RayContext<L, Tf>& ctx, L a, L b, bool last, L* f0, bool* have0, L* f1, bool* have1)
+      : t0(a), t1(b), ell(b - a), isLast(last), ctx_(ctx), f0_(f0), f1_(f1), have0_(have0), have1_(have1) {}
+
+  const L* f0() {
+    if (!*have0_) {
+      ctx_.point(t0, f0_);
+      *have0_ = true;
+    }
+    return f0_;
+  }
+  const L* f1() {
+    if (!*have1_) {
+      ctx_.point(t1, f1_);
+      *have1_ = true;
+    }
+    return f1_;
+  }
+  RayContext<L, Tf>& ctx() { return ctx_; }
+
+ private:
+  RayContext<L, Tf>& ctx_;
+  L* f0_;
+  L* f1_;
+  bool* have0_;
+  bool* have1_;
+};
+
+}  // namespace peakcast

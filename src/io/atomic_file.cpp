@@ -1,0 +1,51 @@
+#include "io/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace peakcast::io {
+
+namespace fs = std::filesystem;
+
+AtomicOutputs::~AtomicOutputs() {
+  if (committed_) return;
+  for (const Entry& e : entries_) {
+    std::error_code ec;
+    fs::remove(e.temp, ec);
+  }
+}
+
+std::string AtomicOutputs::add(const std::string& target) {
+  const fs::path t(target);
+  const fs::path temp = t.parent_path() / ("." + t.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                                           "_" + std::to_string(entries_.size()) + t.extension().string());
+  entries_.push_back({target, temp.string()});
+  return temp.string();
+}
+
+Status AtomicOutputs::commit() {
+  for (const Entry& e : entries_) {
+    std::error_code ec;
+    fs::rename(e.temp, e.target, ec);
+    if (ec) return Status::failure(e.target + ": cannot rename the finished file into place: " + ec.message());
+  }
+  committed_ = true;
+  return Status::ok();
+}
+
+Status writeFileAtomic(const std::string& path, const std::string& text) {
+  AtomicOutputs out;
+  const std::string temp = out.add(path);
+  {
+    std::ofstream f(temp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) return Status::failure(path + ": cannot write");
+  }
+  return out.commit();
+}
+
+}  // namespace peakcast::io

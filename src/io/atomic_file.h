@@ -1,0 +1,37 @@
+// peakcast — outputs appear whole or not at all: write to a temporary file in the target's
+// directory, then rename over the target. A previous file at the target is untouched until
+// the rename, and a failed write leaves nothing behind.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "peakcast/status.h"
+
+namespace peakcast::io {
+
+class AtomicOutputs {
+ public:
+  AtomicOutputs() = default;
+  ~AtomicOutputs();  ///< removes every temporary file not committed
+  AtomicOutputs(const AtomicOutputs&) = delete;
+  AtomicOutputs& operator=(const AtomicOutputs&) = delete;
+
+  /// Registers `target` and returns the temporary path to write it to. The temporary keeps
+  /// the target's extension, so format-by-extension writers work on it.
+  std::string add(const std::string& target);
+  /// Renames every temporary onto its target (in order of add()).
+  Status commit();
+
+ private:
+  struct Entry {
+    std::string target, temp;
+  };
+  std::vector<Entry> entries_;
+  bool committed_ = false;
+};
+
+/// Writes `text` to `path` atomically.
+Status writeFileAtomic(const std::string& path, const std::string& text);
+
+}  // namespace peakcast::io

@@ -1,0 +1,108 @@
+#include "io/image_io.h"
+
+#include <cmath>
+#include <memory>
+
+#include <OpenImageIO/imageio.h>
+
+namespace peakcast::io {
+
+using namespace OIIO;
+
+namespace {
+
+float srgbEncode(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+}  // namespace
+
+Status writeExr(const Film& film, const std::string& path,
+                const std::map<std::string, std::string>& metadata) {
+  const int nc = 6;
+  ImageSpec spec(film.width, film.height, nc, TypeDesc::FLOAT);
+  spec.channelnames = {"R", "G", "B", "A", "Z", "samples"};
+  spec.alpha_channel = 3;
+  spec.z_channel = 4;
+  spec.attribute("compression", "zip");
+  spec.attribute("Software", "peakcast " PEAKCAST_VERSION);
+  for (const auto& [k, v] : metadata) spec.attribute("peakcast:" + k, v);
+  std::vector<float> pixels(film.pixelCount() * nc);
+  for (std::size_t i = 0; i < film.pixelCount(); ++i) {
+    for (int c = 0; c < 4; ++c) pixels[nc * i + c] = film.rgba[4 * i + c];
+    pixels[nc * i + 4] = film.depth[i];
+    pixels[nc * i + 5] = float(film.samples[i]);
+  }
+  auto out = ImageOutput::create(path);
+  if (!out) return Status::failure(path + ": cannot create an EXR writer: " + OIIO::geterror());
+  if (!out->open(path, spec) || !out->write_image(TypeDesc::FLOAT, pixels.data()) || !out->close())
+    return Status::failure(path + ": cannot write EXR: " + out->geterror());
+  return Status::ok();
+}
+
+Status writePng(const Film& film, const std::string& path) {
+  ImageSpec spec(film.width, film.height, 3, TypeDesc::UINT8);
+  std::vector<unsigned char> pixels(film.pixelCount() * 3);
+  for (std::size_t i = 0; i < film.pixelCount(); ++i)
+    for (int c = 0; c < 3; ++c)
+      pixels[3 * i + c] = (unsigned char)std::lround(srgbEncode(film.rgba[4 * i + c]) * 255.0f);
+  auto out = ImageOutput::create(path);
+  if (!out) return Status::failure(path + ": cannot create a PNG writer: " + OIIO::geterror());
+  if (!out->open(path, spec) || !out->write_image(TypeDesc::UINT8, pixels.data()) || !out->close())
+    return Status::failure(path + ": cannot write PNG: " + out->geterror());
+  return Status::ok();
+}
+
+Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata) {
+  auto in = ImageInput::open(path);
+  if (!in) return Status::badInput(path + ": cannot open image: " + OIIO::geterror());
+  const ImageSpec& spec = in->spec();
+  std::vector<float> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
+  if (!in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, pixels.data()))
+    return Status::badInput(path + ": cannot read image: " + in->geterror());
+  Film film;
+  film.resize(spec.width, spec.height);
+  auto channel = [&](const char* name) { return spec.channelindex(name); };
+  const int idx[6] = {channel("R"), channel("G"), channel("B"), channel("A"), channel("Z"), channel("samples")};
+  for (std::size_t i = 0; i < film.pixelCount(); ++i) {
+    const float* p = &pixels[i * spec.nchannels];
+    for (int c = 0; c < 4; ++c) film.rgba[4 * i + c] = idx[c] >= 0 ? p[idx[c]] : (c == 3 ? 1.0f : 0.0f);
+    if (idx[4] >= 0) film.depth[i] = p[idx[4]];
+    if (idx[5] >= 0) film.samples[i] = std::uint32_t(p[idx[5]]);
+  }
+  if (metadata) {
+    for (const ParamValue& pv : spec.extra_attribs) {
+      const std::string name = pv.name().string();
+      if (name.rfind("peakcast:", 0) == 0 && pv.type() == TypeDesc::STRING)
+        (*metadata)[name.substr(9)] = pv.get_string();
+    }
+  }
+  return film;
+}
+
+Expected<TfImage> readTfImage(const std::string& path, const std::string& where) {
+  auto in = ImageInput::open(path);
+  if (!in) return Status::badInput(where + ": " + path + ": cannot read the TF image: " + OIIO::geterror());
+  const ImageSpec& spec = in->spec();
+  if (spec.nchannels != 4)
+    return Status::badInput(where + ": " + path + ": a TF image needs 4 channels (RGBA), it has " +
+                            std::to_string(spec.nchannels));
+  if (spec.depth > 1) return Status::badInput(where + ": " + path + ": volume images are not TFs");
+  std::vector<float> pixels(std::size_t(spec.width) * spec.height * 4);
+  if (!in->read_image(0, 0, 0, 4, TypeDesc::FLOAT, pixels.data()))
+    return Status::badInput(where + ": " + path + ": cannot read the TF image: " + in->geterror());
+  TfImage tf;
+  tf.dims = spec.height == 1 ? 1 : 2;
+  tf.res = {spec.width, spec.height, 1};
+  tf.rgba.resize(pixels.size());
+  // Flip rows: texel j of axis 1 is image row (height − 1 − j).
+  for (int j = 0; j < spec.height; ++j)
+    for (int i = 0; i < spec.width; ++i)
+      for (int c = 0; c < 4; ++c)
+        tf.rgba[4 * (std::size_t(j) * spec.width + i) + c] =
+            pixels[4 * (std::size_t(spec.height - 1 - j) * spec.width + i) + c];
+  return tf;
+}
+
+}  // namespace peakcast::io

@@ -1,0 +1,39 @@
+// peakcast — image files through OpenImageIO: EXR (float RGBA + AOVs + metadata), PNG
+// previews, and TF images.
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "peakcast/image.h"
+#include "peakcast/status.h"
+
+namespace peakcast::io {
+
+/// Writes channels R, G, B, A (linear, RGB composited over the background), Z (depth of the
+/// first contribution, +∞ where none) and `samples` as 32-bit float, with every entry of
+/// `metadata` as a string attribute "peakcast:<key>".
+Status writeExr(const Film& film, const std::string& path,
+                const std::map<std::string, std::string>& metadata);
+
+/// 8-bit sRGB PNG of the RGB (already composited over the scene background), opaque.
+Status writePng(const Film& film, const std::string& path);
+
+/// Reads an EXR written by writeExr (RGBA, depth and samples if present) plus its peakcast
+/// metadata.
+Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
+
+/// A TF image: width×height texels of RGBA as stored (no colour-space conversion; 8/16-bit
+/// integers map to [0,1]). Column i ↔ texel i of axis 0; the bottom row ↔ texel 0 of axis 1
+/// (so the picture reads like a plot with u1 upwards). Height 1 is a 1-D TF. An image without
+/// alpha is refused.
+struct TfImage {
+  int dims = 1;
+  std::array<int, 3> res{1, 1, 1};
+  std::vector<float> rgba;  ///< axis 0 fastest, non-premultiplied
+};
+Expected<TfImage> readTfImage(const std::string& path, const std::string& where);
+
+}  // namespace peakcast::io

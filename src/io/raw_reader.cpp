@@ -1,0 +1,176 @@
+// Raw volumes with a JSON sidecar, and the by-extension volume dispatch.
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/atomic_file.h"
+#include "io/json_reader.h"
+#include "io/volume_io.h"
+
+namespace peakcast::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e;
+}
+
+struct DType {
+  const char* name;
+  int size;
+};
+constexpr DType kDTypes[] = {{"uint8", 1}, {"uint16", 2}, {"int16", 2}, {"float32", 4}, {"float64", 8}};
+
+template <class T>
+T loadValue(const unsigned char* p, bool swap) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, p, sizeof(T));
+  if (swap) std::reverse(b, b + sizeof(T));
+  T v;
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
+
+void convert(const std::vector<unsigned char>& bytes, const std::string& dtype, bool swap,
+             std::vector<float>& out) {
+  const std::size_t n = out.size();
+  const unsigned char* p = bytes.data();
+  if (dtype == "uint8") for (std::size_t i = 0; i < n; ++i) out[i] = float(p[i]);
+  else if (dtype == "uint16") for (std::size_t i = 0; i < n; ++i) out[i] = float(loadValue<std::uint16_t>(p + 2 * i, swap));
+  else if (dtype == "int16") for (std::size_t i = 0; i < n; ++i) out[i] = float(loadValue<std::int16_t>(p + 2 * i, swap));
+  else if (dtype == "float32") for (std::size_t i = 0; i < n; ++i) out[i] = loadValue<float>(p + 4 * i, swap);
+  else for (std::size_t i = 0; i < n; ++i) out[i] = float(loadValue<double>(p + 8 * i, swap));
+}
+
+}  // namespace
+
+Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector<std::string>& wanted,
+                               const std::string& where) {
+  try {
+    const Json doc = parseJsonFile(sidecarPath);
+    JsonObject o(doc, sidecarPath, "", nullptr);
+    const long long version = o.integer("peakcast_raw", std::nullopt, 1, 1);
+    (void)version;
+    const auto d = o.numbers("dims", 3, 3);
+    Volume v;
+    for (int m = 0; m < 3; ++m) {
+      if (d[m] != std::floor(d[m]) || d[m] < -1e9 || d[m] > 2e9)
+        o.fail("dims", "must be three integers");
+      v.dims[m] = int(d[m]);
+    }
+    v.spacing = o.vec3("spacing", glm::dvec3(1.0));
+    v.origin = o.vec3("origin", glm::dvec3(0.0));
+    if (Status s = validateGeometry(v.dims, v.spacing, v.origin, sidecarPath + ": dims/spacing/origin"); !s)
+      return s;
+    std::vector<std::string> names;
+    for (const auto& t : kDTypes) names.push_back(t.name);
+    const std::string dtype = o.choice("dtype", names);
+    const int size = std::find_if(std::begin(kDTypes), std::end(kDTypes),
+                                  [&](const DType& t) { return dtype == t.name; })->size;
+    const std::string order = o.choice("byte_order", {"little", "big"}, std::string("little"));
+    const bool swap = size > 1 && ((order == "big") != (std::endian::native == std::endian::big));
+    const bool allowTrailing = o.boolean("allow_trailing", false);
+    const Json& channels = o.raw("channels");
+    if (!channels.is_array() || channels.empty())
+      o.fail("channels", "must be a non-empty array of {\"name\", \"file\", \"offset\"}");
+    o.finish();
+
+    const std::uint64_t count = v.nodeCount();
+    std::vector<std::string> present;
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+      JsonObject ch(channels[c], sidecarPath, "channels[" + std::to_string(c) + "]", nullptr);
+      const std::string name = ch.string("name");
+      const std::string file = ch.string("file");
+      const long long offset = ch.integer("offset", 0, 0);
+      ch.finish();
+      present.push_back(name);
+      if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), name) == wanted.end()) continue;
+      fs::path dataPath = fs::path(file).is_absolute() ? fs::path(file) : fs::path(sidecarPath).parent_path() / file;
+      std::error_code ec;
+      const auto actual = fs::file_size(dataPath, ec);
+      if (ec) return Status::badInput(ch.where("file") + ": " + dataPath.string() + ": cannot open (no such file?)");
+      const std::uint64_t need = std::uint64_t(offset) + count * std::uint64_t(size);
+      if (actual < need || (!allowTrailing && actual != need)) {
+        std::ostringstream s;
+        s << ch.where("file") << ": " << dataPath.string() << " holds " << actual << " bytes, but dims "
+          << v.dims.x << "×" << v.dims.y << "×" << v.dims.z << " of " << dtype << " at offset " << offset
+          << " need " << need << (actual < need ? " (truncated?)" : " (set \"allow_trailing\": true if extra bytes are expected)");
+        return Status::badInput(s.str());
+      }
+      std::vector<unsigned char> bytes(count * size);
+      std::ifstream in(dataPath, std::ios::binary);
+      in.seekg(offset);
+      in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
+      if (!in) return Status::failure(dataPath.string() + ": read failed");
+      Channel channel;
+      channel.name = name;
+      channel.kind = FieldKind::kGrid;
+      channel.data.resize(count);
+      convert(bytes, dtype, swap, channel.data);
+      sanitizeChannel(channel);
+      v.channels.push_back(std::move(channel));
+    }
+    for (const std::string& w : wanted) {
+      if (v.findChannel(w) < 0) {
+        std::string list;
+        for (const auto& p : present) list += (list.empty() ? "" : ", ") + p;
+        return Status::badInput(where + ": channel '" + w + "' is not in " + sidecarPath + "; it has: " + list);
+      }
+    }
+    v.source = sidecarPath;
+    return v;
+  } catch (const InputError& e) {
+    return Status::badInput(e.message);
+  }
+}
+
+Status writeRawVolume(const Volume& volume, const std::string& sidecarPath) {
+  const fs::path side(sidecarPath);
+  Json doc;
+  doc["peakcast_raw"] = 1;
+  doc["dims"] = {volume.dims.x, volume.dims.y, volume.dims.z};
+  doc["spacing"] = {volume.spacing.x, volume.spacing.y, volume.spacing.z};
+  doc["origin"] = {volume.origin.x, volume.origin.y, volume.origin.z};
+  doc["dtype"] = "float32";
+  doc["byte_order"] = std::endian::native == std::endian::little ? "little" : "big";
+  doc["channels"] = Json::array();
+  AtomicOutputs outputs;
+  for (const Channel& c : volume.channels) {
+    if (c.kind != FieldKind::kGrid) continue;
+    const std::string file = side.stem().string() + "." + c.name + ".raw";
+    const std::string temp = outputs.add((side.parent_path() / file).string());
+    std::ofstream out(temp, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(c.data.data()), std::streamsize(c.data.size() * sizeof(float)));
+    out.close();
+    if (!out) return Status::failure(temp + ": cannot write");
+    doc["channels"].push_back({{"name", c.name}, {"file", file}, {"offset", 0}});
+  }
+  const std::string temp = outputs.add(sidecarPath);
+  {
+    std::ofstream out(temp, std::ios::binary);
+    out << doc.dump(2) << "\n";
+    out.close();
+    if (!out) return Status::failure(temp + ": cannot write");
+  }
+  return outputs.commit();
+}
+
+Expected<Volume> readVolume(const std::string& path, const std::vector<std::string>& channels,
+                            const std::string& where) {
+  const std::string ext = lowerExtension(path);
+  if (!fs::exists(path)) return Status::badInput(where + ": " + path + ": no such file");
+  if (ext == ".json") return readRawVolume(path, channels, where);
+  if (ext == ".vti" || ext == ".vtk" || ext == ".nrrd" || ext == ".nhdr" || ext == ".mha" || ext == ".mhd")
+    return readVtkVolume(path, channels, where);
+  return Status::badInput(where + ": " + path + ": unknown volume format '" + ext +
+                          "' (supported: .json raw sidecar, .vti, .vtk, .nrrd, .nhdr, .mha, .mhd)");
+}
+
+}  // namespace peakcast::io

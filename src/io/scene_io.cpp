@@ -1,0 +1,417 @@
+#include "io/scene_io.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "io/image_io.h"
+#include "io/volume_io.h"
+
+namespace peakcast::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string resolvePath(const std::string& baseDir, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute() || baseDir.empty()) return p;
+  return (fs::path(baseDir) / p).string();
+}
+
+struct SceneParser {
+  std::string file, baseDir;
+
+  FieldKind generatorKind(JsonObject& o, const std::string& key) {
+    const std::string g = o.choice(key, {"marschner-lobb", "ramp", "sphere"});
+    if (g == "marschner-lobb") return FieldKind::kMarschnerLobb;
+    if (g == "ramp") return FieldKind::kRamp;
+    return FieldKind::kSphere;
+  }
+
+  // Generator parameters that live beside "generator" (volume level or per field).
+  AnalyticParams generatorParams(JsonObject& o, FieldKind kind, const Volume& v) {
+    AnalyticParams p;
+    if (kind == FieldKind::kRamp) p.rampGradient = o.vec3("gradient", glm::dvec3(1.0, 0.0, 0.0));
+    if (kind == FieldKind::kSphere) p.sphereCentre = o.vec3("centre", 0.5 * (v.boxLo() + v.boxHi()));
+    if (kind == FieldKind::kMarschnerLobb) {
+      p.permuteYZX = o.choice("permute", {"none", "yzx"}, std::string("none")) == "yzx";
+      p.mlFrequency = o.number("frequency", 6.0);
+      p.mlAlpha = o.number("alpha", 0.25);
+    }
+    return p;
+  }
+
+  void geometry(JsonObject& o, Volume& v) {
+    const auto d = o.numbers("dims", 3, 3, std::vector<double>{64, 64, 64});
+    for (int m = 0; m < 3; ++m) {
+      if (d[m] != std::floor(d[m]) || std::abs(d[m]) > 2e9) o.fail("dims", "must be three integers");
+      v.dims[m] = int(d[m]);
+    }
+    v.spacing = o.vec3("spacing", glm::dvec3(1.0));
+    v.origin = o.vec3("origin", glm::dvec3(0.0));
+    if (Status s = validateGeometry(v.dims, v.spacing, v.origin, o.where("dims")); !s) throwInput(s.message());
+  }
+
+  Channel generatorChannel(const Volume& v, const std::string& name, FieldKind kind,
+                           const AnalyticParams& p, bool sampled) {
+    Channel c = makeAnalyticChannel(name, kind, p);
+    return sampled ? sampleToGrid(v, c) : c;
+  }
+
+  std::shared_ptr<Volume> volume(JsonObject o, const std::set<std::string>& needed) {
+    auto v = std::make_shared<Volume>();
+    const int forms = int(o.has("generator")) + int(o.has("file")) + int(o.has("fields"));
+    if (forms != 1) o.fail("", "needs exactly one of \"generator\", \"fields\" or \"file\"");
+    if (o.has("file")) {
+      const std::string path = resolvePath(baseDir, o.string("file"));
+      const auto declared = o.strings("channels", std::vector<std::string>{});
+      for (const auto& n : needed)
+        if (!declared.empty() && std::find(declared.begin(), declared.end(), n) == declared.end())
+          o.fail("channels", "does not list '" + n + "', which tf_space or shading uses");
+      o.finish();
+      Expected<Volume> r = readVolume(path, std::vector<std::string>(needed.begin(), needed.end()),
+                                      o.where("file"));
+      if (!r) throwInput(r.status().message());
+      *v = std::move(r.value());
+      return v;
+    }
+    geometry(o, *v);
+    const bool sampled = o.boolean("sampled", false);
+    if (o.has("generator")) {
+      const FieldKind kind = generatorKind(o, "generator");
+      const AnalyticParams p = generatorParams(o, kind, *v);
+      const std::string name = o.string("channel", std::string("value"));
+      if (needed.count(name)) v->channels.push_back(generatorChannel(*v, name, kind, p, sampled));
+      v->source = std::string("generator:") + fieldKindName(kind);
+    } else {
+      const Json& fields = o.raw("fields");
+      if (!fields.is_array() || fields.empty()) o.fail("fields", "must be a non-empty array of fields");
+      Json resolvedFields = Json::array();
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        Json r;
+        JsonObject f(fields[i], file, o.where("fields").substr(file.size() + 2) + "[" + std::to_string(i) + "]", &r);
+        const std::string name = f.string("name");
+        const FieldKind kind = generatorKind(f, "generator");
+        const AnalyticParams p = generatorParams(f, kind, *v);
+        f.finish();
+        if (v->findChannel(name) >= 0 ) f.fail("name", "channel '" + name + "' is defined twice");
+        if (needed.count(name)) v->channels.push_back(generatorChannel(*v, name, kind, p, sampled));
+        resolvedFields.push_back(r);
+      }
+      o.resolve("fields", resolvedFields);
+      v->source = "generator:fields";
+    }
+    o.finish();
+    for (const auto& n : needed)
+      if (v->findChannel(n) < 0) o.fail("", "has no channel '" + n + "' (tf_space and shading name it)");
+    return v;
+  }
+
+  TfFilter filter(JsonObject& o) {
+    return o.choice("filter", {"nearest", "linear"}, std::string("linear")) == "nearest" ? TfFilter::kNearest
+                                                                                        : TfFilter::kLinear;
+  }
+  AlphaMeaning alpha(JsonObject& o, AlphaMeaning fallback) {
+    return o.choice("alpha", {"opacity", "extinction"}, std::string(alphaMeaningName(fallback))) == "opacity"
+               ? AlphaMeaning::kOpacity
+               : AlphaMeaning::kExtinction;
+  }
+
+  glm::dvec3 color(JsonObject& o, const Json& j, const std::string& key) {
+    if (!j.is_array() || j.size() != 3) o.fail(key, "a colour is [r, g, b]");
+    glm::dvec3 c;
+    for (int i = 0; i < 3; ++i) {
+      if (!j[i].is_number()) o.fail(key, "a colour is [r, g, b] of numbers");
+      c[i] = j[i].get<double>();
+      if (!(c[i] >= 0.0 && c[i] <= 1.0)) o.fail(key, "colour components must lie in [0, 1]");
+    }
+    return c;
+  }
+
+  TransferFunction transferFunction(JsonObject o, int M, const std::optional<int>& tfRes) {
+    const std::string type = o.choice("type", {"piecewise-linear", "gaussian", "image", "texture"});
+    auto check = [&](Expected<TextureTf> r) {
+      if (!r) throwInput(r.status().message());
+      return TransferFunction(std::move(r.value()));
+    };
+    if (type == "piecewise-linear") {
+      const int W = int(o.integer("resolution", 1024, 1, 1 << 26));
+      const int res = tfRes ? *tfRes : W;
+      o.resolve("resolution", res);
+      const TfFilter f = filter(o);
+      const AlphaMeaning a = alpha(o, AlphaMeaning::kOpacity);
+      const Json& pts = o.raw("points");
+      o.resolve("points", pts);
+      if (!pts.is_array() || pts.empty()) o.fail("points", "must be a non-empty array of [u, x, [r, g, b]]");
+      std::vector<ControlPoint> points;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const std::string key = "points[" + std::to_string(i) + "]";
+        const Json& p = pts[i];
+        if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number())
+          o.fail(key, "a control point is [u, x, [r, g, b]]");
+        points.push_back({p[0].get<double>(), p[1].get<double>(), color(o, p[2], key)});
+      }
+      o.finish();
+      if (M != 1) o.fail("type", "a piecewise-linear TF is 1-D, but tf_space has " + std::to_string(M) + " axes");
+      return check(makePiecewiseLinearTexture(points, res, f, a, o.where()));
+    }
+    if (type == "gaussian") {
+      LobesTf l;
+      l.dims = M;
+      l.alpha = alpha(o, AlphaMeaning::kExtinction);
+      l.combine = o.choice("combine", {"max", "sum"}, std::string("max")) == "max" ? LobeCombine::kMax : LobeCombine::kSum;
+      l.effectiveRes = int(o.integer("effective_resolution", 1024, 1, 1 << 26));
+      if (tfRes) {
+        l.effectiveRes = *tfRes;
+        o.resolve("effective_resolution", *tfRes);
+      }
+      const Json& lobes = o.raw("lobes");
+      if (!lobes.is_array() || lobes.empty()) o.fail("lobes", "must be a non-empty array of lobes");
+      Json resolvedLobes = Json::array();
+      for (std::size_t i = 0; i < lobes.size(); ++i) {
+        Json r;
+        JsonObject lo(lobes[i], file, "transfer_function.lobes[" + std::to_string(i) + "]", &r);
+        GaussianLobe g;
+        g.mean = lo.numbers("mean", M, M);
+        g.sigma = lo.numbers("sigma", M, M);
+        for (double s : g.sigma)
+          if (!(s > 0.0)) lo.fail("sigma", "every σ must be > 0");
+        g.height = lo.number("height", 1.0);
+        if (g.height < 0.0 || (l.alpha == AlphaMeaning::kOpacity && g.height > 1.0))
+          lo.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
+        g.color = lo.vec3("color", glm::dvec3(1.0));
+        for (int c = 0; c < 3; ++c)
+          if (!(g.color[c] >= 0.0 && g.color[c] <= 1.0)) lo.fail("color", "components must lie in [0, 1]");
+        lo.finish();
+        l.lobes.push_back(g);
+        resolvedLobes.push_back(r);
+      }
+      o.resolve("lobes", resolvedLobes);
+      const auto raster = o.optionalInteger("rasterize", 1, 1 << 26);
+      if (raster) {
+        const TfFilter f = filter(o);
+        o.finish();
+        return check(rasterizeLobes(l, int(*raster), f, kDefaultTfMemoryBudget, o.where("rasterize")));
+      }
+      o.finish();
+      return l;
+    }
+    if (type == "image") {
+      const std::string path = resolvePath(baseDir, o.string("file"));
+      const TfFilter f = filter(o);
+      const AlphaMeaning a = alpha(o, AlphaMeaning::kOpacity);
+      o.finish();
+      Expected<TfImage> img = readTfImage(path, o.where("file"));
+      if (!img) throwInput(img.status().message());
+      if (img->dims != M)
+        o.fail("file", path + " is a " + std::to_string(img->dims) + "-D TF image, but tf_space has " +
+                           std::to_string(M) + " axes");
+      if (tfRes && (img->res[0] != *tfRes || (M > 1 && img->res[1] != *tfRes)))
+        o.fail("file", "tf_res cannot resample an image TF (the image is " + std::to_string(img->res[0]) + " wide)");
+      return check(makeTextureFromRgba(img->dims, img->res, img->rgba, f, a, kDefaultTfMemoryBudget, o.where("file")));
+    }
+    // "texture": explicit texels.
+    const auto res = o.numbers("resolution", 1, 3);
+    const TfFilter f = filter(o);
+    const AlphaMeaning a = alpha(o, AlphaMeaning::kOpacity);
+    const auto rgba = o.numbers("rgba", 4, std::size_t(1) << 28);
+    o.finish();
+    if (int(res.size()) != M) o.fail("resolution", "has " + std::to_string(res.size()) + " entries, tf_space has " + std::to_string(M) + " axes");
+    std::array<int, 3> r{1, 1, 1};
+    for (std::size_t m = 0; m < res.size(); ++m) {
+      if (res[m] != std::floor(res[m]) || res[m] < 1 || res[m] > (1 << 26)) o.fail("resolution", "entries must be integers ≥ 1");
+      r[m] = int(res[m]);
+    }
+    std::vector<float> values(rgba.begin(), rgba.end());
+    return check(makeTextureFromRgba(M, r, values, f, a, kDefaultTfMemoryBudget, o.where("rgba")));
+  }
+
+  Camera camera(JsonObject o, const Volume& v) {
+    Camera c;
+    c.projection = o.choice("projection", {"perspective", "orthographic"}, std::string("perspective")) == "perspective"
+                       ? Projection::kPerspective
+                       : Projection::kOrthographic;
+    const glm::dvec3 centre = 0.5 * (v.boxLo() + v.boxHi());
+    c.eye = o.vec3("eye");
+    c.target = o.vec3("target", centre);
+    c.up = o.vec3("up", glm::dvec3(0.0, 0.0, 1.0));
+    if (c.projection == Projection::kPerspective) {
+      c.fovDeg = o.number("fov_deg", 30.0);
+    } else {
+      const glm::dvec3 d = v.boxHi() - v.boxLo();
+      c.orthoHalfHeight = o.number("height", 0.5 * std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z));
+    }
+    const auto size = o.numbers("size", 2, 2, std::vector<double>{512, 512});
+    for (int i = 0; i < 2; ++i)
+      if (size[i] != std::floor(size[i]) || size[i] < -1e9 || size[i] > 1e9) o.fail("size", "must be two integers");
+    c.width = int(size[0]);
+    c.height = int(size[1]);
+    o.finish();
+    if (Status s = c.validate(file + ": camera"); !s) throwInput(s.message());
+    return c;
+  }
+
+  RenderOptions render(JsonObject o) {
+    RenderOptions r;
+    const std::string mode = o.string("mode", std::string("postclass"));
+    const auto m = parseMode(mode);
+    if (!m) o.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + modeNameList() + ")");
+    r.mode = *m;
+    r.dt = o.number("dt", 1.0);
+    r.dtRef = o.optionalNumber("dt_ref");
+    r.ds = o.number("ds", 2.0);
+    if (auto t = o.optionalInteger("tf_res", LLONG_MIN, 1 << 26)) r.tfRes = int(*t);
+    r.tagRule = o.choice("tag_rule", {"back", "mid"}, std::string("back")) == "back" ? TagRule::kBack : TagRule::kMid;
+    const std::string corr = o.choice("opacity_correction", {"exact", "pow", "none"}, std::string("exact"));
+    r.correction = corr == "exact" ? OpacityCorrection::kExact
+                                   : corr == "pow" ? OpacityCorrection::kPow : OpacityCorrection::kNone;
+    if (o.has("shading")) {
+      JsonObject s = o.object("shading");
+      r.shading.enabled = s.choice("model", {"none", "blinn-phong"}, std::string("blinn-phong")) == "blinn-phong";
+      r.shading.gradientChannel = s.string("gradient", std::string());
+      r.shading.ka = s.number("ka", 0.2);
+      r.shading.kd = s.number("kd", 0.8);
+      r.shading.ks = s.number("ks", 0.2);
+      r.shading.shininess = s.number("shininess", 32.0);
+      s.finish();
+    } else {
+      o.resolve("shading", Json{{"model", "none"}});
+    }
+    r.ert = o.number("ert", 0.0);
+    r.precision = o.choice("precision", {"double", "float"}, std::string("double")) == "double" ? Precision::kDouble
+                                                                                           : Precision::kFloat;
+    r.background = o.vec3("background", glm::dvec3(0.0));
+    r.threads = int(o.integer("threads", 0, 0, 4096));
+    r.tileSize = int(o.integer("tile", 16, 1, 1 << 16));
+    o.finish();
+    if (Status s = validateOptions(r, file + ": render"); !s) throwInput(s.message());
+    return r;
+  }
+};
+
+std::string fnvHex(const std::string& text, const Volume& v) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const unsigned char* p, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= p[i];
+      h *= 1099511628211ull;
+    }
+  };
+  mix(reinterpret_cast<const unsigned char*>(text.data()), text.size());
+  for (const Channel& c : v.channels)
+    mix(reinterpret_cast<const unsigned char*>(c.data.data()), c.data.size() * sizeof(float));
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace
+
+Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name, const std::string& baseDir,
+                                    const Json& overrides) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    Json doc = parseJsonText(text, name);
+    if (!overrides.is_null()) doc.merge_patch(overrides);
+    LoadedScene out;
+    Json& res = out.resolved;
+    JsonObject top(doc, name, "", &res);
+    top.integer("peakcast", std::nullopt, 1, 1);
+    SceneParser p{name, baseDir};
+
+    // Render options first: they decide which channels and tables are needed.
+    Json renderDoc = doc.contains("render") ? doc["render"] : Json::object();
+    if (!doc.contains("render")) top.resolve("render", Json::object());
+    RenderOptions ropt = doc.contains("render") ? p.render(top.object("render"))
+                                                : p.render(JsonObject(renderDoc, name, "render", &res["render"]));
+
+    // TF space: which channels are loaded.
+    const Json& axes = top.raw("tf_space");
+    if (!axes.is_array() || axes.empty() || axes.size() > std::size_t(kMaxTfDims))
+      top.fail("tf_space", "must be an array of 1 to " + std::to_string(kMaxTfDims) + " axes {\"channel\", \"range\"}");
+    TfSpace space;
+    std::vector<std::optional<std::vector<double>>> ranges;
+    std::vector<Json> resolvedAxes;
+    for (std::size_t m = 0; m < axes.size(); ++m) {
+      Json r;
+      JsonObject a(axes[m], name, "tf_space[" + std::to_string(m) + "]", &r);
+      TfAxis axis;
+      axis.channel = a.string("channel");
+      std::optional<std::vector<double>> range;
+      if (a.has("range")) {
+        range = a.numbers("range", 2, 2);
+        if (!((*range)[0] < (*range)[1])) a.fail("range", "lo must be < hi (lo = hi maps every value to 0)");
+      }
+      a.finish();
+      space.axes.push_back(axis);
+      ranges.push_back(range);
+      resolvedAxes.push_back(r);
+    }
+    std::set<std::string> needed;
+    for (const TfAxis& a : space.axes) needed.insert(a.channel);
+    if (ropt.shading.enabled && !ropt.shading.gradientChannel.empty()) needed.insert(ropt.shading.gradientChannel);
+
+    std::shared_ptr<Volume> volume = p.volume(top.object("volume"), needed);
+    for (std::size_t m = 0; m < space.axes.size(); ++m) {
+      TfAxis& a = space.axes[m];
+      a.channelIndex = volume->findChannel(a.channel);
+      const Channel& ch = volume->channels[a.channelIndex];
+      a.rangeFromData = !ranges[m];
+      a.lo = ranges[m] ? (*ranges[m])[0] : ch.lo;
+      a.hi = ranges[m] ? (*ranges[m])[1] : ch.hi;
+      resolvedAxes[m]["range"] = {a.lo, a.hi};
+      resolvedAxes[m]["range_from_data"] = a.rangeFromData;
+    }
+    res["tf_space"] = resolvedAxes;
+
+    out.scene.sourcePath = name;
+    out.scene.volume = volume;
+    out.scene.tfSpace = space;
+    out.scene.tf = p.transferFunction(top.object("transfer_function"), space.dims(), ropt.tfRes);
+    out.scene.camera = p.camera(top.object("camera"), *volume);
+    out.scene.render = ropt;
+    top.finish();
+    res["render"]["dt_ref"] = out.scene.dtRef();
+
+    if (Status s = validateScene(out.scene, name); !s) return s;
+    out.hash = fnvHex(res.dump(), *volume);
+    out.loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  } catch (const InputError& e) {
+    return Status::badInput(e.message);
+  }
+}
+
+Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::badInput(path + ": cannot open the scene file (no such file or not readable)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return loadSceneText(ss.str(), path, fs::path(path).parent_path().string(), overrides);
+}
+
+const std::string& demoSceneJson() {
+  static const std::string kDemo = R"({
+  "peakcast": 1,
+  "volume": {"generator": "marschner-lobb", "dims": [128, 128, 128]},
+  "tf_space": [{"channel": "value", "range": [0.0, 1.0]}],
+  "transfer_function": {
+    "type": "piecewise-linear", "alpha": "opacity", "resolution": 1024, "filter": "linear",
+    "points": [[0.00, 0.0, [0.0, 0.0, 0.0]], [0.48, 0.0, [0.2, 0.3, 0.9]],
+               [0.50, 0.9, [1.0, 0.8, 0.3]], [0.52, 0.0, [0.9, 0.2, 0.1]]]
+  },
+  "camera": {"projection": "perspective", "eye": [300, 220, 260], "target": [63.5, 63.5, 63.5],
+             "up": [0, 0, 1], "fov_deg": 30, "size": [512, 512]},
+  "render": {"mode": "postclass", "dt": 1.0, "tag_rule": "back",
+             "shading": {"model": "blinn-phong", "gradient": "value"},
+             "ert": 0.0, "precision": "double", "background": [0, 0, 0]}
+}
+)";
+  return kDemo;
+}
+
+}  // namespace peakcast::io

@@ -1,0 +1,34 @@
+// peakcast — scene files (JSON, "peakcast": 1): parsing with unknown-key rejection, the
+// resolved scene recorded in every output, the scene hash, and the embedded demo scene.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "io/json_reader.h"
+#include "peakcast/scene.h"
+#include "peakcast/status.h"
+
+namespace peakcast::io {
+
+struct LoadedScene {
+  Scene scene;
+  Json resolved;          ///< every option as used, defaults filled in
+  std::string hash;       ///< FNV-1a 64 of the resolved scene and the loaded channel data, hex
+  double loadSeconds = 0.0;
+};
+
+/// Loads a scene file. `overrides` (a JSON object, may be null) is merged into the document
+/// (RFC 7386 merge patch) before parsing; the CLI uses it for --dt, --mode, etc. Relative
+/// volume and TF paths are relative to the scene file's directory.
+Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides = Json());
+
+/// Same, from text; `name` is used in messages, `baseDir` resolves relative paths.
+Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name,
+                                    const std::string& baseDir, const Json& overrides = Json());
+
+/// The embedded default scene of `peakcast demo`: an analytic Marschner–Lobb volume with a
+/// sharp 1-D TF, shaded.
+const std::string& demoSceneJson();
+
+}  // namespace peakcast::io

@@ -1,0 +1,40 @@
+// peakcast — volume readers: raw + JSON sidecar (here) and VTK-backed formats
+// (.vti, .vtk, .nrrd, .mha/.mhd in vtk_reader.cpp).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "peakcast/status.h"
+#include "peakcast/volume.h"
+
+namespace peakcast::io {
+
+/// Reads a volume file, choosing the reader by extension: `.json` (raw sidecar), `.vti`,
+/// `.vtk`, `.nrrd`/`.nhdr`, `.mha`/`.mhd`. Only the channels named in `channels` are loaded
+/// (all when empty); a missing channel is kBadInput naming it and listing those present.
+/// Every loaded channel is sanitised (§1.2). `where` prefixes messages (scene file + field).
+Expected<Volume> readVolume(const std::string& path, const std::vector<std::string>& channels,
+                            const std::string& where);
+
+/// Raw volume described by a JSON sidecar:
+///   {"peakcast_raw": 1, "dims": [X,Y,Z], "dtype": "uint8|uint16|int16|float32|float64",
+///    "byte_order": "little|big", "spacing": [..], "origin": [..],
+///    "channels": [{"name": "value", "file": "v.raw", "offset": 0}]}
+/// Each channel is X·Y·Z values, x fastest, starting `offset` bytes into its file (relative
+/// paths are relative to the sidecar). The file must hold exactly offset + X·Y·Z·size bytes
+/// unless "allow_trailing": true.
+Expected<Volume> readRawVolume(const std::string& sidecarPath,
+                               const std::vector<std::string>& channels, const std::string& where);
+
+/// Writes every grid channel of `volume` as float32 little-endian raw files beside
+/// `sidecarPath` (named <stem>.<channel>.raw) plus the sidecar. Atomic per file.
+Status writeRawVolume(const Volume& volume, const std::string& sidecarPath);
+
+/// VTK-backed reader (vtk_reader.cpp): image data from .vti (XML), .vtk (legacy structured
+/// points / image data), .nrrd/.nhdr, .mha/.mhd. Point-data arrays become channels (an
+/// n-component array "v" becomes "v[0]".."v[n-1]"); values are converted to float32.
+Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::string>& channels,
+                               const std::string& where);
+
+}  // namespace peakcast::io

@@ -1,0 +1,70 @@
+#include "peakcast/camera.h"
+
+#include <cmath>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+
+namespace peakcast {
+
+namespace {
+bool finite3(const glm::dvec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+}  // namespace
+
+Status Camera::validate(const std::string& where) const {
+  std::ostringstream s;
+  if (!finite3(eye)) return Status::badInput(where + ".eye: must be finite");
+  if (!finite3(target)) return Status::badInput(where + ".target: must be finite");
+  if (!finite3(up)) return Status::badInput(where + ".up: must be finite");
+  const glm::dvec3 f = target - eye;
+  if (glm::length(f) == 0.0) return Status::badInput(where + ".target: must differ from eye");
+  if (glm::length(glm::cross(glm::normalize(f), up)) < 1e-12)
+    return Status::badInput(where + ".up: must not be parallel to the view direction (target − eye)");
+  if (projection == Projection::kPerspective && !(fovDeg > 0.0 && fovDeg < 180.0)) {
+    s << where << ".fov_deg = " << fovDeg << ": must lie in (0, 180) degrees";
+    return Status::badInput(s.str());
+  }
+  if (projection == Projection::kOrthographic && !(std::isfinite(orthoHalfHeight) && orthoHalfHeight > 0.0)) {
+    s << where << ".height = " << orthoHalfHeight << ": the orthographic half-height must be finite and > 0";
+    return Status::badInput(s.str());
+  }
+  if (width < 1 || height < 1) {
+    s << where << ".size = [" << width << ", " << height << "]: the image needs at least 1×1 pixels";
+    return Status::badInput(s.str());
+  }
+  if (width > 65536 || height > 65536 || std::int64_t(width) * height > (std::int64_t(1) << 28)) {
+    s << where << ".size = [" << width << ", " << height << "]: at most 65536 per side and 2^28 pixels";
+    return Status::badInput(s.str());
+  }
+  return Status::ok();
+}
+
+Camera::Basis Camera::basis() const {
+  // C1: e_f = normalize(target − eye), e_r = normalize(e_f × up), e_u = e_r × e_f.
+  Basis b;
+  b.forward = glm::normalize(target - eye);
+  b.right = glm::normalize(glm::cross(b.forward, up));
+  b.up = glm::cross(b.right, b.forward);
+  return b;
+}
+
+void Camera::ray(int p, int q, glm::dvec3& origin, glm::dvec3& direction) const {
+  const Basis b = basis();
+  const double aspect = double(width) / double(height);
+  const double s = projection == Projection::kPerspective ? std::tan(fovDeg * M_PI / 360.0)
+                                                          : orthoHalfHeight;
+  // §1.4: pixel centres, q counted from the top.
+  const double x = (2.0 * (p + 0.5) / width - 1.0) * s * aspect;
+  const double y = (1.0 - 2.0 * (q + 0.5) / height) * s;
+  if (projection == Projection::kPerspective) {
+    origin = eye;
+    direction = glm::normalize(b.forward + x * b.right + y * b.up);
+  } else {
+    origin = eye + x * b.right + y * b.up;
+    direction = b.forward;
+  }
+}
+
+}  // namespace peakcast

@@ -1,0 +1,36 @@
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "peakcast/image.h"
+#include "peakcast/metrics.h"
+
+namespace peakcast {
+
+void Film::resize(int w, int h) {
+  width = w;
+  height = h;
+  rgba.assign(pixelCount() * 4, 0.0f);
+  depth.assign(pixelCount(), std::numeric_limits<float>::infinity());
+  samples.assign(pixelCount(), 0u);
+}
+
+ImageDiff compareRgba(const Film& a, const Film& b) {
+  ImageDiff d;
+  double sum = 0.0;
+  const std::size_t n = std::min(a.rgba.size(), b.rgba.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const double e = std::abs(double(a.rgba[i]) - double(b.rgba[i]));
+    if (std::memcmp(&a.rgba[i], &b.rgba[i], sizeof(float)) != 0) ++d.differingValues;
+    sum += e * e;
+    if (e > d.maxAbs) {
+      d.maxAbs = e;
+      d.worstPixel = i / 4;
+    }
+  }
+  d.rmse = n ? std::sqrt(sum / double(n)) : 0.0;
+  d.psnr = d.rmse > 0.0 ? -20.0 * std::log10(d.rmse) : std::numeric_limits<double>::infinity();
+  return d;
+}
+
+}  // namespace peakcast

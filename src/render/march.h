@@ -1,0 +1,113 @@
+// peakcast — the march loop, written once for every mode and lane (ALGORITHMS.md §1.4–§1.6).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "integrators/segment.h"
+#include "peakcast/render_options.h"
+
+namespace peakcast {
+
+/// Slab test in double (§1.4): an axis with d_m = 0 is unconstrained if the origin lies within
+/// [lo_m, hi_m] and a miss otherwise (no 0·∞). t_in = max(0, max near), t_out = min far.
+/// Returns false for a miss (t_out ≤ t_in, including rays that only touch an edge).
+inline bool clipRay(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo,
+                    const glm::dvec3& hi, double& tIn, double& tOut) {
+  tIn = 0.0;
+  tOut = std::numeric_limits<double>::infinity();
+  for (int m = 0; m < 3; ++m) {
+    if (d[m] == 0.0) {
+      if (o[m] < lo[m] || o[m] > hi[m]) return false;
+      continue;
+    }
+    double a = (lo[m] - o[m]) / d[m];
+    double b = (hi[m] - o[m]) / d[m];
+    if (a > b) std::swap(a, b);
+    tIn = std::max(tIn, a);
+    tOut = std::min(tOut, b);
+  }
+  return tOut > tIn;
+}
+
+/// The lattice points strictly inside (t_in, t_out): k_first..k_last with t_k = k·Δt (64-bit
+/// k, a product, never an accumulation). Adjusted both ways (C2) to absorb division rounding.
+/// k_last < k_first when there is none (one segment [t_in, t_out]).
+inline void latticeRange(double tIn, double tOut, double dt, std::int64_t& kFirst,
+                         std::int64_t& kLast) {
+  kFirst = std::int64_t(std::floor(tIn / dt)) + 1;
+  while (double(kFirst - 1) * dt > tIn) --kFirst;
+  while (double(kFirst) * dt <= tIn) ++kFirst;
+  kLast = std::int64_t(std::ceil(tOut / dt)) - 1;
+  while (double(kLast + 1) * dt < tOut) ++kLast;
+  while (double(kLast) * dt >= tOut) --kLast;
+}
+
+template <class L>
+struct PixelResult {
+  Vec3<L> rgb{L(0)};
+  L alpha = L(0);
+  L depth = std::numeric_limits<L>::infinity();
+  std::uint64_t segments = 0;
+  std::uint64_t samples = 0;
+  bool hit = false;
+  bool terminatedEarly = false;
+};
+
+/// Marches one ray through [t_in, t_out] segment by segment and composites front to back
+/// (S3): C ← C + T·C_seg, T ← T·(1 − α_seg); α_seg = 0 is an exact no-op; stops when T ≤ ε_ert
+/// and still adds T·B.
+template <class ModeT, class L, class Tf>
+PixelResult<L> marchRay(RayContext<L, Tf>& ctx, double tIn, double tOut, double dt,
+                        const Vec3<L>& background) {
+  PixelResult<L> px;
+  std::int64_t kFirst, kLast;
+  latticeRange(tIn, tOut, dt, kFirst, kLast);
+  const std::int64_t nSegments = kLast >= kFirst ? kLast - kFirst + 2 : 1;
+  px.hit = true;
+
+  Vec3<L> C(L(0));
+  L T = L(1);
+  // Breakpoint values, shared by the two segments that touch each breakpoint (§1.6).
+  L fa[kMaxTfDims], fb[kMaxTfDims];
+  bool haveA = false, haveB = false;
+  L* front = fa;
+  L* back = fb;
+  bool* haveFront = &haveA;
+  bool* haveBack = &haveB;
+
+  // Breakpoints b_0 = t_in, b_i = (k_first + i − 1)·Δt, b_n = t_out; rounded once to L.
+  auto breakpoint = [&](std::int64_t i) -> L {
+    if (i == 0) return L(tIn);
+    if (i == nSegments) return L(tOut);
+    return L(double(kFirst + i - 1) * dt);
+  };
+  L t0 = breakpoint(0);
+  for (std::int64_t i = 0; i < nSegments; ++i) {
+    const L t1 = breakpoint(i + 1);
+    const bool last = i + 1 == nSegments;
+    Segment<L, Tf> seg(ctx, t0, t1, last, front, haveFront, back, haveBack);
+    const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg);
+    ++px.segments;
+    // Slide the breakpoint cache: this segment's back is the next one's front.
+    std::swap(front, back);
+    std::swap(haveFront, haveBack);
+    *haveBack = false;
+    t0 = t1;
+    if (r.alpha == L(0)) continue;
+    if (px.depth == std::numeric_limits<L>::infinity()) px.depth = r.tShade;
+    C = C + r.color * T;
+    T = T * (L(1) - r.alpha);
+    if (T <= L(ctx.options.ert)) {
+      px.terminatedEarly = !last;
+      break;
+    }
+  }
+  px.rgb = C + background * T;
+  px.alpha = L(1) - T;
+  px.samples = ctx.samples;
+  return px;
+}
+
+}  // namespace peakcast

@@ -1,0 +1,117 @@
+// peakcast — Blinn–Phong shading with central-difference gradients (ALGORITHMS.md §11).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/vec.h"
+#include "peakcast/render_options.h"
+#include "peakcast/scene.h"
+#include "tf/tf_eval.h"
+#include "volume/sampler.h"
+
+namespace peakcast {
+
+/// ε_g of §11.1: below this gradient norm (normalised value per world unit) a sample is left
+/// unshaded, so a zero gradient never becomes a NaN normal.
+inline constexpr double kMinGradientNorm = 1e-8;
+
+/// Built once per render; only when shading is on does it hold samplers (a scene without
+/// shading computes no gradient at all).
+class Shader {
+ public:
+  Shader() = default;
+  Shader(const Scene& scene) {
+    const ShadingOptions& o = scene.render.shading;
+    if (!o.enabled) return;
+    enabled_ = true;
+    ka_ = o.ka;
+    kd_ = o.kd;
+    ks_ = o.ks;
+    shininess_ = o.shininess;
+    const Volume& v = *scene.volume;
+    const TfSpace& space = scene.tfSpace;
+    if (!o.gradientChannel.empty() || space.dims() == 1) {
+      const int idx = o.gradientChannel.empty() ? space.axes[0].channelIndex
+                                                : v.findChannel(o.gradientChannel);
+      double lo = v.channels[idx].lo, hi = v.channels[idx].hi;
+      for (const TfAxis& a : space.axes)
+        if (a.channelIndex == idx) lo = a.lo, hi = a.hi;
+      channels_.emplace_back(v, idx, lo, hi);
+    } else {
+      // §11.2 `channel` for general TFs: m* = argmax_m S_m‖∇f^m‖, S_m by one-sided TF
+      // differences with δ_m = 1/W_m.
+      for (int m = 0; m < space.dims(); ++m) {
+        const TfAxis& a = space.axes[m];
+        channels_.emplace_back(v, a.channelIndex, a.lo, a.hi);
+        delta_.push_back(1.0 / tfAxisResolution(scene.tf, m));
+      }
+    }
+  }
+
+  bool enabled() const { return enabled_; }
+
+  template <class L, class Tf>
+  Vec3<L> shade(const Tf& tf, const Vec3<L>& p, const Vec3<L>& dir, const L* u,
+                const Vec3<L>& color) const {
+    using std::max;
+    using std::pow;
+    using std::sqrt;
+    Vec3<L> g = delta_.empty() ? channels_[0].gradient(p) : selectGradient(tf, p, u);
+    const L norm = length(g);
+    if (!(norm > L(kMinGradientNorm))) return color;
+    Vec3<L> n = g * (L(1) / norm);
+    const Vec3<L> V = -dir;
+    if (dot(n, V) < L(0)) n = -n;  // two-sided
+    const Vec3<L> Ldir = V;         // headlight
+    Vec3<L> H = Ldir + V;
+    H = H * (L(1) / length(H));
+    const L ndl = max(L(0), dot(n, Ldir));
+    const L spec = pow(max(L(0), dot(n, H)), L(shininess_));
+    Vec3<L> c;
+    for (int i = 0; i < 3; ++i)
+      c[i] = std::clamp(L(ka_) * color[i] + L(kd_) * color[i] * ndl + L(ks_) * spec, L(0), L(1));
+    return c;
+  }
+
+  static double tfAxisResolution(const TransferFunction& tf, int m) {
+    if (const auto* t = std::get_if<TextureTf>(&tf)) return t->res[m];
+    return std::get<LobesTf>(tf).effectiveRes;
+  }
+
+ private:
+  template <class L, class Tf>
+  Vec3<L> selectGradient(const Tf& tf, const Vec3<L>& p, const L* u) const {
+    using std::abs;
+    using std::expm1;
+    const int M = int(channels_.size());
+    const L a0 = -expm1(-evalTf<L>(tf, u).kappa);
+    Vec3<L> best(L(0));
+    L bestScore = L(-1);
+    for (int m = 0; m < M; ++m) {
+      L v[kMaxTfDims];
+      for (int k = 0; k < M; ++k) v[k] = u[k];
+      v[m] = std::min(L(1), u[m] + L(delta_[m]));
+      const L ap = -expm1(-evalTf<L>(tf, v).kappa);
+      v[m] = std::max(L(0), u[m] - L(delta_[m]));
+      const L am = -expm1(-evalTf<L>(tf, v).kappa);
+      const L S = std::max(abs(ap - a0), abs(am - a0));
+      const Vec3<L> g = channels_[m].gradient(p);
+      const L score = S * length(g);
+      if (score > bestScore) {  // ties go to the lowest m
+        bestScore = score;
+        best = g;
+      }
+    }
+    return best;
+  }
+
+  bool enabled_ = false;
+  double ka_ = 0.2, kd_ = 0.8, ks_ = 0.2, shininess_ = 32.0;
+  std::vector<ChannelSampler> channels_;
+  std::vector<double> delta_;
+};
+
+}  // namespace peakcast

@@ -1,0 +1,196 @@
+#include "peakcast/transfer_function.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "tf/tf_eval.h"
+
+namespace peakcast {
+
+const char* alphaMeaningName(AlphaMeaning a) {
+  return a == AlphaMeaning::kOpacity ? "opacity" : "extinction";
+}
+const char* tfFilterName(TfFilter f) { return f == TfFilter::kNearest ? "nearest" : "linear"; }
+const char* lobeCombineName(LobeCombine c) { return c == LobeCombine::kMax ? "max" : "sum"; }
+
+std::uint64_t TextureTf::texelCount() const {
+  std::uint64_t n = 1;
+  for (int m = 0; m < dims; ++m) n *= std::uint64_t(res[m]);
+  return n;
+}
+
+int tfDims(const TransferFunction& tf) {
+  return std::visit([](const auto& t) { return t.dims; }, tf);
+}
+
+bool tfIsEmpty(const TransferFunction& tf) {
+  if (const auto* t = std::get_if<TextureTf>(&tf)) {
+    for (std::size_t i = 3; i < t->texels.size(); i += 4)
+      if (t->texels[i] != 0.0f) return false;
+    return true;
+  }
+  const auto& l = std::get<LobesTf>(tf);
+  return std::all_of(l.lobes.begin(), l.lobes.end(),
+                     [](const GaussianLobe& g) { return g.height == 0.0; });
+}
+
+namespace {
+
+Status checkBudget(int dims, const std::array<int, 3>& res, std::uint64_t budget,
+                   const std::string& where) {
+  std::uint64_t bytes = 16;  // 4 floats per texel
+  for (int m = 0; m < dims; ++m) {
+    if (res[m] < 1) {
+      std::ostringstream s;
+      s << where << ": resolution[" << m << "] = " << res[m] << ": must be ≥ 1";
+      return Status::badInput(s.str());
+    }
+    if (bytes > budget / std::uint64_t(res[m]) + 1) bytes = budget + 1;
+    else bytes *= std::uint64_t(res[m]);
+  }
+  if (bytes > budget) {
+    std::ostringstream s;
+    s << where << ": a " << dims << "-D texture of ";
+    for (int m = 0; m < dims; ++m) s << (m ? "×" : "") << res[m];
+    s << " RGBA float texels exceeds the TF memory budget of " << (budget >> 20)
+      << " MiB (ALGORITHMS.md §14.2); use an analytic TF or a smaller resolution";
+    return Status::badInput(s.str());
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+Expected<TextureTf> makePiecewiseLinearTexture(std::vector<ControlPoint> points, int resolution,
+                                               TfFilter filter, AlphaMeaning alpha,
+                                               const std::string& where) {
+  if (points.empty()) return Status::badInput(where + ".points: at least one control point is needed");
+  if (Status s = checkBudget(1, {resolution, 1, 1}, kDefaultTfMemoryBudget, where + ".resolution"); !s)
+    return s;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const ControlPoint& p = points[i];
+    const bool finite = std::isfinite(p.u) && std::isfinite(p.x) && std::isfinite(p.color.x) &&
+                        std::isfinite(p.color.y) && std::isfinite(p.color.z);
+    std::ostringstream s;
+    s << where << ".points[" << i << "]: ";
+    if (!finite) return Status::badInput(s.str() + "values must be finite");
+    if (p.u < 0.0 || p.u > 1.0) return Status::badInput(s.str() + "u must lie in [0, 1]");
+    if (p.x < 0.0 || (alpha == AlphaMeaning::kOpacity && p.x > 1.0))
+      return Status::badInput(s.str() + (alpha == AlphaMeaning::kOpacity
+                                             ? "opacity must lie in [0, 1]"
+                                             : "extinction must be ≥ 0"));
+  }
+  // C7: stable sort by u; at a repeated u the later point wins (a step).
+  std::stable_sort(points.begin(), points.end(),
+                   [](const ControlPoint& a, const ControlPoint& b) { return a.u < b.u; });
+  TextureTf tf;
+  tf.dims = 1;
+  tf.res = {resolution, 1, 1};
+  tf.filter = filter;
+  tf.alpha = alpha;
+  tf.texels.resize(std::size_t(resolution) * 4);
+  for (int i = 0; i < resolution; ++i) {
+    const double u = (i + 0.5) / resolution;
+    double x;
+    glm::dvec3 c;
+    // j: the last point with p_j.u ≤ u (so a repeated u resolves to its later point).
+    const std::size_t ub = std::size_t(
+        std::upper_bound(points.begin(), points.end(), u,
+                         [](double v, const ControlPoint& p) { return v < p.u; }) -
+        points.begin());
+    if (ub == 0) {  // before the first point: constant
+      x = points.front().x;
+      c = points.front().color;
+    } else if (ub == points.size()) {  // at or beyond the last point: constant
+      x = points.back().x;
+      c = points.back().color;
+    } else {
+      const ControlPoint& a = points[ub - 1];
+      const ControlPoint& b = points[ub];
+      const double w = (u - a.u) / (b.u - a.u);
+      x = a.x + w * (b.x - a.x);
+      c = a.color + w * (b.color - a.color);
+    }
+    tf.texels[4 * i + 0] = float(x * c.x);
+    tf.texels[4 * i + 1] = float(x * c.y);
+    tf.texels[4 * i + 2] = float(x * c.z);
+    tf.texels[4 * i + 3] = float(x);
+  }
+  return tf;
+}
+
+Expected<TextureTf> rasterizeLobes(const LobesTf& lobes, int resolution, TfFilter filter,
+                                   std::uint64_t budgetBytes, const std::string& where) {
+  if (lobes.dims < 1 || lobes.dims > 3)
+    return Status::badInput(where + ": only 1-D to 3-D lobes can be rasterised into a texture");
+  const std::array<int, 3> res{resolution, lobes.dims > 1 ? resolution : 1,
+                               lobes.dims > 2 ? resolution : 1};
+  if (Status s = checkBudget(lobes.dims, res, budgetBytes, where + ".resolution"); !s) return s;
+  TextureTf tf;
+  tf.dims = lobes.dims;
+  tf.res = res;
+  tf.filter = filter;
+  tf.alpha = lobes.alpha;
+  tf.texels.resize(tf.texelCount() * 4);
+  std::size_t idx = 0;
+  for (int k = 0; k < res[2]; ++k)
+    for (int j = 0; j < res[1]; ++j)
+      for (int i = 0; i < res[0]; ++i, ++idx) {
+        const double u[3] = {(i + 0.5) / res[0], (j + 0.5) / res[1], (k + 0.5) / res[2]};
+        const TfSample<double> s = evalTf(lobes, u);
+        // Store the alpha x itself (not κ): x = κ for extinction, x = 1 − e^{−κ} for opacity.
+        const double x = lobes.alpha == AlphaMeaning::kExtinction ? s.kappa : -std::expm1(-s.kappa);
+        tf.texels[4 * idx + 0] = float(x * s.color.x);
+        tf.texels[4 * idx + 1] = float(x * s.color.y);
+        tf.texels[4 * idx + 2] = float(x * s.color.z);
+        tf.texels[4 * idx + 3] = float(x);
+      }
+  return tf;
+}
+
+Expected<TextureTf> makeTextureFromRgba(int dims, std::array<int, 3> res,
+                                        const std::vector<float>& rgba, TfFilter filter,
+                                        AlphaMeaning alpha, std::uint64_t budgetBytes,
+                                        const std::string& where) {
+  if (dims < 1 || dims > 3) return Status::badInput(where + ": textures have 1 to 3 dimensions");
+  for (int m = dims; m < 3; ++m) res[m] = 1;
+  if (Status s = checkBudget(dims, res, budgetBytes, where); !s) return s;
+  TextureTf tf;
+  tf.dims = dims;
+  tf.res = res;
+  tf.filter = filter;
+  tf.alpha = alpha;
+  if (rgba.size() != tf.texelCount() * 4) {
+    std::ostringstream s;
+    s << where << ": expected " << tf.texelCount() * 4 << " values (RGBA per texel), got " << rgba.size();
+    return Status::badInput(s.str());
+  }
+  tf.texels.resize(rgba.size());
+  for (std::size_t i = 0; i < tf.texelCount(); ++i) {
+    const float* t = &rgba[4 * i];
+    for (int c = 0; c < 4; ++c) {
+      if (!std::isfinite(t[c])) {
+        std::ostringstream s;
+        s << where << ": texel " << i << " has a non-finite value (§14.3)";
+        return Status::badInput(s.str());
+      }
+    }
+    if (t[3] < 0.0f || (alpha == AlphaMeaning::kOpacity && t[3] > 1.0f)) {
+      std::ostringstream s;
+      s << where << ": texel " << i << " alpha " << t[3] << " is outside "
+        << (alpha == AlphaMeaning::kOpacity ? "[0, 1] (opacity)" : "[0, ∞) (extinction)");
+      return Status::badInput(s.str());
+    }
+    for (int c = 0; c < 3; ++c) tf.texels[4 * i + c] = t[c] * t[3];
+    tf.texels[4 * i + 3] = t[3];
+  }
+  return tf;
+}
+
+TfValue evalTf(const TransferFunction& tf, const double* u) {
+  const TfSample<double> s = std::visit([u](const auto& t) { return evalTf<double>(t, u); }, tf);
+  return TfValue{s.kappa, glm::dvec3(s.color.x, s.color.y, s.color.z)};
+}
+
+}  // namespace peakcast

@@ -1,0 +1,166 @@
+// peakcast — reconstruction of the TF-space point f(x) ∈ [0,1]^M at a world point
+// (ALGORITHMS.md §1.2), templated over the lane type.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "core/vec.h"
+#include "peakcast/transfer_function.h"
+#include "peakcast/volume.h"
+#include "volume/analytic.h"
+
+namespace peakcast {
+
+/// A view of one channel ready for evaluation.
+struct ChannelView {
+  const float* data = nullptr;  // grid, or nullptr for analytic
+  AnalyticField analytic;
+};
+
+/// Grid geometry in lane-independent form.
+struct GridView {
+  glm::dvec3 origin{0.0}, invSpacing{1.0}, spacing{1.0}, boxLo{0.0}, boxHi{0.0};
+  glm::ivec3 dims{2};
+  std::int64_t strideY = 0, strideZ = 0;
+
+  explicit GridView(const Volume& v)
+      : origin(v.origin), invSpacing(1.0 / v.spacing), spacing(v.spacing), boxLo(v.boxLo()),
+        boxHi(v.boxHi()), dims(v.dims), strideY(v.dims.x),
+        strideZ(std::int64_t(v.dims.x) * v.dims.y) {}
+  GridView() = default;
+};
+
+/// Trilinear weights of a world point (§1.2: i0 = min(⌊x⌋, N−2), w = x − i0; the point is
+/// first clamped into the box so rounding at the faces never extrapolates).
+template <class L>
+struct TrilinearCell {
+  std::int64_t base;
+  L wx, wy, wz;
+
+  TrilinearCell(const GridView& g, const Vec3<L>& p) {
+    using std::floor;
+    auto axis = [](L pos, double o, double inv, int n, L& w) -> std::int64_t {
+      L x = (pos - L(o)) * L(inv);
+      x = std::clamp(x, L(0), L(n - 1));
+      std::int64_t i0 = std::min<std::int64_t>(std::int64_t(floor(x)), n - 2);
+      w = x - L(i0);
+      return i0;
+    };
+    const std::int64_t ix = axis(p.x, g.origin.x, g.invSpacing.x, g.dims.x, wx);
+    const std::int64_t iy = axis(p.y, g.origin.y, g.invSpacing.y, g.dims.y, wy);
+    const std::int64_t iz = axis(p.z, g.origin.z, g.invSpacing.z, g.dims.z, wz);
+    base = ix + iy * g.strideY + iz * g.strideZ;
+  }
+
+  L eval(const GridView& g, const float* d) const {
+    const float* c = d + base;
+    const std::int64_t sy = g.strideY, sz = g.strideZ;
+    const L c00 = L(c[0]) + wx * (L(c[1]) - L(c[0]));
+    const L c10 = L(c[sy]) + wx * (L(c[sy + 1]) - L(c[sy]));
+    const L c01 = L(c[sz]) + wx * (L(c[sz + 1]) - L(c[sz]));
+    const L c11 = L(c[sy + sz]) + wx * (L(c[sy + sz + 1]) - L(c[sy + sz]));
+    const L c0 = c00 + wy * (c10 - c00);
+    const L c1 = c01 + wy * (c11 - c01);
+    return c0 + wz * (c1 - c0);
+  }
+};
+
+/// Maps world points to normalised TF-space points: only the channels the axes name are
+/// touched, and the trilinear cell is located once for all grid channels.
+class TfSpaceSampler {
+ public:
+  TfSpaceSampler(const Volume& volume, const TfSpace& space) : grid_(volume) {
+    for (const auto& axis : space.axes) {
+      const Channel& ch = volume.channels[axis.channelIndex];
+      AxisView a;
+      a.channel.data = ch.kind == FieldKind::kGrid ? ch.data.data() : nullptr;
+      if (ch.kind != FieldKind::kGrid) a.channel.analytic = AnalyticField(volume, ch);
+      a.lo = axis.lo;
+      a.invRange = axis.hi > axis.lo ? 1.0 / (axis.hi - axis.lo) : 0.0;
+      anyGrid_ = anyGrid_ || a.channel.data != nullptr;
+      axes_.push_back(a);
+    }
+  }
+
+  int dims() const { return int(axes_.size()); }
+  const GridView& grid() const { return grid_; }
+
+  /// u = clamp((f − lo)/(hi − lo), 0, 1) per axis, after interpolation (§1.2); hi = lo → 0.
+  template <class L>
+  void eval(const Vec3<L>& p, L* u) const {
+    if (anyGrid_) {
+      const TrilinearCell<L> cell(grid_, p);
+      for (std::size_t m = 0; m < axes_.size(); ++m) u[m] = normalise(axes_[m], valueAt(axes_[m], cell, p));
+    } else {
+      for (std::size_t m = 0; m < axes_.size(); ++m)
+        u[m] = normalise(axes_[m], axes_[m].channel.analytic.template eval<L>(p));
+    }
+  }
+
+ private:
+  struct AxisView {
+    ChannelView channel;
+    double lo = 0.0, invRange = 0.0;
+  };
+
+  template <class L>
+  L valueAt(const AxisView& a, const TrilinearCell<L>& cell, const Vec3<L>& p) const {
+    return a.channel.data ? cell.eval(grid_, a.channel.data)
+                          : a.channel.analytic.template eval<L>(p);
+  }
+  template <class L>
+  static L normalise(const AxisView& a, L f) {
+    if (a.invRange == 0.0) return L(0);
+    return std::clamp((f - L(a.lo)) * L(a.invRange), L(0), L(1));
+  }
+
+  GridView grid_;
+  std::vector<AxisView> axes_;
+  bool anyGrid_ = false;
+};
+
+/// Single-channel evaluator for gradients (§11.2), in normalised value units.
+class ChannelSampler {
+ public:
+  ChannelSampler() = default;
+  ChannelSampler(const Volume& volume, int channelIndex, double lo, double hi) : grid_(volume) {
+    const Channel& ch = volume.channels[channelIndex];
+    data_ = ch.kind == FieldKind::kGrid ? ch.data.data() : nullptr;
+    if (!data_) analytic_ = AnalyticField(volume, ch);
+    invRange_ = hi > lo ? 1.0 / (hi - lo) : 0.0;
+  }
+
+  template <class L>
+  L value(const Vec3<L>& p) const {
+    if (data_) return TrilinearCell<L>(grid_, p).eval(grid_, data_);
+    return analytic_.template eval<L>(p);
+  }
+
+  /// Central differences with step h_m (one voxel) per world axis, both points clamped into
+  /// the box, divided by the span actually covered (one-sided at faces) [S, §11.2]. Scaled to
+  /// normalised value per world unit.
+  template <class L>
+  Vec3<L> gradient(const Vec3<L>& p) const {
+    Vec3<L> g(L(0));
+    for (int m = 0; m < 3; ++m) {
+      const L h = L(grid_.spacing[m]);
+      Vec3<L> a = p, b = p;
+      a[m] = std::min(p[m] + h, L(grid_.boxHi[m]));
+      b[m] = std::max(p[m] - h, L(grid_.boxLo[m]));
+      const L span = a[m] - b[m];
+      g[m] = span > L(0) ? (value(a) - value(b)) / span * L(invRange_) : L(0);
+    }
+    return g;
+  }
+
+ private:
+  GridView grid_;
+  const float* data_ = nullptr;
+  AnalyticField analytic_;
+  double invRange_ = 0.0;
+};
+
+}  // namespace peakcast

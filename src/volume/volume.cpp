@@ -1,0 +1,156 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <glm/common.hpp>
+
+#include "peakcast/volume.h"
+#include "volume/analytic.h"
+#include "volume/sampler.h"
+
+namespace peakcast {
+
+const char* fieldKindName(FieldKind kind) {
+  switch (kind) {
+    case FieldKind::kGrid: return "grid";
+    case FieldKind::kMarschnerLobb: return "marschner-lobb";
+    case FieldKind::kRamp: return "ramp";
+    case FieldKind::kSphere: return "sphere";
+  }
+  return "?";
+}
+
+int Volume::findChannel(const std::string& name) const {
+  for (std::size_t i = 0; i < channels.size(); ++i)
+    if (channels[i].name == name) return int(i);
+  return -1;
+}
+
+bool Volume::allAnalytic() const {
+  return std::all_of(channels.begin(), channels.end(),
+                     [](const Channel& c) { return c.kind != FieldKind::kGrid; });
+}
+
+Status validateGeometry(const glm::ivec3& dims, const glm::dvec3& spacing,
+                        const glm::dvec3& origin, const std::string& where) {
+  std::uint64_t product = 1;
+  for (int m = 0; m < 3; ++m) {
+    if (dims[m] < 2) {
+      std::ostringstream s;
+      s << where << ": dims[" << m << "] = " << dims[m]
+        << ": every dimension needs at least 2 nodes (ALGORITHMS.md §1.2)";
+      return Status::badInput(s.str());
+    }
+    // 2^40 nodes = 4 TiB of float32: far beyond any machine, and safe from 64-bit overflow.
+    if (product > (std::uint64_t(1) << 40) / std::uint64_t(dims[m])) {
+      return Status::badInput(where + ": dims: the node count overflows (more than 2^40 nodes)");
+    }
+    product *= std::uint64_t(dims[m]);
+    if (!(std::isfinite(spacing[m]) && spacing[m] > 0.0)) {
+      std::ostringstream s;
+      s << where << ": spacing[" << m << "] = " << spacing[m] << ": must be finite and > 0";
+      return Status::badInput(s.str());
+    }
+    if (!std::isfinite(origin[m])) {
+      std::ostringstream s;
+      s << where << ": origin[" << m << "] is not finite";
+      return Status::badInput(s.str());
+    }
+  }
+  return Status::ok();
+}
+
+void sanitizeChannel(Channel& channel) {
+  if (channel.kind != FieldKind::kGrid) return;
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -lo;
+  SanitizeReport report;
+  for (float v : channel.data) {
+    if (std::isfinite(v)) {
+      lo = std::min(lo, double(v));
+      hi = std::max(hi, double(v));
+    } else if (std::isnan(v)) {
+      ++report.nan;
+    } else if (v < 0) {
+      ++report.negInf;
+    } else {
+      ++report.posInf;
+    }
+  }
+  if (!(lo <= hi)) lo = hi = 0.0;  // no finite value: the channel becomes constant 0 (§1.2)
+  if (report.total() > 0) {
+    const float flo = float(lo), fhi = float(hi);
+    for (float& v : channel.data) {
+      if (std::isnan(v)) v = flo;
+      else if (v == -std::numeric_limits<float>::infinity()) v = flo;
+      else if (v == std::numeric_limits<float>::infinity()) v = fhi;
+    }
+  }
+  channel.lo = lo;
+  channel.hi = hi;
+  channel.sanitized = report;
+}
+
+Channel makeAnalyticChannel(const std::string& name, FieldKind kind, const AnalyticParams& params) {
+  Channel c;
+  c.name = name;
+  c.kind = kind;
+  c.analytic = params;
+  c.lo = 0.0;  // every analytic field is normalised to [0, 1] (C6)
+  c.hi = 1.0;
+  return c;
+}
+
+AnalyticField::AnalyticField(const Volume& volume, const Channel& channel) {
+  kind = channel.kind;
+  lo = volume.boxLo();
+  const glm::dvec3 hi = volume.boxHi();
+  invExtent = 1.0 / (hi - lo);
+  const AnalyticParams& p = channel.analytic;
+  permute = p.permuteYZX;
+  fM = p.mlFrequency;
+  alpha = p.mlAlpha;
+  rampGradient = p.rampGradient;
+  centre = p.sphereCentre;
+  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin, rmax = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 corner((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+    const double v = rampGradient.x * corner.x + rampGradient.y * corner.y + rampGradient.z * corner.z;
+    vmin = std::min(vmin, v);
+    vmax = std::max(vmax, v);
+    const glm::dvec3 d = corner - centre;
+    rmax = std::max(rmax, std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z));
+  }
+  rampMin = vmin;
+  rampInvRange = vmax > vmin ? 1.0 / (vmax - vmin) : 0.0;
+  invRmax = rmax > 0.0 ? 1.0 / rmax : 0.0;
+}
+
+Channel sampleToGrid(const Volume& volume, const Channel& analytic) {
+  Channel out;
+  out.name = analytic.name;
+  out.kind = FieldKind::kGrid;
+  const AnalyticField f(volume, analytic);
+  out.data.resize(volume.nodeCount());
+  std::size_t i = 0;
+  for (int z = 0; z < volume.dims.z; ++z)
+    for (int y = 0; y < volume.dims.y; ++y)
+      for (int x = 0; x < volume.dims.x; ++x) {
+        const glm::dvec3 w = volume.origin + glm::dvec3(x, y, z) * volume.spacing;
+        out.data[i++] = float(f.eval(Vec3<double>::from(w)));
+      }
+  sanitizeChannel(out);
+  return out;
+}
+
+double evalChannel(const Volume& volume, const Channel& channel, const glm::dvec3& world) {
+  const glm::dvec3 p = glm::clamp(world, volume.boxLo(), volume.boxHi());
+  if (channel.kind == FieldKind::kGrid) {
+    const GridView g(volume);
+    return TrilinearCell<double>(g, Vec3<double>::from(p)).eval(g, channel.data.data());
+  }
+  return AnalyticField(volume, channel).eval(Vec3<double>::from(p));
+}
+
+}  // namespace peakcast
