@@ -6,14 +6,16 @@
 
 namespace peakcast {
 
+/// Values are held in double whatever the lane precision (a float render's values are
+/// exactly representable), so tests can hold the double reference to 1e-12.
 /// Row-major, row 0 at the top. RGB is already composited over the background (S3: C + T·B);
 /// A is the accumulated opacity 1 − T. `depth` is the ray parameter t (world units from the
 /// ray origin) of the first segment that contributed (α > 0), +∞ where none did. `samples`
 /// counts the TF classifications made for the pixel.
 struct Film {
   int width = 0, height = 0;
-  std::vector<float> rgba;
-  std::vector<float> depth;
+  std::vector<double> rgba;   ///< double so the exact reference keeps its precision; EXR stores float
+  std::vector<double> depth;
   std::vector<std::uint32_t> samples;
 
   void resize(int w, int h);

@@ -32,8 +32,7 @@ int badInput(const std::string& message) { return fail(Status::badInput(message)
 /// Command-line values are checked here so that the message names the flag.
 Expected<Json> overridesToPatch(const RenderOverrides& o) {
   Json patch = Json::object();
-  Json& r = patch["render"];
-  r = Json::object();
+  Json r = Json::object();
   if (o.mode) {
     if (!parseMode(*o.mode)) return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + modeNameList() + ")");
     r["mode"] = *o.mode;
@@ -70,6 +69,7 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
       return Status::badInput("--size: '" + *o.size + "' is not WxH with W, H ≥ 1 (e.g. 512x512)");
     patch["camera"]["size"] = {w, h};
   }
+  if (!r.empty()) patch["render"] = r;
   return patch;
 }
 
@@ -115,6 +115,22 @@ int runRender(const RenderArgs& args) {
   const fs::path outDir = fs::path(out).parent_path();
   if (!outDir.empty() && !fs::is_directory(outDir))
     return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
+  // Never let an output replace the scene it came from, or another output.
+  {
+    const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));
+    const std::vector<std::pair<std::string, std::string>> outputs{
+        {"-o", out}, {"--png", png}, {"stats file", withExtension(out, ".json")}};
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      const std::string& p = outputs[i].second;
+      if (p.empty()) continue;
+      std::error_code ec;
+      if (!isDemo && (fs::absolute(p) == fs::absolute(args.scene) || fs::equivalent(p, args.scene, ec)))
+        return badInput(outputs[i].first + " " + p + ": would overwrite the scene file " + args.scene);
+      for (std::size_t j = 0; j < i; ++j)
+        if (!outputs[j].second.empty() && fs::absolute(p) == fs::absolute(outputs[j].second))
+          return badInput(outputs[i].first + " " + p + ": is also the " + outputs[j].first + " output");
+    }
+  }
   Expected<Json> patch = overridesToPatch(args.overrides);
   if (!patch) return fail(patch.status());
 

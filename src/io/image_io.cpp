@@ -30,8 +30,8 @@ Status writeExr(const Film& film, const std::string& path,
   for (const auto& [k, v] : metadata) spec.attribute("peakcast:" + k, v);
   std::vector<float> pixels(film.pixelCount() * nc);
   for (std::size_t i = 0; i < film.pixelCount(); ++i) {
-    for (int c = 0; c < 4; ++c) pixels[nc * i + c] = film.rgba[4 * i + c];
-    pixels[nc * i + 4] = film.depth[i];
+    for (int c = 0; c < 4; ++c) pixels[nc * i + c] = float(film.rgba[4 * i + c]);
+    pixels[nc * i + 4] = float(film.depth[i]);
     pixels[nc * i + 5] = float(film.samples[i]);
   }
   auto out = ImageOutput::create(path);
@@ -46,7 +46,7 @@ Status writePng(const Film& film, const std::string& path) {
   std::vector<unsigned char> pixels(film.pixelCount() * 3);
   for (std::size_t i = 0; i < film.pixelCount(); ++i)
     for (int c = 0; c < 3; ++c)
-      pixels[3 * i + c] = (unsigned char)std::lround(srgbEncode(film.rgba[4 * i + c]) * 255.0f);
+      pixels[3 * i + c] = (unsigned char)std::lround(srgbEncode(float(film.rgba[4 * i + c])) * 255.0f);
   auto out = ImageOutput::create(path);
   if (!out) return Status::failure(path + ": cannot create a PNG writer: " + OIIO::geterror());
   if (!out->open(path, spec) || !out->write_image(TypeDesc::UINT8, pixels.data()) || !out->close())

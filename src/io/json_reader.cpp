@@ -15,7 +15,8 @@ Json parseJsonText(const std::string& text, const std::string& file) {
   } catch (const Json::parse_error& e) {
     // Turn the byte offset into line:column for the user.
     std::size_t line = 1, col = 1;
-    for (std::size_t i = 0; i < e.byte && i < text.size(); ++i) {
+    // e.byte is the 1-based position of the offending character.
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
       if (text[i] == '\n') ++line, col = 1;
       else ++col;
     }

@@ -90,6 +90,8 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
       const std::string file = ch.string("file");
       const long long offset = ch.integer("offset", 0, 0);
       ch.finish();
+      if (std::find(present.begin(), present.end(), name) != present.end())
+        ch.fail("name", "channel '" + name + "' is listed twice");
       present.push_back(name);
       if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), name) == wanted.end()) continue;
       fs::path dataPath = fs::path(file).is_absolute() ? fs::path(file) : fs::path(sidecarPath).parent_path() / file;
@@ -166,11 +168,20 @@ Expected<Volume> readVolume(const std::string& path, const std::vector<std::stri
                             const std::string& where) {
   const std::string ext = lowerExtension(path);
   if (!fs::exists(path)) return Status::badInput(where + ": " + path + ": no such file");
-  if (ext == ".json") return readRawVolume(path, channels, where);
-  if (ext == ".vti" || ext == ".vtk" || ext == ".nrrd" || ext == ".nhdr" || ext == ".mha" || ext == ".mhd")
-    return readVtkVolume(path, channels, where);
-  return Status::badInput(where + ": " + path + ": unknown volume format '" + ext +
-                          "' (supported: .json raw sidecar, .vti, .vtk, .nrrd, .nhdr, .mha, .mhd)");
+  Expected<Volume> v = Status::badInput("");
+  if (ext == ".json") {
+    v = readRawVolume(path, channels, where);
+  } else if (ext == ".vti" || ext == ".vtk" || ext == ".nrrd" || ext == ".nhdr" || ext == ".mha" || ext == ".mhd") {
+    v = readVtkVolume(path, channels, where);
+  } else {
+    return Status::badInput(where + ": " + path + ": unknown volume format '" + ext +
+                            "' (supported: .json raw sidecar, .vti, .vtk, .nrrd, .nhdr, .mha, .mhd)");
+  }
+  // Every message names the scene field that pointed at the file, then the file's own field.
+  if (!v && v.status().message().rfind(where, 0) != 0)
+    return Status(v.status().code() == ErrorCode::kBadInput ? Status::badInput(where + ": " + v.status().message())
+                                                            : Status::failure(where + ": " + v.status().message()));
+  return v;
 }
 
 }  // namespace peakcast::io

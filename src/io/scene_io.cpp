@@ -91,6 +91,7 @@ struct SceneParser {
       const Json& fields = o.raw("fields");
       if (!fields.is_array() || fields.empty()) o.fail("fields", "must be a non-empty array of fields");
       Json resolvedFields = Json::array();
+      std::set<std::string> names;
       for (std::size_t i = 0; i < fields.size(); ++i) {
         Json r;
         JsonObject f(fields[i], file, o.where("fields").substr(file.size() + 2) + "[" + std::to_string(i) + "]", &r);
@@ -98,7 +99,7 @@ struct SceneParser {
         const FieldKind kind = generatorKind(f, "generator");
         const AnalyticParams p = generatorParams(f, kind, *v);
         f.finish();
-        if (v->findChannel(name) >= 0 ) f.fail("name", "channel '" + name + "' is defined twice");
+        if (!names.insert(name).second) f.fail("name", "channel '" + name + "' is defined twice");
         if (needed.count(name)) v->channels.push_back(generatorChannel(*v, name, kind, p, sampled));
         resolvedFields.push_back(r);
       }
@@ -293,6 +294,17 @@ struct SceneParser {
   }
 };
 
+// A merge patch silently replaces non-objects by objects; check the shapes it would touch
+// first, so "render": 5 is an error whether or not the command line overrides something.
+void checkPatchTargets(const Json& doc, const Json& patch, const std::string& file, const std::string& path) {
+  if (!doc.is_object())
+    throwInput(file + ": " + (path.empty() ? std::string("top level") : path) + ": must be a JSON object");
+  for (auto it = patch.begin(); it != patch.end(); ++it) {
+    if (!it.value().is_object() || !doc.contains(it.key())) continue;
+    checkPatchTargets(doc[it.key()], it.value(), file, path.empty() ? it.key() : path + "." + it.key());
+  }
+}
+
 std::string fnvHex(const std::string& text, const Volume& v) {
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const unsigned char* p, std::size_t n) {
@@ -316,7 +328,11 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
   const auto start = std::chrono::steady_clock::now();
   try {
     Json doc = parseJsonText(text, name);
-    if (!overrides.is_null()) doc.merge_patch(overrides);
+    if (!doc.is_object()) throwInput(name + ": top level: must be a JSON object");
+    if (!overrides.is_null()) {
+      checkPatchTargets(doc, overrides, name, "");
+      doc.merge_patch(overrides);
+    }
     LoadedScene out;
     Json& res = out.resolved;
     JsonObject top(doc, name, "", &res);

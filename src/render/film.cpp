@@ -11,7 +11,7 @@ void Film::resize(int w, int h) {
   width = w;
   height = h;
   rgba.assign(pixelCount() * 4, 0.0f);
-  depth.assign(pixelCount(), std::numeric_limits<float>::infinity());
+  depth.assign(pixelCount(), std::numeric_limits<double>::infinity());
   samples.assign(pixelCount(), 0u);
 }
 
@@ -21,7 +21,7 @@ ImageDiff compareRgba(const Film& a, const Film& b) {
   const std::size_t n = std::min(a.rgba.size(), b.rgba.size());
   for (std::size_t i = 0; i < n; ++i) {
     const double e = std::abs(double(a.rgba[i]) - double(b.rgba[i]));
-    if (std::memcmp(&a.rgba[i], &b.rgba[i], sizeof(float)) != 0) ++d.differingValues;
+    if (std::memcmp(&a.rgba[i], &b.rgba[i], sizeof(double)) != 0) ++d.differingValues;
     sum += e * e;
     if (e > d.maxAbs) {
       d.maxAbs = e;

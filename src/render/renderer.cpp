@@ -47,28 +47,27 @@ void renderTile(const RenderSetup& s, const Tf& tf, int x0, int y0, int x1, int 
       cam.ray(p, q, o, d);
       ++counters.rays;
       const std::size_t idx = std::size_t(q) * film.width + p;
-      float* out = &film.rgba[4 * idx];
+      double* out = &film.rgba[4 * idx];
       double tIn, tOut;
-      if (!clipRay(o, d, s.boxLo, s.boxHi, tIn, tOut)) {
-        // A miss is pure background (§1.4), bit-exact for every lane.
-        out[0] = float(opt.background.x);
-        out[1] = float(opt.background.y);
-        out[2] = float(opt.background.z);
-        out[3] = 0.0f;
-        continue;
+      PixelResult<L> px;
+      if (clipRay(o, d, s.boxLo, s.boxHi, tIn, tOut)) {
+        RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
+                              L(s.dtRef), opt};
+        px = marchRay<ModeT, L, Tf>(ctx, tIn, tOut, opt.dt, background);
+        ++counters.raysHit;
+        counters.segments += px.segments;
+        counters.samples += px.samples;
+        counters.terminated += px.terminatedEarly ? 1 : 0;
+      } else {
+        // A miss is pure background (§1.4), in the lane's precision like every other pixel,
+        // so an empty TF gives the same bits on hits and misses (I10).
+        px.rgb = background;
       }
-      RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
-                            L(s.dtRef), opt};
-      const PixelResult<L> px = marchRay<ModeT, L, Tf>(ctx, tIn, tOut, opt.dt, background);
-      ++counters.raysHit;
-      counters.segments += px.segments;
-      counters.samples += px.samples;
-      counters.terminated += px.terminatedEarly ? 1 : 0;
-      out[0] = float(px.rgb.x);
-      out[1] = float(px.rgb.y);
-      out[2] = float(px.rgb.z);
-      out[3] = float(px.alpha);
-      film.depth[idx] = float(px.depth);
+      out[0] = double(px.rgb.x);
+      out[1] = double(px.rgb.y);
+      out[2] = double(px.rgb.z);
+      out[3] = double(px.alpha);
+      film.depth[idx] = double(px.depth);
       film.samples[idx] = std::uint32_t(std::min<std::uint64_t>(px.samples, 0xffffffffu));
     }
   }

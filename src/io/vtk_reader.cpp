@@ -1,0 +1,678 @@
+// peakcast — VTK-backed volume reader: .vti (XML image data), .vtk (legacy structured points),
+// .nrrd/.nhdr and .mha/.mhd, converted to a peakcast::Volume of float32 channels.
+//
+// VTK does not throw: it reports problems through its global output window and vtkLogger
+// (stderr), sometimes only as warnings, and some readers return a half-filled image after a
+// short read. While a file is read, VTK's messages are therefore captured instead of printed
+// (and MetaIO's, which go straight to std::cout), and any error, any warning that says a read
+// failed, a non-zero error code, or a missing / short output makes the read a kBadInput that
+// names the file and quotes VTK. Two VTK 9.1 traps are avoided before reading: vtkNrrdReader
+// hangs on a header whose last line has no end of line, and it takes a first NRRD axis of
+// ≤ 9 samples for vector components (undone below for 3-D files).
+
+#include <algorithm>
+#include <cmath>
+#include <cctype>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <system_error>
+#include <vector>
+
+#include <vtkAlgorithm.h>
+#include <vtkDataArray.h>
+#include <vtkDataObject.h>
+#include <vtkDataSetReader.h>
+#include <vtkErrorCode.h>
+#include <vtkImageAlgorithm.h>
+#include <vtkImageData.h>
+#include <vtkLogger.h>
+#include <vtkMetaImageReader.h>
+#include <vtkNew.h>
+#include <vtkNrrdReader.h>
+#include <vtkObject.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
+#include <vtkPointData.h>
+#include <vtkSmartPointer.h>
+#include <vtkStructuredPointsReader.h>
+#include <vtkType.h>
+#include <vtkXMLImageDataReader.h>
+
+#include "io/volume_io.h"
+#include "peakcast/status.h"
+#include "peakcast/volume.h"
+
+namespace {
+
+/// An output window that keeps VTK's messages instead of printing them.
+class CaptureOutputWindow : public vtkOutputWindow {
+ public:
+  static CaptureOutputWindow* New();
+  vtkTypeMacro(CaptureOutputWindow, vtkOutputWindow);
+
+  void DisplayText(const char* text) override { append(warnings, text); }
+  void DisplayErrorText(const char* text) override { append(errors, text); }
+  void DisplayWarningText(const char* text) override { append(warnings, text); }
+  void DisplayGenericWarningText(const char* text) override { append(warnings, text); }
+  void DisplayDebugText(const char*) override {}
+
+  std::vector<std::string> errors;
+  std::vector<std::string> warnings;
+
+ private:
+  static void append(std::vector<std::string>& to, const char* text) {
+    if (text != nullptr && to.size() < 64) to.emplace_back(text);
+  }
+};
+vtkStandardNewMacro(CaptureOutputWindow);
+
+/// VTK's output window, warning switch and logger are global: reads are serialised.
+std::mutex& vtkReadMutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+/// For the lifetime of one read: VTK's messages go to a CaptureOutputWindow, and nothing to
+/// stderr. (VTK 9.1 sends every vtkErrorMacro/vtkWarningMacro both to the output window and
+/// to vtkLogger, i.e. loguru, which prints to stderr; the loguru stderr sink is switched off
+/// meanwhile. vtkLogger has no getter for the stderr level: it is restored to the current
+/// verbosity cutoff, which is the stderr level unless someone added a more verbose sink.)
+class ScopedCapture {
+ public:
+  ScopedCapture() : lock_(vtkReadMutex()) {
+    previous_ = vtkOutputWindow::GetInstance();
+    if (previous_ != nullptr) previous_->Register(nullptr);
+    capture_ = vtkSmartPointer<CaptureOutputWindow>::New();
+    vtkOutputWindow::SetInstance(capture_);
+    previousWarningDisplay_ = vtkObject::GetGlobalWarningDisplay();
+    vtkObject::GlobalWarningDisplayOn();  // messages must reach the capture window
+    previousStderr_ = vtkLogger::GetCurrentVerbosityCutoff();
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+  }
+  ~ScopedCapture() {
+    vtkLogger::SetStderrVerbosity(previousStderr_);
+    vtkObject::SetGlobalWarningDisplay(previousWarningDisplay_);
+    vtkOutputWindow::SetInstance(previous_);
+    if (previous_ != nullptr) previous_->UnRegister(nullptr);
+  }
+  ScopedCapture(const ScopedCapture&) = delete;
+  ScopedCapture& operator=(const ScopedCapture&) = delete;
+
+  /// True when VTK reported an error, or a warning that says a read went wrong (the legacy
+  /// reader's "Error reading binary data!" and vtkImageReader's "File operation failed" for
+  /// short files are only warnings, and the reader returns a half-filled image).
+  bool failed() const {
+    if (!capture_->errors.empty()) return true;
+    for (const auto& w : capture_->warnings) {
+      const std::string text = lower(body(w));
+      if (text.find("error") != std::string::npos || text.find("fail") != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// What VTK said: up to two distinct messages, each on one line. The executive's generic
+  /// "Algorithm ... returned failure for request" is used only when nothing else was said.
+  std::string said() const {
+    std::vector<std::string> picked;
+    auto take = [&](const std::vector<std::string>& from, bool onlyFailures) {
+      for (const auto& m : from) {
+        std::string t = tidy(m);
+        if (t.empty() || t.rfind("Algorithm ", 0) == 0) continue;
+        if (onlyFailures) {
+          const std::string l = lower(t);
+          if (l.find("error") == std::string::npos && l.find("fail") == std::string::npos) continue;
+        }
+        if (std::find(picked.begin(), picked.end(), t) == picked.end()) picked.push_back(t);
+        if (picked.size() == 2) return;
+      }
+    };
+    take(capture_->errors, false);
+    if (picked.size() < 2) take(capture_->warnings, true);
+    if (picked.empty()) take(capture_->warnings, false);  // e.g. NRRD "Unknown type: 'x'"
+    if (picked.empty() && !capture_->errors.empty()) {
+      std::string t = tidy(capture_->errors[0]);
+      if (auto cut = t.find(" for request"); cut != std::string::npos) t.resize(cut);
+      picked.push_back(t);
+    }
+    std::string out;
+    for (const auto& p : picked) out += (out.empty() ? "" : "; ") + p;
+    return out;
+  }
+
+ private:
+  // VTK messages look like "ERROR: In /path/vtkFoo.cxx, line 12\nvtkFoo (0x...): text\n\n"
+  // ("Warning: In", "Generic Warning: In" likewise). body() drops the location line.
+  static std::string body(std::string msg) {
+    const auto nl = msg.find('\n');
+    if (nl != std::string::npos && msg.find(": In ") < nl) msg = msg.substr(nl + 1);
+    return msg;
+  }
+  // The body without the "vtkFoo (0x...): " prefix, on one line, at most 300 characters.
+  static std::string tidy(const std::string& raw) {
+    std::string msg = body(raw);
+    const auto tag = msg.find("): ");
+    const auto paren = msg.find(" (0x");
+    if (tag != std::string::npos && paren != std::string::npos && paren < tag && tag < 100) {
+      msg = msg.substr(tag + 3);
+    }
+    std::string out;
+    for (std::size_t i = 0; i < msg.size();) {
+      const auto c = static_cast<unsigned char>(msg[i]);
+      if (c >= 0x80) {  // keep valid UTF-8 (paths), replace anything else (echoed garbage)
+        const std::size_t len = (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3
+                                : (c & 0xF8) == 0xF0 ? 4 : 0;
+        bool valid = len != 0 && i + len <= msg.size();
+        for (std::size_t k = 1; valid && k < len; ++k) {
+          valid = (static_cast<unsigned char>(msg[i + k]) & 0xC0) == 0x80;
+        }
+        if (valid) {
+          out.append(msg, i, len);
+          i += len;
+        } else {
+          out += '?';
+          ++i;
+        }
+        continue;
+      }
+      char ch = (c < 0x20 || c == 0x7F) ? ' ' : static_cast<char>(c);
+      ++i;
+      if (ch == ' ' && (out.empty() || out.back() == ' ')) continue;
+      out += ch;
+    }
+    while (!out.empty() && out.back() == ' ') out.pop_back();
+    if (out.size() > 300) out = out.substr(0, 300) + "...";
+    return out;
+  }
+
+  std::unique_lock<std::mutex> lock_;
+  vtkOutputWindow* previous_ = nullptr;
+  vtkSmartPointer<CaptureOutputWindow> capture_;
+  int previousWarningDisplay_ = 1;
+  vtkLogger::Verbosity previousStderr_ = vtkLogger::VERBOSITY_INFO;
+};
+
+std::string prefixed(const std::string& where, const std::string& rest) {
+  return where.empty() ? rest : where + ": " + rest;
+}
+
+/// "<where>: <path>: <what>[: what VTK said]"; `printed` is MetaIO's stdout/stderr text, used
+/// when VTK itself said nothing.
+peakcast::Status readFailure(const std::string& where, const std::string& path,
+                             const std::string& what, const ScopedCapture& capture,
+                             const std::string& printed = {}) {
+  std::string msg = prefixed(where, path + ": " + what);
+  std::string said = capture.said();
+  if (said.empty()) said = printed;
+  if (!said.empty()) msg += ": " + said;
+  return peakcast::Status::badInput(msg);
+}
+
+/// A readable name for a legacy VTK dataset type, for the rejection message.
+std::string legacyTypeName(int type) {
+  switch (type) {
+    case VTK_POLY_DATA: return "polydata";
+    case VTK_STRUCTURED_GRID: return "structured grid";
+    case VTK_RECTILINEAR_GRID: return "rectilinear grid";
+    case VTK_UNSTRUCTURED_GRID: return "unstructured grid";
+    case VTK_STRUCTURED_POINTS: return "structured points";
+    case VTK_IMAGE_DATA: return "image data";
+    default: return "unrecognised";
+  }
+}
+
+/// One output channel: component `component` of point-data array `array`, or, when `flat`,
+/// all of the array's values in memory order (tuple-major) as one scalar channel.
+struct ChannelSource {
+  std::string name;
+  vtkDataArray* array = nullptr;
+  int component = 0;
+  bool flat = false;
+};
+
+template <class T>
+void copyStrided(const T* src, std::size_t stride, std::size_t count, float* dst) {
+  for (std::size_t t = 0; t < count; ++t) dst[t] = static_cast<float>(src[t * stride]);
+}
+
+/// Converts `count` values of a channel source to float32, x fastest (VTK's point order).
+void convertChannel(const ChannelSource& s, std::size_t count, float* dst) {
+  vtkDataArray* array = s.array;
+  const int nc = array->GetNumberOfComponents();
+  const std::size_t stride = s.flat ? 1 : std::size_t(nc);
+  const std::size_t first = s.flat ? 0 : std::size_t(s.component);
+  if (array->HasStandardMemoryLayout()) {
+    void* raw = array->GetVoidPointer(0);
+    switch (array->GetDataType()) {
+      vtkTemplateMacro(
+          copyStrided(static_cast<const VTK_TT*>(raw) + first, stride, count, dst); return);
+      default:
+        break;  // VTK_BIT and anything unusual: the generic path below
+    }
+  }
+  for (std::size_t t = 0; t < count; ++t) {
+    const std::size_t i = s.flat ? t / std::size_t(nc) : t;
+    const int c = s.flat ? int(t % std::size_t(nc)) : s.component;
+    dst[t] = static_cast<float>(array->GetComponent(static_cast<vtkIdType>(i), c));
+  }
+}
+
+/// VTK's XML writer stores an unnamed array as "Array 0x<address>": such names are treated as
+/// absent.
+bool isSyntheticName(const std::string& name) {
+  if (name.rfind("Array 0x", 0) != 0 || name.size() == 8) return false;
+  return std::all_of(name.begin() + 8, name.end(),
+                     [](unsigned char c) { return std::isxdigit(c) != 0; });
+}
+
+/// The few NRRD header fields needed to undo vtkNrrdReader's component guess (below).
+struct NrrdAxes {
+  int dimension = 0;
+  std::vector<long long> sizes;
+  double firstSpacing = 0.0;  ///< spacing of the first axis, 0 when the header gives none
+  std::string firstKind;
+};
+
+/// vtkNrrdReader (VTK 9.1) loops forever on a header whose last line has no end of line:
+/// it reads the first 4 MiB, cuts them after the first blank line, reads that up to the first
+/// NUL as a C string, and calls getline until it sees an empty line, which it never does
+/// once getline fails at the end without clearing the line. Says whether `path` would do so.
+bool nrrdHeaderWouldHang(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string buf(0x400000 - 1, '\0');
+  in.read(buf.data(), std::streamsize(buf.size()));
+  buf.resize(static_cast<std::size_t>(in.gcount()));
+  for (std::size_t i = 1; i < buf.size(); ++i) {  // VTK starts its search at offset 1
+    if (buf[i] != '\n') continue;
+    if (i + 1 < buf.size() && buf[i + 1] == '\n') {
+      buf.resize(i + 2);
+      break;
+    }
+    if (i + 2 < buf.size() && buf[i + 1] == '\r' && buf[i + 2] == '\n') {
+      buf.resize(i + 3);
+      break;
+    }
+  }
+  if (auto nul = buf.find('\0'); nul != std::string::npos) buf.resize(nul);
+  return !buf.empty() && buf.back() != '\n';
+}
+
+/// MetaIO (inside vtkMetaImageReader) prints its complaints to std::cout / std::cerr rather
+/// than through VTK. While one of these lives, both go to a buffer (reads are serialised by
+/// vtkReadMutex; other threads' output to these streams in that window is captured too).
+class ScopedStdCapture {
+ public:
+  ScopedStdCapture() : out_(std::cout.rdbuf(buffer_.rdbuf())), err_(std::cerr.rdbuf(buffer_.rdbuf())) {}
+  ~ScopedStdCapture() {
+    std::cout.rdbuf(out_);
+    std::cerr.rdbuf(err_);
+  }
+  ScopedStdCapture(const ScopedStdCapture&) = delete;
+  ScopedStdCapture& operator=(const ScopedStdCapture&) = delete;
+  /// True when MetaIO printed a complaint. A short data section only makes it print
+  /// "M_ReadElementsData: data not read completely" (or "Uncompress failed"): vtkMetaImageReader
+  /// reports nothing and returns a zero-filled image.
+  bool complained() const {
+    const std::string text = lower(buffer_.str());
+    for (const char* word : {"fail", "error", "cannot", "not read", "not defined"}) {
+      if (text.find(word) != std::string::npos) return true;
+    }
+    return false;
+  }
+
+  /// What was printed, on one line ("; " between lines), at most 200 characters.
+  std::string firstLine() const {
+    std::string text;
+    std::istringstream lines(buffer_.str());
+    std::string line;
+    while (std::getline(lines, line)) {
+      const auto a = line.find_first_not_of(" \t\r");
+      if (a == std::string::npos) continue;
+      const auto b = line.find_last_not_of(" \t\r");
+      text += (text.empty() ? "" : "; ") + line.substr(a, b - a + 1);
+    }
+    if (text.size() > 200) text = text.substr(0, 200) + "...";
+    return text;
+  }
+
+ private:
+  std::ostringstream buffer_;
+  std::streambuf* out_;
+  std::streambuf* err_;
+};
+
+std::vector<std::string> splitWords(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+NrrdAxes readNrrdAxes(const std::string& path) {
+  NrrdAxes axes;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t bytes = 0;
+  while (std::getline(in, line) && bytes < (1u << 20)) {
+    bytes += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) break;  // end of the header
+    const auto delim = line.find(": ");
+    if (line[0] == '#' || delim == std::string::npos) continue;
+    const std::string field = line.substr(0, delim);
+    const std::string value = line.substr(delim + 2);
+    const auto words = splitWords(value);
+    try {
+      if (field == "dimension") {
+        axes.dimension = std::stoi(value);
+      } else if (field == "sizes") {
+        axes.sizes.clear();
+        for (const auto& w : words) axes.sizes.push_back(std::stoll(w));
+      } else if (field == "spacings" && !words.empty()) {
+        const double sp = std::stod(words[0]);
+        if (std::isfinite(sp) && sp > 0) axes.firstSpacing = sp;
+      } else if (field == "space directions" && !words.empty() && words[0] != "none") {
+        // "(a,b,c)": the first axis's step; only its length is used (axis-aligned volumes).
+        std::string v = words[0];
+        for (char& c : v) {
+          if (c == '(' || c == ')' || c == ',') c = ' ';
+        }
+        double sq = 0.0;
+        for (const auto& w : splitWords(v)) sq += std::stod(w) * std::stod(w);
+        if (std::isfinite(sq) && sq > 0) axes.firstSpacing = std::sqrt(sq);
+      } else if (field == "kinds" && !words.empty()) {
+        axes.firstKind = lower(words[0]);
+      }
+    } catch (const std::exception&) {
+      // A malformed field: leave it unset; vtkNrrdReader reports what it makes of it.
+    }
+  }
+  return axes;
+}
+
+/// vtkErrorCode::GetStringFromErrorCode lives in VTK::CommonMisc, which peakcast does not link.
+std::string errorCodeText(unsigned long code) {
+  switch (code) {
+    case vtkErrorCode::FileNotFoundError: return "file not found";
+    case vtkErrorCode::CannotOpenFileError: return "cannot open file";
+    case vtkErrorCode::UnrecognizedFileTypeError: return "unrecognized file type";
+    case vtkErrorCode::PrematureEndOfFileError: return "premature end of file; truncated?";
+    case vtkErrorCode::FileFormatError: return "file format error";
+    case vtkErrorCode::NoFileNameError: return "no file name";
+    case vtkErrorCode::OutOfDiskSpaceError: return "out of disk space";
+    default: return "error code " + std::to_string(code);
+  }
+}
+
+enum class Format { kXml, kLegacy, kNrrd, kMeta };
+
+}  // namespace
+
+namespace peakcast::io {
+
+Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::string>& channels,
+                               const std::string& where) {
+  namespace fs = std::filesystem;
+  const std::string ext = lower(fs::path(path).extension().string());
+  Format format;
+  if (ext == ".vti") {
+    format = Format::kXml;
+  } else if (ext == ".vtk") {
+    format = Format::kLegacy;
+  } else if (ext == ".nrrd" || ext == ".nhdr") {
+    format = Format::kNrrd;
+  } else if (ext == ".mha" || ext == ".mhd") {
+    format = Format::kMeta;
+  } else {
+    return Status::badInput(prefixed(
+        where, path + ": unknown volume extension '" + ext +
+                   "' (expected .vti, .vtk, .nrrd, .nhdr, .mha or .mhd)"));
+  }
+
+  {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      if (fs::exists(path, ec)) return Status::badInput(prefixed(where, path + ": not a regular file"));
+      return Status::badInput(prefixed(where, path + ": no such file"));
+    }
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) return Status::badInput(prefixed(where, path + ": cannot open for reading"));
+  }
+
+  ScopedCapture capture;
+  std::optional<ScopedStdCapture> stdCapture;  // MetaImage only
+  vtkSmartPointer<vtkAlgorithm> reader;
+  // Formats without array names: the readers invent one ("ImageFile", "MetaImage"); such
+  // arrays are named as unnamed ones are ("value").
+  bool formatHasNames = true;
+
+  switch (format) {
+    case Format::kXml: {
+      auto r = vtkSmartPointer<vtkXMLImageDataReader>::New();
+      if (!r->CanReadFile(path.c_str())) {
+        return readFailure(where, path, "not a VTK XML image data (.vti) file", capture);
+      }
+      r->SetFileName(path.c_str());
+      reader = r;
+      break;
+    }
+    case Format::kLegacy: {
+      auto probe = vtkSmartPointer<vtkDataSetReader>::New();
+      probe->SetFileName(path.c_str());
+      const int type = probe->ReadOutputType();
+      if (type < 0) {
+        return readFailure(where, path, "not a legacy VTK file", capture);
+      }
+      if (type != VTK_STRUCTURED_POINTS && type != VTK_IMAGE_DATA) {
+        return Status::badInput(prefixed(
+            where, path + ": legacy VTK dataset is " + legacyTypeName(type) +
+                       "; only structured points (image data) can be read as a volume"));
+      }
+      auto r = vtkSmartPointer<vtkStructuredPointsReader>::New();
+      r->SetFileName(path.c_str());
+      // Without these the legacy reader keeps only the first array of each attribute kind.
+      r->ReadAllScalarsOn();
+      r->ReadAllVectorsOn();
+      r->ReadAllNormalsOn();
+      r->ReadAllTensorsOn();
+      r->ReadAllColorScalarsOn();
+      r->ReadAllTCoordsOn();
+      r->ReadAllFieldsOn();
+      reader = r;
+      break;
+    }
+    case Format::kNrrd: {
+      auto r = vtkSmartPointer<vtkNrrdReader>::New();
+      if (!r->CanReadFile(path.c_str())) {
+        return readFailure(where, path, "not a NRRD file", capture);
+      }
+      if (nrrdHeaderWouldHang(path)) {
+        return Status::badInput(prefixed(
+            where, path + ": NRRD header is incomplete or malformed (it must be text ending "
+                          "with a newline, then a blank line before any data)"));
+      }
+      r->SetFileName(path.c_str());
+      reader = r;
+      formatHasNames = false;
+      break;
+    }
+    case Format::kMeta: {
+      auto r = vtkSmartPointer<vtkMetaImageReader>::New();
+      stdCapture.emplace();
+      if (!r->CanReadFile(path.c_str())) {
+        return readFailure(where, path, "not a MetaImage file", capture, stdCapture->firstLine());
+      }
+      r->SetFileName(path.c_str());
+      reader = r;
+      formatHasNames = false;
+      break;
+    }
+  }
+
+  reader->Update();
+  const std::string printed = stdCapture ? stdCapture->firstLine() : std::string();
+  const bool metaComplained = stdCapture && stdCapture->complained();
+  stdCapture.reset();
+  if (capture.failed() || metaComplained) {
+    return readFailure(where, path, "VTK could not read the file", capture, printed);
+  }
+  if (reader->GetErrorCode() != vtkErrorCode::NoError) {
+    return readFailure(where, path,
+                       "VTK could not read the file (" + errorCodeText(reader->GetErrorCode()) + ")",
+                       capture, printed);
+  }
+  vtkImageData* image = vtkImageData::SafeDownCast(reader->GetOutputDataObject(0));
+  if (image == nullptr) {
+    return readFailure(where, path, "VTK produced no image data", capture, printed);
+  }
+
+  int extent[6];
+  image->GetExtent(extent);
+  glm::ivec3 dims(extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
+                  extent[5] - extent[4] + 1);
+  double sp[3], org[3];
+  image->GetSpacing(sp);
+  image->GetOrigin(org);
+  // The first node is at origin + extent_min·spacing (VTK extents need not start at 0). Any
+  // direction matrix (vtkImageData::GetDirectionMatrix) is ignored: peakcast volumes are
+  // axis-aligned.
+  glm::dvec3 spacing(sp[0], sp[1], sp[2]);
+  const glm::dvec3 origin(org[0] + extent[0] * sp[0], org[1] + extent[2] * sp[1],
+                          org[2] + extent[4] * sp[2]);
+
+  vtkPointData* pd = image->GetPointData();
+  const int numArrays = pd != nullptr ? pd->GetNumberOfArrays() : 0;
+
+  // vtkNrrdReader guesses that a fastest axis of 9 or fewer samples holds vector components
+  // (sizes "5 4 3" become a 4×3×1 image of 5-component tuples, the first axis's spacing
+  // dropped). For a 3-dimensional NRRD whose first axis is not declared a vector kind, undo
+  // the guess: the tuples are stored x fastest, so the array read flat is the scalar volume.
+  vtkDataArray* nrrdFlat = nullptr;
+  if (format == Format::kNrrd && numArrays == 1 && pd->GetArray(0) != nullptr) {
+    const NrrdAxes axes = readNrrdAxes(path);
+    vtkDataArray* scalars = pd->GetArray(0);
+    const int nc = scalars->GetNumberOfComponents();
+    const bool spatialKind = axes.firstKind.empty() || axes.firstKind == "domain" ||
+                             axes.firstKind == "space" || axes.firstKind == "???" ||
+                             axes.firstKind == "none";
+    if (axes.dimension == 3 && axes.sizes.size() == 3 && nc > 1 && axes.sizes[0] == nc &&
+        axes.sizes[1] == dims.x && axes.sizes[2] == dims.y && dims.z == 1 && spatialKind) {
+      dims = glm::ivec3(nc, dims.x, dims.y);
+      spacing = glm::dvec3(axes.firstSpacing > 0 ? axes.firstSpacing : 1.0, sp[0], sp[1]);
+      nrrdFlat = scalars;
+    }
+  }
+
+  if (Status st = validateGeometry(dims, spacing, origin, prefixed(where, path)); !st) return st;
+
+  // Array names: the file's, or "value", "value1", ... for unnamed arrays (avoiding the names
+  // of named ones). Channel names: the array name, or "name[c]" per component. Should two
+  // channels end up with one name, the first in file order wins.
+  std::vector<std::pair<vtkDataArray*, std::string>> arrays;
+  std::set<std::string> arrayNames;
+  for (int a = 0; a < numArrays; ++a) {
+    vtkDataArray* array = pd->GetArray(a);  // null for non-numeric (string, variant) arrays
+    if (array == nullptr || array->GetNumberOfComponents() < 1) continue;
+    const char* rawName = array->GetName();
+    std::string name = (formatHasNames && rawName != nullptr) ? std::string(rawName) : "";
+    if (isSyntheticName(name)) name.clear();
+    if (!name.empty()) arrayNames.insert(name);
+    arrays.emplace_back(array, name);
+  }
+  int unnamed = 0;
+  for (auto& [array, name] : arrays) {
+    while (name.empty()) {
+      std::string n = unnamed == 0 ? std::string("value") : "value" + std::to_string(unnamed);
+      ++unnamed;
+      if (arrayNames.insert(n).second) name = n;
+    }
+  }
+  std::vector<ChannelSource> sources;
+  std::set<std::string> channelNames;
+  for (const auto& [array, name] : arrays) {
+    const int nc = array->GetNumberOfComponents();
+    if (nc == 1 || array == nrrdFlat) {
+      if (channelNames.insert(name).second) sources.push_back({name, array, 0, array == nrrdFlat});
+    } else {
+      for (int c = 0; c < nc; ++c) {
+        std::string cname = name + "[" + std::to_string(c) + "]";
+        if (channelNames.insert(cname).second) sources.push_back({cname, array, c, false});
+      }
+    }
+  }
+  if (sources.empty()) {
+    return Status::badInput(prefixed(where, path + ": no point-data arrays (nothing to load)"));
+  }
+
+  std::vector<const ChannelSource*> selected;
+  if (channels.empty()) {
+    for (const auto& s : sources) selected.push_back(&s);
+  } else {
+    std::set<std::string> seen;
+    for (const auto& want : channels) {
+      if (!seen.insert(want).second) continue;
+      auto it = std::find_if(sources.begin(), sources.end(),
+                             [&](const ChannelSource& s) { return s.name == want; });
+      if (it == sources.end()) {
+        std::string list;
+        for (const auto& s : sources) list += (list.empty() ? "" : ", ") + s.name;
+        return Status::badInput(
+            prefixed(where, "channel '" + want + "' not in " + path + "; it has: " + list));
+      }
+      selected.push_back(&*it);
+    }
+  }
+
+  Volume volume;
+  volume.dims = dims;
+  volume.spacing = spacing;
+  volume.origin = origin;
+  volume.source = path;
+  const std::uint64_t n = volume.nodeCount();
+  for (const ChannelSource* s : selected) {
+    const std::uint64_t have =
+        std::uint64_t(s->array->GetNumberOfTuples()) *
+        (s->flat ? std::uint64_t(s->array->GetNumberOfComponents()) : std::uint64_t(1));
+    if (have != n) {
+      return Status::badInput(prefixed(
+          where, path + ": array '" + s->name + "' has " + std::to_string(have) +
+                     " values, expected " + std::to_string(n) + " (" + std::to_string(dims.x) +
+                     "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z) +
+                     "); the file may be truncated"));
+    }
+    Channel ch;
+    ch.name = s->name;
+    ch.kind = FieldKind::kGrid;
+    ch.data.resize(static_cast<std::size_t>(n));
+    convertChannel(*s, static_cast<std::size_t>(n), ch.data.data());
+    sanitizeChannel(ch);
+    volume.channels.push_back(std::move(ch));
+  }
+  return volume;
+}
+
+}  // namespace peakcast::io
