@@ -2,6 +2,7 @@
 // Every field is written into the output metadata (STYLE.md "Modes are pluggable").
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -45,6 +46,9 @@ struct RenderOptions {
   double ert = 0.0;                 ///< early-termination threshold on T, in [0, 1); 0 = off
   Precision precision = Precision::kDouble;
   glm::dvec3 background{0.0};       ///< composited behind the volume, each in [0, 1]
+  /// n_max of §14.2: the most TF-space samples one segment may take (chord and quadrature
+  /// modes). Hits are counted in the stats and warned about.
+  std::int64_t maxTfSamples = std::int64_t(1) << 16;
   int threads = 0;                  ///< 0: all hardware threads
   int tileSize = 16;                ///< tile edge in pixels, ≥ 1
 };

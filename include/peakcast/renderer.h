@@ -15,7 +15,10 @@ struct RenderStats {
   std::uint64_t segments = 0;     ///< segments marched
   std::uint64_t samples = 0;      ///< TF classifications
   std::uint64_t terminatedEarly = 0;  ///< rays stopped by ERT (T ≤ ε) before t_out
-  double wallSeconds = 0.0;       ///< render only (no loading, no writing)
+  std::uint64_t tfSampleCapHits = 0;  ///< segments whose TF-space samples hit max_tf_samples
+  std::uint64_t raysCapped = 0;       ///< rays with at least one such segment
+  double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
+  double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;
   int threads = 0;                ///< threads actually used
 };

@@ -73,6 +73,9 @@ struct LobesTf {
 using TransferFunction = std::variant<TextureTf, LobesTf>;
 
 int tfDims(const TransferFunction& tf);
+/// W_m of axis m: the texture resolution, or the effective resolution W_eff of an analytic
+/// TF (§1.3). Used to turn Δs into TF-space steps and for §11.2's δ_m = 1/W_m.
+int tfAxisResolution(const TransferFunction& tf, int m);
 /// True when the TF's alpha is zero everywhere (I10; every mode returns the background).
 bool tfIsEmpty(const TransferFunction& tf);
 

@@ -85,6 +85,9 @@ Json statsJson(const RenderStats& s) {
               {"segments", s.segments},
               {"samples", s.samples},
               {"rays_terminated_early", s.terminatedEarly},
+              {"tf_sample_cap_hits", s.tfSampleCapHits},
+              {"rays_capped", s.raysCapped},
+              {"table_seconds", s.tableSeconds},
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},
               {"threads", s.threads}};
@@ -143,6 +146,10 @@ int runRender(const RenderArgs& args) {
   RenderStats stats;
   Expected<Film> film = peakcast::render(scene, &stats);
   if (!film) return fail(film.status());
+  if (stats.tfSampleCapHits > 0)
+    std::cerr << "peakcast: warning: " << stats.tfSampleCapHits << " segments on " << stats.raysCapped
+              << " rays hit max_tf_samples = " << scene.render.maxTfSamples
+              << " TF samples; those segments are under-sampled in TF space (raise render.max_tf_samples or Δs)\n";
 
   const auto writeStart = std::chrono::steady_clock::now();
   const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));
@@ -153,7 +160,9 @@ int runRender(const RenderArgs& args) {
   record["scene_hash"] = loaded->hash;
   record["scene"] = loaded->resolved;
   record["stats"] = statsJson(stats);
-  record["timings"] = {{"load_seconds", loaded->loadSeconds}, {"render_seconds", stats.wallSeconds}};
+  record["timings"] = {{"load_seconds", loaded->loadSeconds},
+                       {"table_seconds", stats.tableSeconds},
+                       {"render_seconds", stats.wallSeconds}};
   record["sanitized_voxels"] = sanitizeJson(*scene.volume);
   record["outputs"] = {{"exr", out}, {"png", png.empty() ? Json() : Json(png)}, {"stats", side}};
   record["aovs"] = {{"Z", "ray parameter t (world units from the ray origin) of the first contribution; +inf where none"},
@@ -163,7 +172,10 @@ int runRender(const RenderArgs& args) {
                                           {"scene_hash", loaded->hash},
                                           {"version", PEAKCAST_VERSION},
                                           {"mode", std::string(modeName(scene.render.mode))},
-                                          {"stats", statsJson(stats).dump()}};
+                                          {"stats", statsJson(stats).dump()},
+                                          {"timings", Json{{"load_seconds", loaded->loadSeconds},
+                                                           {"table_seconds", stats.tableSeconds},
+                                                           {"render_seconds", stats.wallSeconds}}.dump()}};
   io::AtomicOutputs outputs;
   if (Status s = io::writeExr(*film, outputs.add(out), meta); !s) return fail(s);
   if (!png.empty())

@@ -6,17 +6,26 @@
 
 #include "core/opacity.h"
 #include "integrators/segment.h"
+#include "peakcast/scene.h"
+#include "peakcast/status.h"
 
 namespace peakcast {
 
 struct Postclass {
   static constexpr std::string_view kName = "postclass";
 
+  /// No tables: postclass classifies every sample on the fly.
+  struct Tables {};
+  template <class Tf>
+  static Expected<Tables> buildTables(const Scene&, const Tf&) {
+    return Tables{};
+  }
+
   /// (S4): tag point t* = t1 (`back`, first order) or (t0 + t1)/2 (`mid`, second order);
   /// α_seg = corr(a(f(R(t*))), ℓ), C_seg = α_seg·c, shaded at R(t*). With `back` the sample is
   /// the segment's back breakpoint, shared with the next segment's front.
   template <class L, class Tf>
-  static SegmentResult<L> integrate(Segment<L, Tf>& seg) {
+  static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
     auto& ctx = seg.ctx();
     L tStar;
     L mid[kMaxTfDims];

@@ -1,5 +1,14 @@
 // peakcast — the one list that maps mode names to integrator types (STYLE.md). The renderer
 // dispatches once per render, never per sample.
+//
+// A mode is a struct with
+//   static constexpr std::string_view kName;          // as in modes.h
+//   struct Tables;                                     // what it precomputes (may be empty)
+//   template <class Tf> static Expected<Tables> buildTables(const Scene&, const Tf&);
+//   template <class L, class Tf> static SegmentResult<L> integrate(Segment<L, Tf>&, const Tables&);
+// buildTables runs once per render, before any ray, and only for the mode in use, so a scene
+// never pays for a table it does not need. Adding a mode: its file, one line here, one entry
+// in modes.h, its tests.
 #pragma once
 
 #include <utility>

@@ -1,6 +1,8 @@
 // peakcast — the segment: the unit every mode integrates (ALGORITHMS.md §1.4, DESIGN.md).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "core/vec.h"
@@ -32,6 +34,18 @@ struct RayContext {
   L dtRef;
   const RenderOptions& options;
   std::uint64_t samples = 0;  ///< TF classifications on this ray
+  std::uint64_t capHits = 0;  ///< segments whose TF-space sample count hit max_tf_samples
+
+  /// n = max(1, ⌈x⌉) capped at max_tf_samples (§14.2); a cap hit is counted, never silent.
+  std::int64_t tfSampleCount(L x) {
+    using std::ceil;
+    const double n = std::max(1.0, double(ceil(x)));
+    if (!(n <= double(options.maxTfSamples))) {  // also catches NaN
+      ++capHits;
+      return options.maxTfSamples;
+    }
+    return std::int64_t(n);
+  }
 
   Vec3<L> position(L t) const { return origin + dir * t; }
 

@@ -286,6 +286,7 @@ struct SceneParser {
     r.precision = o.choice("precision", {"double", "float"}, std::string("double")) == "double" ? Precision::kDouble
                                                                                            : Precision::kFloat;
     r.background = o.vec3("background", glm::dvec3(0.0));
+    r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));
     r.tileSize = int(o.integer("tile", 16, 1, 1 << 16));
     o.finish();

@@ -51,6 +51,7 @@ struct PixelResult {
   L depth = std::numeric_limits<L>::infinity();
   std::uint64_t segments = 0;
   std::uint64_t samples = 0;
+  std::uint64_t capHits = 0;
   bool hit = false;
   bool terminatedEarly = false;
 };
@@ -59,8 +60,8 @@ struct PixelResult {
 /// (S3): C ← C + T·C_seg, T ← T·(1 − α_seg); α_seg = 0 is an exact no-op; stops when T ≤ ε_ert
 /// and still adds T·B.
 template <class ModeT, class L, class Tf>
-PixelResult<L> marchRay(RayContext<L, Tf>& ctx, double tIn, double tOut, double dt,
-                        const Vec3<L>& background) {
+PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& tables, double tIn,
+                        double tOut, double dt, const Vec3<L>& background) {
   PixelResult<L> px;
   std::int64_t kFirst, kLast;
   latticeRange(tIn, tOut, dt, kFirst, kLast);
@@ -88,7 +89,7 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, double tIn, double tOut, double 
     const L t1 = breakpoint(i + 1);
     const bool last = i + 1 == nSegments;
     Segment<L, Tf> seg(ctx, t0, t1, last, front, haveFront, back, haveBack);
-    const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg);
+    const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, tables);
     ++px.segments;
     // Slide the breakpoint cache: this segment's back is the next one's front.
     std::swap(front, back);
@@ -107,6 +108,7 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, double tIn, double tOut, double 
   px.rgb = C + background * T;
   px.alpha = L(1) - T;
   px.samples = ctx.samples;
+  px.capHits = ctx.capHits;
   return px;
 }
 

@@ -24,7 +24,8 @@ namespace {
 constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
 struct TileCounters {
-  std::uint64_t rays = 0, raysHit = 0, segments = 0, samples = 0, terminated = 0;
+  std::uint64_t rays = 0, raysHit = 0, segments = 0, samples = 0, terminated = 0, capHits = 0,
+                raysCapped = 0;
 };
 
 struct RenderSetup {
@@ -36,7 +37,7 @@ struct RenderSetup {
 };
 
 template <class ModeT, class L, class Tf>
-void renderTile(const RenderSetup& s, const Tf& tf, int x0, int y0, int x1, int y1, Film& film,
+void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, int x0, int y0, int x1, int y1, Film& film,
                 TileCounters& counters) {
   const Camera& cam = s.scene.camera;
   const RenderOptions& opt = s.scene.render;
@@ -53,11 +54,13 @@ void renderTile(const RenderSetup& s, const Tf& tf, int x0, int y0, int x1, int 
       if (clipRay(o, d, s.boxLo, s.boxHi, tIn, tOut)) {
         RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
                               L(s.dtRef), opt};
-        px = marchRay<ModeT, L, Tf>(ctx, tIn, tOut, opt.dt, background);
+        px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background);
         ++counters.raysHit;
         counters.segments += px.segments;
         counters.samples += px.samples;
         counters.terminated += px.terminatedEarly ? 1 : 0;
+        counters.capHits += px.capHits;
+        counters.raysCapped += px.capHits ? 1 : 0;
       } else {
         // A miss is pure background (§1.4), in the lane's precision like every other pixel,
         // so an empty TF gives the same bits on hits and misses (I10).
@@ -74,14 +77,14 @@ void renderTile(const RenderSetup& s, const Tf& tf, int x0, int y0, int x1, int 
 }
 
 template <class ModeT, class L, class Tf>
-void renderAll(const RenderSetup& s, const Tf& tf, Film& film, std::vector<TileCounters>& tiles,
+void renderAll(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, Film& film, std::vector<TileCounters>& tiles,
                int tileSize, int tilesX, int tilesY) {
   tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int t = r.begin(); t != r.end(); ++t) {
                         const int tx = t % tilesX, ty = t / tilesX;
                         const int x0 = tx * tileSize, y0 = ty * tileSize;
-                        renderTile<ModeT, L, Tf>(s, tf, x0, y0, std::min(x0 + tileSize, film.width),
+                        renderTile<ModeT, L, Tf>(s, tf, tables, x0, y0, std::min(x0 + tileSize, film.width),
                                                  std::min(y0 + tileSize, film.height), film, tiles[t]);
                       }
                     });
@@ -116,22 +119,33 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
 
   const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   tbb::task_arena arena(threads);
-  const auto start = std::chrono::steady_clock::now();
+  Status tableStatus;
+  double tableSeconds = 0.0, seconds = 0.0;
   arena.execute([&] {
     dispatchMode(opt.mode, [&](auto mode) {
       using ModeT = decltype(mode);
       std::visit(
           [&](const auto& tf) {
             using Tf = std::decay_t<decltype(tf)>;
+            // Tables are built eagerly and deterministically before any ray (§14.5).
+            const auto t0 = std::chrono::steady_clock::now();
+            Expected<typename ModeT::Tables> tables = ModeT::buildTables(scene, tf);
+            const auto t1 = std::chrono::steady_clock::now();
+            tableSeconds = std::chrono::duration<double>(t1 - t0).count();
+            if (!tables) {
+              tableStatus = tables.status();
+              return;
+            }
             if (opt.precision == Precision::kDouble)
-              renderAll<ModeT, double, Tf>(setup, tf, film, tiles, tile, tilesX, tilesY);
+              renderAll<ModeT, double, Tf>(setup, tf, *tables, film, tiles, tile, tilesX, tilesY);
             else
-              renderAll<ModeT, float, Tf>(setup, tf, film, tiles, tile, tilesX, tilesY);
+              renderAll<ModeT, float, Tf>(setup, tf, *tables, film, tiles, tile, tilesX, tilesY);
+            seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
           },
           scene.tf);
     });
   });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!tableStatus) return tableStatus;
 
   if (stats) {
     RenderStats st;
@@ -141,7 +155,10 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
       st.segments += t.segments;
       st.samples += t.samples;
       st.terminatedEarly += t.terminated;
+      st.tfSampleCapHits += t.capHits;
+      st.raysCapped += t.raysCapped;
     }
+    st.tableSeconds = tableSeconds;
     st.wallSeconds = seconds;
     st.samplesPerSecond = seconds > 0.0 ? double(st.samples) / seconds : 0.0;
     st.threads = threads;

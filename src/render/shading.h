@@ -76,11 +76,6 @@ class Shader {
     return c;
   }
 
-  static double tfAxisResolution(const TransferFunction& tf, int m) {
-    if (const auto* t = std::get_if<TextureTf>(&tf)) return t->res[m];
-    return std::get<LobesTf>(tf).effectiveRes;
-  }
-
  private:
   template <class L, class Tf>
   Vec3<L> selectGradient(const Tf& tf, const Vec3<L>& p, const L* u) const {

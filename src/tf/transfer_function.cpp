@@ -24,6 +24,11 @@ int tfDims(const TransferFunction& tf) {
   return std::visit([](const auto& t) { return t.dims; }, tf);
 }
 
+int tfAxisResolution(const TransferFunction& tf, int m) {
+  if (const auto* t = std::get_if<TextureTf>(&tf)) return t->res[m];
+  return std::get<LobesTf>(tf).effectiveRes;
+}
+
 bool tfIsEmpty(const TransferFunction& tf) {
   if (const auto* t = std::get_if<TextureTf>(&tf)) {
     for (std::size_t i = 3; i < t->texels.size(); i += 4)
