@@ -3,7 +3,10 @@
 add_library(peakcast_core STATIC
   core/modes.cpp
   volume/volume.cpp
+  volume/gradient_magnitude.cpp
   tf/transfer_function.cpp
+  tf/preint_table.cpp
+  tf/vtk_colormap.cpp
   render/camera.cpp
   render/options.cpp
   render/film.cpp
@@ -18,14 +21,16 @@ target_compile_definitions(peakcast_core PUBLIC PEAKCAST_VERSION="${PROJECT_VERS
 add_library(peakcast_io STATIC
   io/json_reader.cpp
   io/scene_io.cpp
+  io/paraview_preset.cpp
   io/raw_reader.cpp
   io/vtk_reader.cpp
   io/image_io.cpp
   io/atomic_file.cpp
+  io/histogram.cpp
 )
 target_link_libraries(peakcast_io PUBLIC peakcast_core nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO OpenEXR::OpenEXR
   PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::CommonDataModel VTK::CommonCore)
 
-add_executable(peakcast cli/main.cpp cli/commands.cpp)
+add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)

@@ -10,6 +10,10 @@ namespace peakcast {
 
 enum class Mode {
   kPostclass,
+  kPreclass,
+  kPreint,
+  kChordIntegrate,
+  kPreintBox,
 };
 
 struct ModeInfo {
@@ -19,10 +23,16 @@ struct ModeInfo {
 };
 
 /// Every implemented mode, in the order of DESIGN.md's table.
-inline constexpr std::array<ModeInfo, 1> kModes = {{
+inline constexpr ModeInfo kModes[] = {
     {Mode::kPostclass, "postclass",
      "Riemann sum of postclassified samples with opacity correction (ALGORITHMS.md §2)"},
-}};
+    {Mode::kPreclass, "preclass", "classify at the nodes, interpolate the classified field (§2)"},
+    {Mode::kPreint, "preint",
+     "1D preintegration: (C, α) table over (s_f, s_b), or the exact segment quadrature (§3)"},
+    {Mode::kChordIntegrate, "chord-integrate",
+     "integrate colour and opacity along the TF-space chord (§4)"},
+    {Mode::kPreintBox, "preint-box", "simplified Kraus-style box integral over the endpoints' TF-space hull (§5)"},
+};
 
 /// Name of a mode as used in files and on the command line.
 std::string_view modeName(Mode mode);

@@ -20,6 +20,10 @@ enum class TagRule { kBack, kMid };
 /// (an uncorrected Riemann sum, for comparison with renderers that do not correct).
 enum class OpacityCorrection { kExact, kPow, kNone };
 enum class Precision { kDouble, kFloat };
+/// Whose per-step opacity rule to apply (`render.opacity_law`): peakcast's own (§1.5) or a
+/// peer renderer's, for validating that renderer's images (src/core/opacity.h cites each).
+enum class OpacityLawKind { kNative, kVtk, kOspray, kVoreen, kInviwo };
+const char* opacityLawName(OpacityLawKind k);
 
 const char* tagRuleName(TagRule r);
 const char* opacityCorrectionName(OpacityCorrection c);
@@ -34,6 +38,44 @@ struct ShadingOptions {
   double ka = 0.2, kd = 0.8, ks = 0.2, shininess = 32.0;
 };
 
+/// `preint` options (`render.preint`, ALGORITHMS.md §3). `table` (default, C9) looks the
+/// segment up in a (C, α) table over (s_f, s_b) built once for ℓ = Δt; `exact` evaluates §3.2's
+/// quadrature per segment with K = max(1, ⌈|s_b − s_f|·W/Δs⌉) ≤ max_tf_samples.
+enum class PreintVariant { kTable, kExact };
+/// Colour rule of the table (§3.1): `full` (S6, self-attenuation included, default); `engel`
+/// and `engel-clamped` (S7 C_E, unclamped / clamped per channel to α); `normalised` (S7 C_N).
+/// The approximations are built from integral functions and clamp a ≤ 1 − 10⁻⁶.
+enum class PreintColor { kFull, kEngel, kEngelClamped, kNormalised };
+/// Table lookup at x = s_f(W_pi − 1), y = s_b(W_pi − 1): bilinear (default) or nearest node.
+enum class PreintLookup { kBilinear, kNearest };
+/// Construction of a `full` table (§3.3): `sliding` (exact incremental van Herk/Gil–Werman
+/// windows, O(W_pi² q), default) or `brute-force` (one quadrature per entry, O(W_pi³ q)).
+enum class PreintBuilder { kSliding, kBruteForce };
+
+inline const char* preintVariantName(PreintVariant v) { return v == PreintVariant::kTable ? "table" : "exact"; }
+inline const char* preintColorName(PreintColor c) {
+  switch (c) {
+    case PreintColor::kFull: return "full";
+    case PreintColor::kEngel: return "engel";
+    case PreintColor::kEngelClamped: return "engel-clamped";
+    case PreintColor::kNormalised: return "normalised";
+  }
+  return "?";
+}
+inline const char* preintLookupName(PreintLookup l) { return l == PreintLookup::kBilinear ? "bilinear" : "nearest"; }
+inline const char* preintBuilderName(PreintBuilder b) { return b == PreintBuilder::kSliding ? "sliding" : "brute-force"; }
+
+struct PreintOptions {
+  PreintVariant variant = PreintVariant::kTable;
+  PreintColor color = PreintColor::kFull;
+  PreintLookup lookup = PreintLookup::kBilinear;
+  PreintBuilder builder = PreintBuilder::kSliding;
+  /// W_pi ≥ 2; default: the 1-D TF's W (W_eff for analytic TFs), at least 2.
+  std::optional<int> resolution;
+  /// q ≥ 1 sub-steps per table cell; default max(1, ⌈4W/(W_pi − 1)⌉).
+  std::optional<int> substeps;
+};
+
 struct RenderOptions {
   Mode mode = Mode::kPostclass;
   double dt = 1.0;                  ///< world-space step Δt, > 0
@@ -42,7 +84,11 @@ struct RenderOptions {
   std::optional<int> tfRes;         ///< overrides the TF resolution W where the TF has one
   TagRule tagRule = TagRule::kBack;
   OpacityCorrection correction = OpacityCorrection::kExact;
+  OpacityLawKind opacityLaw = OpacityLawKind::kNative;
+  double vtkUnitDistance = 1.0;    ///< `vtk` law: ScalarOpacityUnitDistance, world units, > 0
+  double osprayDensityScale = 1.0; ///< `ospray` law: densityScale, > 0
   ShadingOptions shading;
+  PreintOptions preint;             ///< `preint` only (§3)
   double ert = 0.0;                 ///< early-termination threshold on T, in [0, 1); 0 = off
   Precision precision = Precision::kDouble;
   glm::dvec3 background{0.0};       ///< composited behind the volume, each in [0, 1]

@@ -15,13 +15,42 @@ namespace peakcast {
 
 inline constexpr int kMaxTfDims = 4;
 
-/// One TF-space axis: a channel mapped to [0,1] by clamp((f − lo)/(hi − lo), 0, 1) after
-/// interpolation; lo = hi maps to 0 (§1.2 [S]).
+/// What a TF-space axis measures (§11.3).
+enum class TfAxisKind {
+  kChannel,                   ///< the channel's value f
+  kGradientMagnitude,         ///< ĝ of the base channel, from g = ‖∇f̂‖ on the fly
+  kInverseGradientMagnitude,  ///< u = 1 − ĝ (the paper's "inverse gradient magnitude")
+};
+/// "channel", "gradient-magnitude", "inverse-gradient-magnitude" (as recorded in outputs).
+inline const char* tfAxisKindName(TfAxisKind k) {
+  switch (k) {
+    case TfAxisKind::kChannel: return "channel";
+    case TfAxisKind::kGradientMagnitude: return "gradient-magnitude";
+    case TfAxisKind::kInverseGradientMagnitude: return "inverse-gradient-magnitude";
+  }
+  return "?";
+}
+
+/// One TF-space axis: a quantity q mapped to [0,1] by clamp((q − lo)/(hi − lo), 0, 1) after
+/// interpolation; lo = hi maps to 0 (§1.2 [S]). For a channel axis q is the channel's value
+/// f. For a derived axis (§11.3) q is g = ‖∇f̂‖ of the base channel `channel` (central
+/// differences of §11.2, in normalised value per voxel, f̂ = (f − baseLo)/(baseHi − baseLo)),
+/// evaluated at each point on the fly; the default range [0, gNorm] gives ĝ = min(1, g/gNorm),
+/// and an inverse axis then takes u = 1 − ĝ.
 struct TfAxis {
-  std::string channel;
+  std::string channel;    ///< the channel, or the base channel of a derived axis
   int channelIndex = -1;  ///< resolved index into Volume::channels
-  double lo = 0.0, hi = 1.0;
-  bool rangeFromData = true;  ///< range defaulted to the channel's finite min/max
+  TfAxisKind kind = TfAxisKind::kChannel;
+  double lo = 0.0, hi = 1.0;  ///< range of q (channel value, or g for a derived axis)
+  bool rangeFromData = true;  ///< range defaulted to the channel's finite min/max, or [0, gNorm]
+  double baseLo = 0.0, baseHi = 1.0;  ///< derived only: the range that normalises f to f̂
+  double gNorm = 0.0;  ///< derived only: max node-centred gradient magnitude of f̂ (§11.3)
+
+  bool derived() const { return kind != TfAxisKind::kChannel; }
+  /// The range that normalises the channel's value: [lo, hi] of a channel axis, the base range
+  /// of a derived one (what gradients of this axis's channel are scaled by, §11.2).
+  double valueLo() const { return derived() ? baseLo : lo; }
+  double valueHi() const { return derived() ? baseHi : hi; }
 };
 
 struct TfSpace {
@@ -70,7 +99,63 @@ struct LobesTf {
   int effectiveRes = 1024;
 };
 
-using TransferFunction = std::variant<TextureTf, LobesTf>;
+/// §12.1 (S13) generalised to M axes: ρ(u) = max_m h·exp(−k (u_m − μ_m)²); the colour is that
+/// of the axis attaining the maximum, ties to the lowest index. Analytic, `extinction` by
+/// default (C8); `effectiveRes` is W_eff of §1.3.
+struct SupGaussianTf {
+  int dims = 2;
+  double k = 16384.0;                ///< 2^14
+  std::vector<double> centres;       ///< μ_m, one per axis (default 0.5)
+  double height = 1.0;               ///< h
+  std::vector<glm::dvec3> colors;    ///< c_m, one per axis
+  AlphaMeaning alpha = AlphaMeaning::kExtinction;
+  int effectiveRes = 1024;
+};
+/// S13's default colours: axis 0 (1.0, 0.6, 0.1), axis 1 (0.1, 0.5, 1.0), further axes white.
+glm::dvec3 supGaussianDefaultColor(int axis);
+
+/// A closed axis-aligned box [lo, hi] ⊂ [0,1]^M with alpha `height` and colour `color`.
+struct TfBox {
+  std::vector<double> lo, hi;
+  double height = 1.0;
+  glm::dvec3 color{1.0};
+};
+/// x(u) = max over the boxes that contain u (closed), colour of the first box attaining it;
+/// 0 outside every box. Analytic (`extinction` by default, C8).
+struct BoxTf {
+  int dims = 1;
+  std::vector<TfBox> boxes;
+  AlphaMeaning alpha = AlphaMeaning::kExtinction;
+  int effectiveRes = 1024;
+};
+
+/// A factor of a ProductTf: any non-product TF over a subset of the TF-space axes.
+using FactorTf = std::variant<TextureTf, LobesTf, SupGaussianTf, BoxTf>;
+struct ProductFactor {
+  std::vector<int> axes;  ///< TF-space axes this factor reads, in its own axis order
+  FactorTf tf;            ///< tf's dims == axes.size()
+};
+/// §12.2 generalised to N ≥ 1 factors: a(u) = Π_f a_f(u_{axes_f}) of the factors' reference
+/// opacities a_f = 1 − e^{−κ_f} (each factor applies its own alpha meaning first); colour
+/// c = Σ a_f c_f / Σ a_f (0 when every a_f vanishes); κ = −ln(1 − a) (a = 1 → ∞). Every axis
+/// belongs to exactly one factor; W_m of an axis is that of its owning factor. Nothing of size
+/// Π W_m is ever built.
+struct ProductTf {
+  int dims = 2;
+  std::vector<ProductFactor> factors;
+  /// The factor owning each axis and the axis' index inside it (filled by makeProductTf).
+  std::array<int, kMaxTfDims> owner{}, local{};
+};
+/// Checks that the factors partition the axes 0..dims−1 (each axis in exactly one factor,
+/// each factor's dims matching its axis list) and fills owner/local. Errors name
+/// `where`.factors[i].axes.
+Expected<ProductTf> makeProductTf(int dims, std::vector<ProductFactor> factors,
+                                  const std::string& where);
+
+using TransferFunction = std::variant<TextureTf, LobesTf, SupGaussianTf, BoxTf, ProductTf>;
+
+/// W_m of TF-space axis m of a product: that of the owning factor (§12.2).
+int productAxisResolution(const ProductTf& tf, int m);
 
 int tfDims(const TransferFunction& tf);
 /// W_m of axis m: the texture resolution, or the effective resolution W_eff of an analytic

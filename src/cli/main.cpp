@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/histogram_command.h"
 #include "peakcast/modes.h"
 
 using namespace peakcast::cli;
@@ -54,6 +55,9 @@ int main(int argc, char** argv) {
   i->add_option("path", info.path, "Scene (.json with \"peakcast\") or volume (.json sidecar, .vti, .vtk, .nrrd, .mha)")->required();
   i->add_option("--bins", info.bins, "Histogram bins (default: 16)")->check(CLI::Range(1, 1000));
 
+  HistogramArgs histogram;
+  CLI::App* h = addHistogramCommand(app, histogram);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -70,6 +74,7 @@ int main(int argc, char** argv) {
     if (r->parsed()) return runRender(render);
     if (d->parsed()) return runRender(demo);
     if (i->parsed()) return runInfo(info);
+    if (h->parsed()) return runHistogram(histogram);
   } catch (const std::bad_alloc&) {
     std::cerr << "peakcast: out of memory\n";
     return 1;

@@ -40,7 +40,7 @@ struct Postclass {
     }
     const TfSample<L> s = ctx.classify(u);
     SegmentResult<L> r;
-    r.alpha = alphaFromKappa(s.kappa, seg.ell, ctx.dtRef, ctx.options.correction);
+    r.alpha = ctx.segmentAlpha(s.kappa, seg.ell);
     if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5): no shading
     r.color = ctx.shade(tStar, u, s.color) * r.alpha;
     r.tShade = tStar;

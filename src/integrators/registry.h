@@ -13,7 +13,11 @@
 
 #include <utility>
 
+#include "integrators/chord_integrate.h"
 #include "integrators/postclass.h"
+#include "integrators/preclass.h"
+#include "integrators/preint.h"
+#include "integrators/preint_box.h"
 #include "peakcast/modes.h"
 
 namespace peakcast {
@@ -24,6 +28,14 @@ decltype(auto) dispatchMode(Mode mode, F&& f) {
   switch (mode) {
     case Mode::kPostclass:
       return std::forward<F>(f)(Postclass{});
+    case Mode::kPreclass:
+      return std::forward<F>(f)(Preclass{});
+    case Mode::kPreint:
+      return std::forward<F>(f)(Preint{});
+    case Mode::kChordIntegrate:
+      return std::forward<F>(f)(ChordIntegrate{});
+    case Mode::kPreintBox:
+      return std::forward<F>(f)(PreintBox{});
   }
   return std::forward<F>(f)(Postclass{});
 }

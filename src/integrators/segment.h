@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/opacity.h"
 #include "core/vec.h"
 #include "peakcast/render_options.h"
 #include "peakcast/transfer_function.h"
@@ -33,6 +34,8 @@ struct RayContext {
   Vec3<L> origin, dir;
   L dtRef;
   const RenderOptions& options;
+  const OpacityLaw& law;
+  L texScale;                 ///< ℓ_tex/ℓ for this ray (peer laws that work in texture space)
   std::uint64_t samples = 0;  ///< TF classifications on this ray
   std::uint64_t capHits = 0;  ///< segments whose TF-space sample count hit max_tf_samples
 
@@ -48,6 +51,10 @@ struct RayContext {
   }
 
   Vec3<L> position(L t) const { return origin + dir * t; }
+
+  /// Step opacity of optical depth per dt_ref κ over length ℓ under the scene's opacity law
+  /// (native: S2 with the chosen correction; or a peer's rule, src/core/opacity.h).
+  L segmentAlpha(L kappa, L ell) const { return law.alpha(kappa, ell, texScale); }
 
   /// u = f(R(t)) ∈ [0,1]^M.
   void point(L t, L* u) const { sampler.eval(position(t), u); }

@@ -5,11 +5,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "io/image_io.h"
+#include "io/paraview_preset.h"
 #include "io/volume_io.h"
+#include "tf/preint_table.h"
+#include "volume/gradient_magnitude.h"
 
 namespace peakcast::io {
 
@@ -133,12 +138,187 @@ struct SceneParser {
     return c;
   }
 
+  // The path of `key` inside `o` without the "file: " prefix, for nested JsonObjects.
+  std::string subPath(const JsonObject& o, const std::string& key) { return o.where(key).substr(file.size() + 2); }
+
+  int effectiveResolution(JsonObject& o, const std::optional<int>& tfRes) {
+    int w = int(o.integer("effective_resolution", 1024, 1, 1 << 26));
+    if (tfRes) {
+      w = *tfRes;
+      o.resolve("effective_resolution", *tfRes);
+    }
+    return w;
+  }
+
+  // §12.1 (S13) over M axes.
+  SupGaussianTf supGaussianTf(JsonObject& o, int M, const std::optional<int>& tfRes) {
+    SupGaussianTf g;
+    g.dims = M;
+    g.alpha = alpha(o, AlphaMeaning::kExtinction);
+    g.k = o.number("k", 16384.0);
+    if (!(g.k > 0.0)) o.fail("k", "must be > 0");
+    g.centres = o.numbers("centres", std::size_t(M), std::size_t(M), std::vector<double>(std::size_t(M), 0.5));
+    g.height = o.number("height", 1.0);
+    if (g.height < 0.0 || (g.alpha == AlphaMeaning::kOpacity && g.height > 1.0))
+      o.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
+    Json defaults = Json::array();
+    for (int m = 0; m < M; ++m) {
+      const glm::dvec3 c = supGaussianDefaultColor(m);
+      defaults.push_back({c.x, c.y, c.z});
+    }
+    const Json& colors = o.has("colors") ? o.raw("colors") : defaults;
+    if (!colors.is_array() || colors.size() != std::size_t(M))
+      o.fail("colors", "must be " + std::to_string(M) + " colours [r, g, b], one per tf_space axis");
+    for (int m = 0; m < M; ++m) g.colors.push_back(color(o, colors[m], "colors[" + std::to_string(m) + "]"));
+    o.resolve("colors", colors);
+    g.effectiveRes = effectiveResolution(o, tfRes);
+    o.finish();
+    return g;
+  }
+
+  BoxTf boxTf(JsonObject& o, int M, const std::optional<int>& tfRes) {
+    BoxTf b;
+    b.dims = M;
+    b.alpha = alpha(o, AlphaMeaning::kExtinction);
+    b.effectiveRes = effectiveResolution(o, tfRes);
+    const Json& boxes = o.raw("boxes");
+    if (!boxes.is_array() || boxes.empty()) o.fail("boxes", "must be a non-empty array of boxes {\"lo\", \"hi\"}");
+    Json resolvedBoxes = Json::array();
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      Json r;
+      JsonObject bo(boxes[i], file, subPath(o, "boxes") + "[" + std::to_string(i) + "]", &r);
+      TfBox box;
+      box.lo = bo.numbers("lo", std::size_t(M), std::size_t(M));
+      box.hi = bo.numbers("hi", std::size_t(M), std::size_t(M));
+      for (int m = 0; m < M; ++m) {
+        if (!(box.lo[m] >= 0.0 && box.lo[m] <= 1.0)) bo.fail("lo", "entries must lie in [0, 1]");
+        if (!(box.hi[m] >= 0.0 && box.hi[m] <= 1.0)) bo.fail("hi", "entries must lie in [0, 1]");
+        if (box.lo[m] > box.hi[m]) bo.fail("hi", "must be ≥ lo on every axis (axis " + std::to_string(m) + ")");
+      }
+      box.height = bo.number("height", 1.0);
+      if (box.height < 0.0 || (b.alpha == AlphaMeaning::kOpacity && box.height > 1.0))
+        bo.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
+      box.color = bo.vec3("color", glm::dvec3(1.0));
+      for (int c = 0; c < 3; ++c)
+        if (!(box.color[c] >= 0.0 && box.color[c] <= 1.0)) bo.fail("color", "components must lie in [0, 1]");
+      bo.finish();
+      b.boxes.push_back(box);
+      resolvedBoxes.push_back(r);
+    }
+    o.resolve("boxes", resolvedBoxes);
+    o.finish();
+    return b;
+  }
+
+  // §12.2: every factor is a TF object plus "axes"; the axes partition tf_space.
+  ProductTf productTf(JsonObject& o, int M, const std::optional<int>& tfRes) {
+    const Json& factors = o.raw("factors");
+    if (!factors.is_array() || factors.empty())
+      o.fail("factors", "must be a non-empty array of TFs, each with \"axes\": [tf_space axis, ...]");
+    o.finish();
+    std::vector<ProductFactor> out;
+    Json resolvedFactors = Json::array();
+    for (std::size_t i = 0; i < factors.size(); ++i) {
+      Json r;
+      JsonObject fo(factors[i], file, subPath(o, "factors") + "[" + std::to_string(i) + "]", &r);
+      ProductFactor f;
+      const Json& axes = fo.raw("axes");
+      if (!axes.is_array() || axes.empty() || axes.size() > std::size_t(kMaxTfDims))
+        fo.fail("axes", "must be an array of 1 to " + std::to_string(kMaxTfDims) + " tf_space axis indices");
+      for (std::size_t k = 0; k < axes.size(); ++k) {
+        if (!axes[k].is_number_integer() || axes[k].get<long long>() < 0 || axes[k].get<long long>() >= M)
+          fo.fail("axes", "entry " + axes[k].dump() + " is not a tf_space axis index (0 to " + std::to_string(M - 1) + ")");
+        const int m = int(axes[k].get<long long>());
+        for (std::size_t j = 0; j < out.size(); ++j)
+          for (int a : out[j].axes)
+            if (a == m)
+              fo.fail("axes", "axis " + std::to_string(m) + " already belongs to factors[" + std::to_string(j) +
+                                  "] (every tf_space axis belongs to exactly one factor)");
+        if (std::find(f.axes.begin(), f.axes.end(), m) != f.axes.end())
+          fo.fail("axes", "lists axis " + std::to_string(m) + " twice");
+        f.axes.push_back(m);
+      }
+      fo.resolve("axes", axes);
+      if (fo.has("type") && fo.raw("type") == Json("product")) fo.fail("type", "a product factor cannot itself be a product");
+      TransferFunction t = transferFunction(fo, int(f.axes.size()), tfRes);
+      f.tf = std::visit(
+          [](auto&& x) -> FactorTf {
+            using T = std::decay_t<decltype(x)>;
+            if constexpr (std::is_same_v<T, ProductTf>) throwInput("nested product TF");  // refused above
+            else return FactorTf(std::move(x));
+          },
+          std::move(t));
+      out.push_back(std::move(f));
+      resolvedFactors.push_back(r);
+    }
+    o.resolve("factors", resolvedFactors);
+    Expected<ProductTf> p = makeProductTf(M, std::move(out), o.where());
+    if (!p) throwInput(p.status().message());
+    return std::move(p.value());
+  }
+
+  // A ParaView colour-map preset as a 1-D opacity texture (vtkPiecewiseFunction /
+  // vtkColorTransferFunction interpolation, src/tf/vtk_colormap.h).
+  TextureTf paraviewTf(JsonObject& o, int M, const std::optional<int>& tfRes) {
+    const std::string path = resolvePath(baseDir, o.string("file"));
+    std::optional<std::string> name;
+    if (o.has("name")) name = o.string("name");
+    const int W = int(o.integer("resolution", 1024, 1, 1 << 26));
+    const int res = tfRes ? *tfRes : W;
+    o.resolve("resolution", res);
+    const TfFilter f = filter(o);
+    const bool rescale = o.boolean("rescale", true);
+    std::vector<PiecewiseNode> sceneOpacity;
+    if (o.has("opacity")) {
+      const Json& pts = o.raw("opacity");
+      o.resolve("opacity", pts);
+      if (!pts.is_array() || pts.empty()) o.fail("opacity", "must be a non-empty array of [u, x]");
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const std::string key = "opacity[" + std::to_string(i) + "]";
+        const Json& p = pts[i];
+        if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+          o.fail(key, "an opacity control point is [u, x] (numbers)");
+        const double u = p[0].get<double>(), x = p[1].get<double>();
+        if (!std::isfinite(u) || !std::isfinite(x)) o.fail(key, "values must be finite");
+        if (u < 0.0 || u > 1.0) o.fail(key, "u must lie in [0, 1]");
+        sceneOpacity.push_back({u, x, 0.5, 0.0});
+      }
+    }
+    o.finish();
+    if (M != 1) o.fail("type", "a ParaView colour map is 1-D, but tf_space has " + std::to_string(M) + " axes");
+    io::ParaViewPreset preset = readParaViewPreset(path, name, o.where("file"));
+    if (!preset.name.empty()) o.resolve("name", preset.name);
+    const std::string presetWhere = o.where("file") + ": " + path + ": preset" +
+                                    (preset.name.empty() ? std::string() : " '" + preset.name + "'");
+    if (preset.opacity.empty() && sceneOpacity.empty())
+      throwInput(presetWhere + ".Points: missing (the preset has no opacity); give transfer_function.opacity: [[u, x], ...]");
+    if (rescale) {  // the RGBPoints x range maps onto u ∈ [0, 1], opacity points alike
+      double x0 = preset.color.front().x, x1 = x0;
+      for (const ColorNode& n : preset.color) x0 = std::min(x0, n.x), x1 = std::max(x1, n.x);
+      if (!(x1 > x0)) throwInput(presetWhere + ".RGBPoints: spans no x range, so it cannot be rescaled; set \"rescale\": false");
+      for (ColorNode& n : preset.color) n.x = (n.x - x0) / (x1 - x0);
+      for (PiecewiseNode& n : preset.opacity) n.x = (n.x - x0) / (x1 - x0);
+    }
+    const bool fromScene = !sceneOpacity.empty();
+    Expected<TextureTf> t =
+        makeVtkColormapTexture(preset.color, fromScene ? sceneOpacity : preset.opacity, res, f,
+                               presetWhere + ".RGBPoints", fromScene ? o.where("opacity") : presetWhere + ".Points",
+                               o.where());
+    if (!t) throwInput(t.status().message());
+    return std::move(t.value());
+  }
+
   TransferFunction transferFunction(JsonObject o, int M, const std::optional<int>& tfRes) {
-    const std::string type = o.choice("type", {"piecewise-linear", "gaussian", "image", "texture"});
+    const std::string type = o.choice("type", {"piecewise-linear", "gaussian", "image", "texture", "sup-gaussian",
+                                               "box", "product", "paraview"});
     auto check = [&](Expected<TextureTf> r) {
       if (!r) throwInput(r.status().message());
       return TransferFunction(std::move(r.value()));
     };
+    if (type == "sup-gaussian") return supGaussianTf(o, M, tfRes);
+    if (type == "box") return boxTf(o, M, tfRes);
+    if (type == "product") return productTf(o, M, tfRes);
+    if (type == "paraview") return paraviewTf(o, M, tfRes);
     if (type == "piecewise-linear") {
       const int W = int(o.integer("resolution", 1024, 1, 1 << 26));
       const int res = tfRes ? *tfRes : W;
@@ -175,7 +355,7 @@ struct SceneParser {
       Json resolvedLobes = Json::array();
       for (std::size_t i = 0; i < lobes.size(); ++i) {
         Json r;
-        JsonObject lo(lobes[i], file, "transfer_function.lobes[" + std::to_string(i) + "]", &r);
+        JsonObject lo(lobes[i], file, subPath(o, "lobes") + "[" + std::to_string(i) + "]", &r);
         GaussianLobe g;
         g.mean = lo.numbers("mean", M, M);
         g.sigma = lo.numbers("sigma", M, M);
@@ -256,6 +436,33 @@ struct SceneParser {
     return c;
   }
 
+  // render.preint (ALGORITHMS.md §3): every key defaulted and recorded; resolution and
+  // substeps default from the TF and are recorded once it is known (loadSceneText).
+  void preint(JsonObject& render, PreintOptions& po) {
+    const Json empty = Json::object();
+    Json resolved = Json::object();
+    const bool given = render.has("preint");
+    JsonObject p = given ? render.object("preint") : JsonObject(empty, file, "render.preint", &resolved);
+    po.variant = p.choice("variant", {"table", "exact"}, std::string("table")) == "table" ? PreintVariant::kTable
+                                                                                        : PreintVariant::kExact;
+    const std::string color = p.choice("color", {"full", "engel", "engel-clamped", "normalised"}, std::string("full"));
+    for (PreintColor c : {PreintColor::kFull, PreintColor::kEngel, PreintColor::kEngelClamped, PreintColor::kNormalised})
+      if (color == preintColorName(c)) po.color = c;
+    po.lookup = p.choice("lookup", {"bilinear", "nearest"}, std::string("bilinear")) == "bilinear" ? PreintLookup::kBilinear
+                                                                                                 : PreintLookup::kNearest;
+    po.builder = p.choice("builder", {"sliding", "brute-force"}, std::string("sliding")) == "sliding"
+                     ? PreintBuilder::kSliding
+                     : PreintBuilder::kBruteForce;
+    if (auto w = p.optionalInteger("resolution", LLONG_MIN, 1 << 20)) {
+      if (*w < 2)
+        p.fail("resolution", "= " + std::to_string(*w) + ": a preintegration table needs W_pi ≥ 2 nodes (ALGORITHMS.md §14.2)");
+      po.resolution = int(*w);
+    }
+    if (auto q = p.optionalInteger("substeps", 1, 1 << 20)) po.substeps = int(*q);
+    p.finish();
+    if (!given) render.resolve("preint", resolved);
+  }
+
   RenderOptions render(JsonObject o) {
     RenderOptions r;
     const std::string mode = o.string("mode", std::string("postclass"));
@@ -270,6 +477,14 @@ struct SceneParser {
     const std::string corr = o.choice("opacity_correction", {"exact", "pow", "none"}, std::string("exact"));
     r.correction = corr == "exact" ? OpacityCorrection::kExact
                                    : corr == "pow" ? OpacityCorrection::kPow : OpacityCorrection::kNone;
+    {
+      const std::string law = o.choice("opacity_law", {"native", "vtk", "ospray", "voreen", "inviwo"}, std::string("native"));
+      for (OpacityLawKind k : {OpacityLawKind::kNative, OpacityLawKind::kVtk, OpacityLawKind::kOspray,
+                               OpacityLawKind::kVoreen, OpacityLawKind::kInviwo})
+        if (law == opacityLawName(k)) r.opacityLaw = k;
+      r.vtkUnitDistance = o.number("vtk_unit_distance", 1.0);
+      r.osprayDensityScale = o.number("ospray_density_scale", 1.0);
+    }
     if (o.has("shading")) {
       JsonObject s = o.object("shading");
       r.shading.enabled = s.choice("model", {"none", "blinn-phong"}, std::string("blinn-phong")) == "blinn-phong";
@@ -282,6 +497,7 @@ struct SceneParser {
     } else {
       o.resolve("shading", Json{{"model", "none"}});
     }
+    if (o.has("preint") || r.mode == Mode::kPreint) preint(o, r.preint);
     r.ert = o.number("ert", 0.0);
     r.precision = o.choice("precision", {"double", "float"}, std::string("double")) == "double" ? Precision::kDouble
                                                                                            : Precision::kFloat;
@@ -357,7 +573,20 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       Json r;
       JsonObject a(axes[m], name, "tf_space[" + std::to_string(m) + "]", &r);
       TfAxis axis;
-      axis.channel = a.string("channel");
+      // A channel, or an axis derived from one on the fly (§11.3).
+      const int forms = int(a.has("channel")) + int(a.has("gradient_magnitude_of")) +
+                        int(a.has("inverse_gradient_magnitude_of"));
+      if (forms != 1)
+        a.fail("", "needs exactly one of \"channel\", \"gradient_magnitude_of\" or \"inverse_gradient_magnitude_of\"");
+      if (a.has("gradient_magnitude_of")) {
+        axis.kind = TfAxisKind::kGradientMagnitude;
+        axis.channel = a.string("gradient_magnitude_of");
+      } else if (a.has("inverse_gradient_magnitude_of")) {
+        axis.kind = TfAxisKind::kInverseGradientMagnitude;
+        axis.channel = a.string("inverse_gradient_magnitude_of");
+      } else {
+        axis.channel = a.string("channel");
+      }
       std::optional<std::vector<double>> range;
       if (a.has("range")) {
         range = a.numbers("range", 2, 2);
@@ -376,10 +605,42 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     for (std::size_t m = 0; m < space.axes.size(); ++m) {
       TfAxis& a = space.axes[m];
       a.channelIndex = volume->findChannel(a.channel);
+      resolvedAxes[m]["kind"] = tfAxisKindName(a.kind);
+      if (a.derived()) continue;
       const Channel& ch = volume->channels[a.channelIndex];
       a.rangeFromData = !ranges[m];
       a.lo = ranges[m] ? (*ranges[m])[0] : ch.lo;
       a.hi = ranges[m] ? (*ranges[m])[1] : ch.hi;
+      resolvedAxes[m]["range"] = {a.lo, a.hi};
+      resolvedAxes[m]["range_from_data"] = a.rangeFromData;
+    }
+    // Derived axes (§11.3): f̂ is normalised like the first channel axis of the base channel
+    // (else by the channel's range); g_norm is computed once per base channel and range, and
+    // only when a derived axis exists.
+    std::map<std::tuple<int, double, double>, double> gNorms;
+    for (std::size_t m = 0; m < space.axes.size(); ++m) {
+      TfAxis& a = space.axes[m];
+      if (!a.derived()) continue;
+      const Channel& ch = volume->channels[a.channelIndex];
+      a.baseLo = ch.lo;
+      a.baseHi = ch.hi;
+      for (const TfAxis& b : space.axes)
+        if (!b.derived() && b.channelIndex == a.channelIndex) {
+          a.baseLo = b.lo;
+          a.baseHi = b.hi;
+          break;
+        }
+      const auto key = std::make_tuple(a.channelIndex, a.baseLo, a.baseHi);
+      auto it = gNorms.find(key);
+      if (it == gNorms.end())
+        it = gNorms.emplace(key, maxNodeGradientMagnitude(*volume, a.channelIndex, a.baseLo, a.baseHi)).first;
+      a.gNorm = it->second;
+      a.rangeFromData = !ranges[m];
+      a.lo = ranges[m] ? (*ranges[m])[0] : 0.0;
+      a.hi = ranges[m] ? (*ranges[m])[1] : a.gNorm;
+      resolvedAxes[m]["base_channel"] = a.channel;
+      resolvedAxes[m]["base_range"] = {a.baseLo, a.baseHi};
+      resolvedAxes[m]["g_norm"] = a.gNorm;
       resolvedAxes[m]["range"] = {a.lo, a.hi};
       resolvedAxes[m]["range_from_data"] = a.rangeFromData;
     }
@@ -393,6 +654,10 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     out.scene.render = ropt;
     top.finish();
     res["render"]["dt_ref"] = out.scene.dtRef();
+    if (ropt.mode == Mode::kPreint && tfDims(out.scene.tf) == 1) {  // §3.3 defaults, now that W is known
+      res["render"]["preint"]["resolution"] = preintResolution(out.scene);
+      res["render"]["preint"]["substeps"] = preintSubsteps(out.scene);
+    }
 
     if (Status s = validateScene(out.scene, name); !s) return s;
     out.hash = fnvHex(res.dump(), *volume);

@@ -16,6 +16,16 @@ const char* opacityCorrectionName(OpacityCorrection c) {
   }
   return "?";
 }
+const char* opacityLawName(OpacityLawKind k) {
+  switch (k) {
+    case OpacityLawKind::kNative: return "native";
+    case OpacityLawKind::kVtk: return "vtk";
+    case OpacityLawKind::kOspray: return "ospray";
+    case OpacityLawKind::kVoreen: return "voreen";
+    case OpacityLawKind::kInviwo: return "inviwo";
+  }
+  return "?";
+}
 const char* precisionName(Precision p) { return p == Precision::kDouble ? "double" : "float"; }
 
 Status validateOptions(const RenderOptions& o, const std::string& where) {
@@ -46,6 +56,10 @@ Status validateOptions(const RenderOptions& o, const std::string& where) {
       return Status::badInput(s.str());
     }
   }
+  if (!(std::isfinite(o.vtkUnitDistance) && o.vtkUnitDistance > 0.0))
+    return Status::badInput(where + ".vtk_unit_distance: must be finite and > 0");
+  if (!(std::isfinite(o.osprayDensityScale) && o.osprayDensityScale > 0.0))
+    return Status::badInput(where + ".ospray_density_scale: must be finite and > 0");
   if (o.threads < 0) return Status::badInput(where + ".threads: must be ≥ 0 (0 = all)");
   if (o.tileSize < 1) return Status::badInput(where + ".tile: must be ≥ 1");
   const ShadingOptions& sh = o.shading;

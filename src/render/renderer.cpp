@@ -6,6 +6,7 @@
 #include <thread>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -34,6 +35,8 @@ struct RenderSetup {
   const Shader& shader;
   glm::dvec3 boxLo, boxHi;
   double dtRef;
+  OpacityLaw law;
+  glm::dvec3 texExtent;  ///< N ⊙ h: the peers' texture space (opacity laws voreen, inviwo)
 };
 
 template <class ModeT, class L, class Tf>
@@ -52,8 +55,9 @@ void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables
       double tIn, tOut;
       PixelResult<L> px;
       if (clipRay(o, d, s.boxLo, s.boxHi, tIn, tOut)) {
+        const double texScale = s.law.needsTexScale() ? glm::length(d / s.texExtent) : 1.0;
         RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
-                              L(s.dtRef), opt};
+                              L(s.dtRef), opt, s.law, L(texScale)};
         px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background);
         ++counters.raysHit;
         counters.segments += px.segments;
@@ -109,7 +113,14 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
 
   const TfSpaceSampler sampler(vol, scene.tfSpace);
   const Shader shader(scene);
-  const RenderSetup setup{scene, sampler, shader, vol.boxLo(), vol.boxHi(), scene.dtRef()};
+  OpacityLaw law;
+  law.kind = opt.opacityLaw;
+  law.correction = opt.correction;
+  law.dtRef = scene.dtRef();
+  law.unitDistance = opt.vtkUnitDistance;
+  law.densityScale = opt.osprayDensityScale;
+  const RenderSetup setup{scene, sampler, shader, vol.boxLo(), vol.boxHi(), scene.dtRef(), law,
+                          glm::dvec3(vol.dims) * vol.spacing};
 
   Film film;
   film.resize(scene.camera.width, scene.camera.height);

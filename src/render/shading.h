@@ -37,15 +37,15 @@ class Shader {
       const int idx = o.gradientChannel.empty() ? space.axes[0].channelIndex
                                                 : v.findChannel(o.gradientChannel);
       double lo = v.channels[idx].lo, hi = v.channels[idx].hi;
-      for (const TfAxis& a : space.axes)
-        if (a.channelIndex == idx) lo = a.lo, hi = a.hi;
+      for (const TfAxis& a : space.axes)  // a derived axis (§11.3) names its base channel
+        if (a.channelIndex == idx) lo = a.valueLo(), hi = a.valueHi();
       channels_.emplace_back(v, idx, lo, hi);
     } else {
       // §11.2 `channel` for general TFs: m* = argmax_m S_m‖∇f^m‖, S_m by one-sided TF
       // differences with δ_m = 1/W_m.
       for (int m = 0; m < space.dims(); ++m) {
         const TfAxis& a = space.axes[m];
-        channels_.emplace_back(v, a.channelIndex, a.lo, a.hi);
+        channels_.emplace_back(v, a.channelIndex, a.valueLo(), a.valueHi());
         delta_.push_back(1.0 / tfAxisResolution(scene.tf, m));
       }
     }
@@ -73,6 +73,32 @@ class Shader {
     Vec3<L> c;
     for (int i = 0; i < 3; ++i)
       c[i] = std::clamp(L(ka_) * color[i] + L(kd_) * color[i] * ndl + L(ks_) * spec, L(0), L(1));
+    return c;
+  }
+
+  /// §11.1 for a premultiplied segment colour C with opacity α (preintegration family, §4):
+  /// the lighting factor of shade() multiplies C and the specular term is weighted by α,
+  /// clamp_[0,α](k_a C + k_d C max(0, n·L) + k_s α max(0, n·H)^p), which equals α·shade(c)
+  /// for C = α c. Unshaded (C returned) below the gradient threshold, as shade().
+  template <class L, class Tf>
+  Vec3<L> shadePremultiplied(const Tf& tf, const Vec3<L>& p, const Vec3<L>& dir, const L* u,
+                             const Vec3<L>& C, L alpha) const {
+    using std::max;
+    using std::pow;
+    Vec3<L> g = delta_.empty() ? channels_[0].gradient(p) : selectGradient(tf, p, u);
+    const L norm = length(g);
+    if (!(norm > L(kMinGradientNorm))) return C;
+    Vec3<L> n = g * (L(1) / norm);
+    const Vec3<L> V = -dir;
+    if (dot(n, V) < L(0)) n = -n;  // two-sided
+    const Vec3<L> Ldir = V;         // headlight
+    Vec3<L> H = Ldir + V;
+    H = H * (L(1) / length(H));
+    const L ndl = max(L(0), dot(n, Ldir));
+    const L spec = pow(max(L(0), dot(n, H)), L(shininess_));
+    Vec3<L> c;
+    for (int i = 0; i < 3; ++i)
+      c[i] = std::clamp(L(ka_) * C[i] + L(kd_) * C[i] * ndl + L(ks_) * spec * alpha, L(0), alpha);
     return c;
   }
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <variant>
 
 #include "core/vec.h"
 #include "peakcast/transfer_function.h"
@@ -107,5 +108,79 @@ TfSample<L> evalTf(const LobesTf& tf, const L* u) {
   s.color = color;
   return s;
 }
+
+/// §12.1 (S13): ρ = max_m h·exp(−k (u_m − μ_m)²), colour of the first axis attaining the max
+/// (ties to the lowest index, so c_u when ρ1(u) ≥ ρ1(v)).
+template <class L>
+TfSample<L> evalTf(const SupGaussianTf& tf, const L* u) {
+  using std::exp;
+  L best = L(0);
+  Vec3<L> color(L(0));
+  for (int m = 0; m < tf.dims; ++m) {
+    const L d = u[m] - L(tf.centres[m]);
+    const L x = L(tf.height) * exp(L(-tf.k) * d * d);
+    if (m == 0 || x > best) {
+      best = x;
+      color = Vec3<L>::from(tf.colors[m]);
+    }
+  }
+  TfSample<L> s;
+  s.kappa = kappaFromAlpha(best, tf.alpha);
+  s.color = color;
+  return s;
+}
+
+/// Boxes: x = max over the closed boxes containing u, colour of the first box attaining it;
+/// x = 0 (colour 0) outside every box.
+template <class L>
+TfSample<L> evalTf(const BoxTf& tf, const L* u) {
+  L best = L(0);
+  Vec3<L> color(L(0));
+  bool found = false;
+  for (const TfBox& b : tf.boxes) {
+    bool inside = true;
+    for (int m = 0; m < tf.dims && inside; ++m) inside = u[m] >= L(b.lo[m]) && u[m] <= L(b.hi[m]);
+    if (!inside) continue;
+    if (!found || L(b.height) > best) {
+      best = L(b.height);
+      color = Vec3<L>::from(b.color);
+      found = true;
+    }
+  }
+  TfSample<L> s;
+  s.kappa = kappaFromAlpha(best, tf.alpha);
+  s.color = color;
+  return s;
+}
+
+/// §12.2 product: a = Π_f a_f with a_f = 1 − e^{−κ_f} of each factor at its own axes,
+/// c = Σ a_f c_f / Σ a_f (0 if every a_f is 0), κ = −ln(1 − a) (∞ at a = 1). The factor's
+/// type is a per-sample switch (std::visit); its kernel is still statically typed.
+template <class L>
+TfSample<L> evalTf(const ProductTf& tf, const L* u) {
+  using std::expm1;
+  L a = L(1), wsum = L(0);
+  Vec3<L> csum(L(0));
+  for (const ProductFactor& f : tf.factors) {
+    L sub[kMaxTfDims];
+    for (std::size_t k = 0; k < f.axes.size(); ++k) sub[k] = u[f.axes[k]];
+    const TfSample<L> s = std::visit([&](const auto& t) { return evalTf<L>(t, sub); }, f.tf);
+    const L af = -expm1(-s.kappa);
+    a = a * af;
+    wsum = wsum + af;
+    csum = csum + s.color * af;
+  }
+  TfSample<L> s;
+  s.kappa = kappaFromAlpha(a, AlphaMeaning::kOpacity);
+  s.color = wsum > L(0) ? csum * (L(1) / wsum) : Vec3<L>(L(0));
+  return s;
+}
+
+/// W_m of axis m for the analytic and product TF objects (§1.3); the texture and lobe
+/// overloads live beside their first user (integrators/tf_quadrature.h). Same values as
+/// tfAxisResolution() on the variant.
+inline int tfObjectResolution(const SupGaussianTf& tf, int) { return tf.effectiveRes; }
+inline int tfObjectResolution(const BoxTf& tf, int) { return tf.effectiveRes; }
+inline int tfObjectResolution(const ProductTf& tf, int m) { return productAxisResolution(tf, m); }
 
 }  // namespace peakcast

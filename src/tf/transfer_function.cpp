@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "tf/tf_eval.h"
 
@@ -24,20 +26,103 @@ int tfDims(const TransferFunction& tf) {
   return std::visit([](const auto& t) { return t.dims; }, tf);
 }
 
+namespace {
+
+// W_m and emptiness per TF object; the variant functions below dispatch to these.
+int axisResolution(const TextureTf& t, int m) { return t.res[m]; }
+int axisResolution(const LobesTf& t, int) { return t.effectiveRes; }
+int axisResolution(const SupGaussianTf& t, int) { return t.effectiveRes; }
+int axisResolution(const BoxTf& t, int) { return t.effectiveRes; }
+int axisResolution(const ProductTf& t, int m) { return productAxisResolution(t, m); }
+
+bool isEmpty(const TextureTf& t) {
+  for (std::size_t i = 3; i < t.texels.size(); i += 4)
+    if (t.texels[i] != 0.0f) return false;
+  return true;
+}
+bool isEmpty(const LobesTf& l) {
+  return std::all_of(l.lobes.begin(), l.lobes.end(), [](const GaussianLobe& g) { return g.height == 0.0; });
+}
+bool isEmpty(const SupGaussianTf& g) { return g.height == 0.0; }
+bool isEmpty(const BoxTf& b) {
+  return std::all_of(b.boxes.begin(), b.boxes.end(), [](const TfBox& x) { return x.height == 0.0; });
+}
+// a = Π a_f: empty as soon as one factor is.
+bool isEmpty(const ProductTf& p) {
+  return std::any_of(p.factors.begin(), p.factors.end(), [](const ProductFactor& f) {
+    return std::visit([](const auto& t) { return isEmpty(t); }, f.tf);
+  });
+}
+
+}  // namespace
+
+glm::dvec3 supGaussianDefaultColor(int axis) {
+  if (axis == 0) return {1.0, 0.6, 0.1};
+  if (axis == 1) return {0.1, 0.5, 1.0};
+  return glm::dvec3(1.0);
+}
+
+int productAxisResolution(const ProductTf& tf, int m) {
+  const int local = tf.local[m];
+  return std::visit([local](const auto& t) { return axisResolution(t, local); }, tf.factors[tf.owner[m]].tf);
+}
+
 int tfAxisResolution(const TransferFunction& tf, int m) {
-  if (const auto* t = std::get_if<TextureTf>(&tf)) return t->res[m];
-  return std::get<LobesTf>(tf).effectiveRes;
+  return std::visit([m](const auto& t) { return axisResolution(t, m); }, tf);
 }
 
 bool tfIsEmpty(const TransferFunction& tf) {
-  if (const auto* t = std::get_if<TextureTf>(&tf)) {
-    for (std::size_t i = 3; i < t->texels.size(); i += 4)
-      if (t->texels[i] != 0.0f) return false;
-    return true;
+  return std::visit([](const auto& t) { return isEmpty(t); }, tf);
+}
+
+Expected<ProductTf> makeProductTf(int dims, std::vector<ProductFactor> factors, const std::string& where) {
+  if (dims < 1 || dims > kMaxTfDims) {
+    std::ostringstream s;
+    s << where << ": a product TF has 1 to " << kMaxTfDims << " axes, not " << dims;
+    return Status::badInput(s.str());
   }
-  const auto& l = std::get<LobesTf>(tf);
-  return std::all_of(l.lobes.begin(), l.lobes.end(),
-                     [](const GaussianLobe& g) { return g.height == 0.0; });
+  if (factors.empty()) return Status::badInput(where + ".factors: at least one factor is needed");
+  ProductTf p;
+  p.dims = dims;
+  p.owner.fill(-1);
+  p.local.fill(-1);
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    const ProductFactor& f = factors[i];
+    std::ostringstream at;
+    at << where << ".factors[" << i << "].axes: ";
+    if (f.axes.empty()) return Status::badInput(at.str() + "must list at least one axis");
+    const int fd = std::visit([](const auto& t) { return t.dims; }, f.tf);
+    if (fd != int(f.axes.size())) {
+      std::ostringstream s;
+      s << at.str() << "lists " << f.axes.size() << " axes but the factor's TF is " << fd << "-D";
+      return Status::badInput(s.str());
+    }
+    for (std::size_t k = 0; k < f.axes.size(); ++k) {
+      const int m = f.axes[k];
+      if (m < 0 || m >= dims) {
+        std::ostringstream s;
+        s << at.str() << "axis " << m << " is not an axis of tf_space (0 to " << dims - 1 << ")";
+        return Status::badInput(s.str());
+      }
+      if (p.owner[m] >= 0) {
+        std::ostringstream s;
+        s << at.str() << "axis " << m << " already belongs to factors[" << p.owner[m]
+          << "] (every axis belongs to exactly one factor)";
+        return Status::badInput(s.str());
+      }
+      p.owner[m] = int(i);
+      p.local[m] = int(k);
+    }
+  }
+  for (int m = 0; m < dims; ++m) {
+    if (p.owner[m] < 0) {
+      std::ostringstream s;
+      s << where << ".factors: tf_space axis " << m << " belongs to no factor (every axis belongs to exactly one)";
+      return Status::badInput(s.str());
+    }
+  }
+  p.factors = std::move(factors);
+  return p;
 }
 
 namespace {

@@ -68,60 +68,6 @@ struct TrilinearCell {
   }
 };
 
-/// Maps world points to normalised TF-space points: only the channels the axes name are
-/// touched, and the trilinear cell is located once for all grid channels.
-class TfSpaceSampler {
- public:
-  TfSpaceSampler(const Volume& volume, const TfSpace& space) : grid_(volume) {
-    for (const auto& axis : space.axes) {
-      const Channel& ch = volume.channels[axis.channelIndex];
-      AxisView a;
-      a.channel.data = ch.kind == FieldKind::kGrid ? ch.data.data() : nullptr;
-      if (ch.kind != FieldKind::kGrid) a.channel.analytic = AnalyticField(volume, ch);
-      a.lo = axis.lo;
-      a.invRange = axis.hi > axis.lo ? 1.0 / (axis.hi - axis.lo) : 0.0;
-      anyGrid_ = anyGrid_ || a.channel.data != nullptr;
-      axes_.push_back(a);
-    }
-  }
-
-  int dims() const { return int(axes_.size()); }
-  const GridView& grid() const { return grid_; }
-
-  /// u = clamp((f − lo)/(hi − lo), 0, 1) per axis, after interpolation (§1.2); hi = lo → 0.
-  template <class L>
-  void eval(const Vec3<L>& p, L* u) const {
-    if (anyGrid_) {
-      const TrilinearCell<L> cell(grid_, p);
-      for (std::size_t m = 0; m < axes_.size(); ++m) u[m] = normalise(axes_[m], valueAt(axes_[m], cell, p));
-    } else {
-      for (std::size_t m = 0; m < axes_.size(); ++m)
-        u[m] = normalise(axes_[m], axes_[m].channel.analytic.template eval<L>(p));
-    }
-  }
-
- private:
-  struct AxisView {
-    ChannelView channel;
-    double lo = 0.0, invRange = 0.0;
-  };
-
-  template <class L>
-  L valueAt(const AxisView& a, const TrilinearCell<L>& cell, const Vec3<L>& p) const {
-    return a.channel.data ? cell.eval(grid_, a.channel.data)
-                          : a.channel.analytic.template eval<L>(p);
-  }
-  template <class L>
-  static L normalise(const AxisView& a, L f) {
-    if (a.invRange == 0.0) return L(0);
-    return std::clamp((f - L(a.lo)) * L(a.invRange), L(0), L(1));
-  }
-
-  GridView grid_;
-  std::vector<AxisView> axes_;
-  bool anyGrid_ = false;
-};
-
 /// Single-channel evaluator for gradients (§11.2), in normalised value units.
 class ChannelSampler {
  public:
@@ -156,11 +102,126 @@ class ChannelSampler {
     return g;
   }
 
+  /// g = ‖∇f̂‖ of §11.3: the same differences as gradient(), each component multiplied by
+  /// h_m, so in normalised value per voxel.
+  template <class L>
+  L gradientMagnitudePerVoxel(const Vec3<L>& p) const {
+    using std::sqrt;
+    L g2 = L(0);
+    for (int m = 0; m < 3; ++m) {
+      const L h = L(grid_.spacing[m]);
+      Vec3<L> a = p, b = p;
+      a[m] = std::min(p[m] + h, L(grid_.boxHi[m]));
+      b[m] = std::max(p[m] - h, L(grid_.boxLo[m]));
+      const L span = a[m] - b[m];
+      const L d = span > L(0) ? (value(a) - value(b)) * (h / span) * L(invRange_) : L(0);
+      g2 += d * d;
+    }
+    return sqrt(g2);
+  }
+
  private:
   GridView grid_;
   const float* data_ = nullptr;
   AnalyticField analytic_;
   double invRange_ = 0.0;
+};
+
+/// Maps world points to normalised TF-space points: only the channels the axes name are
+/// touched, and the trilinear cell is located once for all grid channels. Derived axes
+/// (§11.3) are kept in a separate list, so a TF space without them pays one empty check.
+class TfSpaceSampler {
+ public:
+  TfSpaceSampler(const Volume& volume, const TfSpace& space) : grid_(volume) {
+    const TfAxis* previousDerived = nullptr;
+    for (int m = 0; m < space.dims(); ++m) {
+      const TfAxis& axis = space.axes[m];
+      const double invRange = axis.hi > axis.lo ? 1.0 / (axis.hi - axis.lo) : 0.0;
+      if (axis.derived()) {
+        DerivedView d;
+        d.out = m;
+        d.lo = axis.lo;
+        d.invRange = invRange;
+        d.inverse = axis.kind == TfAxisKind::kInverseGradientMagnitude;
+        d.gradient = ChannelSampler(volume, axis.channelIndex, axis.baseLo, axis.baseHi);
+        // ĝ and 1 − ĝ of the same base channel share one gradient evaluation.
+        d.reusePrevious = previousDerived && previousDerived->channelIndex == axis.channelIndex &&
+                          previousDerived->baseLo == axis.baseLo && previousDerived->baseHi == axis.baseHi;
+        derived_.push_back(d);
+        previousDerived = &axis;
+        continue;
+      }
+      const Channel& ch = volume.channels[axis.channelIndex];
+      AxisView a;
+      a.out = m;
+      a.channel.data = ch.kind == FieldKind::kGrid ? ch.data.data() : nullptr;
+      if (ch.kind != FieldKind::kGrid) a.channel.analytic = AnalyticField(volume, ch);
+      a.lo = axis.lo;
+      a.invRange = invRange;
+      anyGrid_ = anyGrid_ || a.channel.data != nullptr;
+      axes_.push_back(a);
+    }
+    dims_ = space.dims();
+  }
+
+  int dims() const { return dims_; }
+  const GridView& grid() const { return grid_; }
+  bool hasDerivedAxes() const { return !derived_.empty(); }
+
+  /// u = clamp((q − lo)/(hi − lo), 0, 1) per axis, after interpolation (§1.2); hi = lo → 0.
+  /// q is the channel value, or g of §11.3 for a derived axis (u = 1 − ĝ for an inverse one).
+  template <class L>
+  void eval(const Vec3<L>& p, L* u) const {
+    if (anyGrid_) {
+      const TrilinearCell<L> cell(grid_, p);
+      for (const AxisView& a : axes_) u[a.out] = normalise(a.lo, a.invRange, valueAt(a, cell, p));
+    } else {
+      for (const AxisView& a : axes_)
+        u[a.out] = normalise(a.lo, a.invRange, a.channel.analytic.template eval<L>(p));
+    }
+    if (!derived_.empty()) evalDerived(p, u);
+  }
+
+ private:
+  struct AxisView {
+    ChannelView channel;
+    int out = 0;  // index of the axis in u
+    double lo = 0.0, invRange = 0.0;
+  };
+  struct DerivedView {
+    ChannelSampler gradient;  // the base channel, normalised by its base range
+    int out = 0;
+    double lo = 0.0, invRange = 0.0;
+    bool inverse = false;
+    bool reusePrevious = false;  // same base channel and range as the previous derived axis
+  };
+
+  template <class L>
+  void evalDerived(const Vec3<L>& p, L* u) const {
+    L g = L(0);
+    for (const DerivedView& d : derived_) {
+      if (!d.reusePrevious) g = d.gradient.gradientMagnitudePerVoxel(p);
+      const L gHat = normalise(d.lo, d.invRange, g);
+      u[d.out] = d.inverse ? L(1) - gHat : gHat;
+    }
+  }
+
+  template <class L>
+  L valueAt(const AxisView& a, const TrilinearCell<L>& cell, const Vec3<L>& p) const {
+    return a.channel.data ? cell.eval(grid_, a.channel.data)
+                          : a.channel.analytic.template eval<L>(p);
+  }
+  template <class L>
+  static L normalise(double lo, double invRange, L f) {
+    if (invRange == 0.0) return L(0);
+    return std::clamp((f - L(lo)) * L(invRange), L(0), L(1));
+  }
+
+  GridView grid_;
+  std::vector<AxisView> axes_;
+  std::vector<DerivedView> derived_;
+  bool anyGrid_ = false;
+  int dims_ = 0;
 };
 
 }  // namespace peakcast

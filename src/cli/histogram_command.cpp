@@ -1,0 +1,108 @@
+#include "cli/histogram_command.h"
+
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+
+#include "io/atomic_file.h"
+#include "io/histogram.h"
+#include "io/scene_io.h"
+
+namespace peakcast::cli {
+
+namespace fs = std::filesystem;
+using io::Json;
+
+namespace {
+
+int fail(const Status& s) {
+  std::cerr << "peakcast: error: " << s.message() << "\n";
+  return s.exitCode();
+}
+int badInput(const std::string& message) { return fail(Status::badInput(message)); }
+
+}  // namespace
+
+CLI::App* addHistogramCommand(CLI::App& app, HistogramArgs& args) {
+  CLI::App* h = app.add_subcommand(
+      "histogram",
+      "Write a log-scaled joint histogram of two TF-space axes (one sample per grid node) as a 2-D TF "
+      "image: column i = texel i of axis A, bottom row = texel 0 of axis B; grey RGB = alpha = "
+      "log(1+count)/log(1+max count). Paint a TF over it and load it as {\"type\": \"image\"}");
+  h->add_option("scene", args.scene, "Scene file (JSON, \"peakcast\": 1)")->required();
+  h->add_option("--axes", args.axes, "Two TF-space axes A,B: 0-based indices or channel names (e.g. 0,1)")->required();
+  h->add_option("-o,--output", args.output, "Output image: .exr (32-bit float) or .png (8-bit, linear, no sRGB)")->required();
+  h->add_option("--res", args.res, "Bins per axis (default: the TF's texture resolution on those axes, else 256)");
+  h->add_option("--res-x", args.resX, "Bins on axis A (image width; overrides --res)");
+  h->add_option("--res-y", args.resY, "Bins on axis B (image height; overrides --res)");
+  h->add_flag("-q,--quiet", args.quiet, "Print only errors");
+  return h;
+}
+
+int runHistogram(const HistogramArgs& args) {
+  const std::string& out = args.output;
+  const std::string ext = fs::path(out).extension().string();
+  if (ext != ".exr" && ext != ".png") return badInput("-o " + out + ": the output must be an .exr or .png path");
+  const fs::path outDir = fs::path(out).parent_path();
+  if (!outDir.empty() && !fs::is_directory(outDir))
+    return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
+  {
+    std::error_code ec;
+    if (fs::absolute(out) == fs::absolute(args.scene) || fs::equivalent(out, args.scene, ec))
+      return badInput("-o " + out + ": would overwrite the scene file " + args.scene);
+  }
+  for (const auto& [flag, value] : {std::pair{"--res", args.res}, std::pair{"--res-x", args.resX},
+                                    std::pair{"--res-y", args.resY}})
+    if (value && *value < 1) return badInput(std::string(flag) + ": must be ≥ 1");
+  const std::size_t comma = args.axes.find(',');
+  const std::string specA = args.axes.substr(0, comma);
+  const std::string specB = comma == std::string::npos ? std::string() : args.axes.substr(comma + 1);
+  if (comma == std::string::npos || specA.empty() || specB.empty() || specB.find(',') != std::string::npos)
+    return badInput("--axes '" + args.axes + "': give exactly two axes A,B (indices or channel names)");
+
+  Expected<io::LoadedScene> loaded = io::loadScene(args.scene);
+  if (!loaded) return fail(loaded.status());
+  const Scene& scene = loaded->scene;
+  Expected<int> a = io::resolveHistogramAxis(scene.tfSpace, specA, "--axes");
+  if (!a) return fail(a.status());
+  Expected<int> b = io::resolveHistogramAxis(scene.tfSpace, specB, "--axes");
+  if (!b) return fail(b.status());
+  if (*a == *b) return badInput("--axes '" + args.axes + "': A and B are the same axis (" + std::to_string(*a) + ")");
+
+  std::array<int, 2> res = io::defaultHistogramResolution(scene, *a, *b);
+  if (args.res) res = {*args.res, *args.res};
+  if (args.resX) res[0] = *args.resX;
+  if (args.resY) res[1] = *args.resY;
+  Expected<io::JointHistogram> h = io::computeJointHistogram(scene, *a, *b, res);
+  if (!h) return fail(h.status());
+
+  Json axes = Json::array();
+  for (int m : {*a, *b}) axes.push_back(loaded->resolved["tf_space"][m]);
+  const Json info{{"axes", {*a, *b}},
+                  {"tf_space", axes},
+                  {"resolution", {res[0], res[1]}},
+                  {"nodes", h->total},
+                  {"max_count", h->maxCount},
+                  {"value", "log(1 + count) / log(1 + max_count)"},
+                  {"orientation", "column i = texel i of axis A; bottom row = texel 0 of axis B"}};
+  const std::map<std::string, std::string> meta{{"histogram", info.dump()},
+                                                {"scene", loaded->resolved.dump()},
+                                                {"scene_hash", loaded->hash},
+                                                {"version", PEAKCAST_VERSION}};
+  io::AtomicOutputs outputs;
+  if (Status s = io::writeHistogramImage(*h, outputs.add(out), meta); !s) return fail(s);
+  if (Status s = outputs.commit(); !s) return fail(s);
+  if (!args.quiet) {
+    std::cout << "histogram: " << fs::absolute(out).string() << "\n"
+              << "axes: " << *a << " (" << tfAxisKindName(scene.tfSpace.axes[*a].kind) << " '"
+              << scene.tfSpace.axes[*a].channel << "') x " << *b << " ("
+              << tfAxisKindName(scene.tfSpace.axes[*b].kind) << " '" << scene.tfSpace.axes[*b].channel << "')\n"
+              << "bins: " << res[0] << " x " << res[1] << ", nodes: " << h->total << ", max count: " << h->maxCount
+              << "\n";
+  }
+  return 0;
+}
+
+}  // namespace peakcast::cli

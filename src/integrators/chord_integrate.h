@@ -1,0 +1,41 @@
+// peakcast — `chord-integrate`: colour and opacity integrated along the TF-space chord of a
+// segment, on the fly ("dynamic" M-D preintegration, paper Fig. 7d; ALGORITHMS.md §4, S8).
+#pragma once
+
+#include <string_view>
+
+#include "integrators/segment.h"
+#include "integrators/tf_quadrature.h"
+#include "peakcast/scene.h"
+#include "peakcast/status.h"
+
+namespace peakcast {
+
+struct ChordIntegrate {
+  static constexpr std::string_view kName = "chord-integrate";
+
+  struct Tables {};
+  template <class Tf>
+  static Expected<Tables> buildTables(const Scene&, const Tf&) {
+    return Tables{};
+  }
+
+  /// (S8): n = max(1, ⌈‖W ⊙ (f1 − f0)‖/Δs⌉) ≤ max_tf_samples midpoint samples of the chord,
+  /// each with length ℓ/n, composited front to back (C4). Shading: one lighting factor at the
+  /// segment midpoint for the chord midpoint, specular weighted by α_seg (§4). With M = 1 this
+  /// is the same computation as `preint` variant `exact` (I3).
+  template <class L, class Tf>
+  static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
+    auto& ctx = seg.ctx();
+    const L* f0 = seg.f0();
+    const L* f1 = seg.f1();
+    SegmentResult<L> r = chordQuadrature(ctx, f0, f1, seg.ell, chordSampleCount(ctx, f0, f1));
+    if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5)
+    L mid[kMaxTfDims];
+    for (int m = 0; m < ctx.tf.dims; ++m) mid[m] = (f0[m] + f1[m]) * L(0.5);
+    shadeSegment(ctx, r, (seg.t0 + seg.t1) * L(0.5), mid);
+    return r;
+  }
+};
+
+}  // namespace peakcast
