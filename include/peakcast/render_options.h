@@ -29,12 +29,20 @@ const char* tagRuleName(TagRule r);
 const char* opacityCorrectionName(OpacityCorrection c);
 const char* precisionName(Precision p);
 
+/// Where the shading normal comes from (§11.2): `channel` — the central-difference gradient
+/// of one channel (the paper's choice; which channel: ShadingOptions::gradientChannel);
+/// `tf-gradient` — ∇(a∘f), the gradient of the classified opacity; `average` — shade with each
+/// TF channel's normal and average the shaded colours.
+enum class ShadingNormal { kChannel, kTfGradient, kAverage };
+const char* shadingNormalName(ShadingNormal n);
+
 /// Blinn–Phong (§11.1) with defaults k_a = 0.2, k_d = 0.8, k_s = 0.2, p = 32, headlight.
 struct ShadingOptions {
   bool enabled = false;
   /// Channel whose central-difference gradient gives the normal (§11.2 `channel`). Empty:
   /// the only channel if M = 1, else the TF-sensitivity rule of §11.2.
   std::string gradientChannel;
+  ShadingNormal normal = ShadingNormal::kChannel;
   double ka = 0.2, kd = 0.8, ks = 0.2, shininess = 32.0;
 };
 

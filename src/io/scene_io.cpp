@@ -489,6 +489,9 @@ struct SceneParser {
       JsonObject s = o.object("shading");
       r.shading.enabled = s.choice("model", {"none", "blinn-phong"}, std::string("blinn-phong")) == "blinn-phong";
       r.shading.gradientChannel = s.string("gradient", std::string());
+      const std::string normal = s.choice("normal", {"channel", "tf-gradient", "average"}, std::string("channel"));
+      r.shading.normal = normal == "channel" ? ShadingNormal::kChannel
+                         : normal == "tf-gradient" ? ShadingNormal::kTfGradient : ShadingNormal::kAverage;
       r.shading.ka = s.number("ka", 0.2);
       r.shading.kd = s.number("kd", 0.8);
       r.shading.ks = s.number("ks", 0.2);

@@ -26,6 +26,14 @@ const char* opacityLawName(OpacityLawKind k) {
   }
   return "?";
 }
+const char* shadingNormalName(ShadingNormal n) {
+  switch (n) {
+    case ShadingNormal::kChannel: return "channel";
+    case ShadingNormal::kTfGradient: return "tf-gradient";
+    case ShadingNormal::kAverage: return "average";
+  }
+  return "?";
+}
 const char* precisionName(Precision p) { return p == Precision::kDouble ? "double" : "float"; }
 
 Status validateOptions(const RenderOptions& o, const std::string& where) {

@@ -187,9 +187,10 @@ std::string rampScene(const std::string& tf, double dt, const std::string& prein
 // off-diagonal entries and multi-sample quadratures are used): T = (1 − a)^{L/dt_ref},
 // C = c(1 − T) for every Δt; 1e-9 relative for the table (C10), 1e-12 for exact.
 TEST(PreintRender, I1HomogeneousMedium) {
-  const double a = 0.05, L = 32.0, T = std::pow(1.0 - a, L);
+  // a = 1/16 and c are exact in the float texels, so the reference is exact.
+  const double a = 0.0625, L = 32.0, T = std::pow(1.0 - a, L);
   const std::string tf = R"({"type": "piecewise-linear", "resolution": 256, "filter": "linear",
-                             "points": [[0.5, 0.05, [0.25, 0.5, 1.0]]]})";
+                             "points": [[0.5, 0.0625, [0.25, 0.5, 1.0]]]})";
   const double c[3] = {0.25, 0.5, 1.0};
   double worstTable = 0.0, worstExact = 0.0;
   for (const char* variant : {"table", "exact"}) {
@@ -348,6 +349,37 @@ TEST(PreintRender, EmptyTfIsBackground) {
       EXPECT_EQ(f.rgba[4 * i + 3], 0.0);
     }
   }
+}
+
+bool sameBits(const Film& a, const Film& b) {
+  return a.rgba.size() == b.rgba.size() &&
+         std::memcmp(a.rgba.data(), b.rgba.data(), a.rgba.size() * sizeof(double)) == 0 &&
+         std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(double)) == 0;
+}
+
+// The shaded demo (Marschner–Lobb, sharp TF): preint-exact equals chord-integrate bit for bit
+// with shading on; the table is deterministic across threads/tiles (I8), stays in [0, 1],
+// and the float lane follows the double reference.
+TEST(PreintRender, ShadedDemoDeterministicAndExactMatchesChord) {
+  const Json exact{{"render", {{"mode", "preint"}, {"preint", {{"variant", "exact"}}}}}};
+  const Film pe = renderOrDie(test::smallDemo(24, 24, exact));
+  const Film ch = renderOrDie(test::smallDemo(24, 24, Json{{"render", {{"mode", "chord-integrate"}}}}));
+  EXPECT_TRUE(sameBits(pe, ch));
+  const Json table{{"render", {{"mode", "preint"}, {"threads", 1}, {"tile", 1}}}};
+  const Film t1 = renderOrDie(test::smallDemo(24, 24, table));
+  const Film t4 = renderOrDie(test::smallDemo(24, 24, Json{{"render", {{"mode", "preint"}, {"threads", 4}, {"tile", 7}}}}));
+  EXPECT_TRUE(sameBits(t1, t4));
+  double lit = 0.0;
+  for (double v : t1.rgba) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+    lit += v;
+  }
+  EXPECT_GT(lit, 1.0);  // something was hit
+  const Film tf = renderOrDie(test::smallDemo(24, 24, Json{{"render", {{"mode", "preint"}, {"precision", "float"}}}}));
+  double worst = 0.0;
+  for (std::size_t i = 0; i < tf.rgba.size(); ++i) worst = std::max(worst, std::abs(tf.rgba[i] - t1.rgba[i]));
+  EXPECT_LT(worst, 1e-3);
 }
 
 // Every render.preint key is recorded, with W_pi and q resolved from the TF (§3.3 defaults).
