@@ -27,10 +27,11 @@ int badInput(const std::string& message) { return fail(Status::badInput(message)
 
 CLI::App* addHistogramCommand(CLI::App& app, HistogramArgs& args) {
   CLI::App* h = app.add_subcommand(
-      "histogram",
-      "Write a log-scaled joint histogram of two TF-space axes (one sample per grid node) as a 2-D TF "
-      "image: column i = texel i of axis A, bottom row = texel 0 of axis B; grey RGB = alpha = "
-      "log(1+count)/log(1+max count). Paint a TF over it and load it as {\"type\": \"image\"}");
+      "histogram", "Write a joint histogram of two TF-space axes as a 2-D TF image, to paint a TF over");
+  h->footer(
+      "One sample per grid node (its TF-space point, normalised as rendering does). Column i = texel i of "
+      "axis A, bottom row = texel 0 of axis B, exactly as a {\"type\": \"image\"} TF is read; grey RGB = "
+      "alpha = log(1 + count) / log(1 + max count). Exit 2 on bad input (nothing is written).");
   h->add_option("scene", args.scene, "Scene file (JSON, \"peakcast\": 1)")->required();
   h->add_option("--axes", args.axes, "Two TF-space axes A,B: 0-based indices or channel names (e.g. 0,1)")->required();
   h->add_option("-o,--output", args.output, "Output image: .exr (32-bit float) or .png (8-bit, linear, no sRGB)")->required();

@@ -26,15 +26,7 @@ struct ChordIntegrate {
   /// is the same computation as `preint` variant `exact` (I3).
   template <class L, class Tf>
   static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
-    auto& ctx = seg.ctx();
-    const L* f0 = seg.f0();
-    const L* f1 = seg.f1();
-    SegmentResult<L> r = chordQuadrature(ctx, f0, f1, seg.ell, chordSampleCount(ctx, f0, f1));
-    if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5)
-    L mid[kMaxTfDims];
-    for (int m = 0; m < ctx.tf.dims; ++m) mid[m] = (f0[m] + f1[m]) * L(0.5);
-    shadeSegment(ctx, r, (seg.t0 + seg.t1) * L(0.5), mid);
-    return r;
+    return integrateChordSegment(seg);  // shared with preint `exact` (I3)
   }
 };
 

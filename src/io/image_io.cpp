@@ -82,7 +82,11 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
 }
 
 Expected<TfImage> readTfImage(const std::string& path, const std::string& where) {
-  auto in = ImageInput::open(path);
+  // TF texels are non-premultiplied RGBA: ask OIIO not to associate alpha on read (it would
+  // multiply a PNG's colours by alpha).
+  ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = ImageInput::open(path, &config);
   if (!in) return Status::badInput(where + ": " + path + ": cannot read the TF image: " + OIIO::geterror());
   const ImageSpec& spec = in->spec();
   if (spec.nchannels != 4)

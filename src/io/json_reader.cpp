@@ -24,6 +24,9 @@ Json parseJsonText(const std::string& text, const std::string& file) {
     s << file << ":" << line << ":" << col << ": malformed JSON: " << e.what();
     throwInput(s.str());
   }
+  catch (const Json::exception& e) {  // e.g. out_of_range: a number like 1e999 overflows
+    throwInput(file + ": invalid JSON value: " + e.what());
+  }
 }
 
 Json parseJsonFile(const std::string& path) {

@@ -58,6 +58,26 @@ TEST(PreintBox, I22OneTexelEqualsChordIntegrate) {
   EXPECT_GT(compareRgba(renderOrDie(wide), renderOrDie(wideChord)).maxAbs, 1e-3);
 }
 
+// I1 for preint-box: a constant 2-D field through 63 world units, T = (1 − a)^{63}.
+TEST(PreintBox, I1HomogeneousMedium) {
+  Json doc = Json::parse(R"({"peakcast": 1,
+    "volume": {"dims": [64, 64, 64], "fields": [
+        {"name": "a", "generator": "ramp", "gradient": [0, 0, 0]},
+        {"name": "b", "generator": "ramp", "gradient": [0, 0, 0]}]},
+    "tf_space": [{"channel": "a", "range": [0, 1]}, {"channel": "b", "range": [0, 1]}],
+    "camera": {"projection": "orthographic", "eye": [31.5, 31.5, -10], "target": [31.5, 31.5, 0],
+               "up": [0, 1, 0], "height": 20, "size": [3, 3]},
+    "render": {"mode": "preint-box"}})");
+  doc["transfer_function"] = texture4x4();
+  const double a = double(float(0.05)), T = std::pow(1.0 - a, 63.0);  // texel (0, 0)
+  for (double dt : {0.3, 1.0, 7.0, 100.0}) {
+    doc["render"]["dt"] = dt;
+    const Film f = renderOrDie(sceneFromJson(doc.dump()));
+    for (std::size_t i = 0; i < f.pixelCount(); ++i)
+      EXPECT_NEAR(f.rgba[4 * i + 3], 1.0 - T, 1e-12 * (1.0 - T)) << dt;
+  }
+}
+
 TEST(PreintBox, BoxMeansAreExactForPiecewiseConstantTextures) {
   const Scene s = sceneFromJson(twoChannelScene(0.0, 1.0));
   const auto& tf = std::get<TextureTf>(s.tf);

@@ -84,6 +84,23 @@ TEST(ImageIo, TfImageOrientationBottomRowIsTexelZero) {
   EXPECT_NE(bad.status().message().find("transfer_function.file"), std::string::npos);
 }
 
+TEST(ImageIo, PngTfImageColoursAreNotPremultipliedOnRead) {
+  test::TempDir dir;
+  const unsigned char px[8] = {200, 100, 50, 128, 10, 20, 30, 0};
+  OIIO::ImageSpec spec(2, 1, 4, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  auto out = OIIO::ImageOutput::create(dir.file("tf.png"));
+  ASSERT_TRUE(out->open(dir.file("tf.png"), spec));
+  ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, px));
+  out->close();
+  auto tf = io::readTfImage(dir.file("tf.png"), "scene.json: transfer_function.file");
+  ASSERT_TRUE(tf) << tf.status().message();
+  EXPECT_EQ(tf->dims, 1);
+  EXPECT_NEAR(tf->rgba[0], 200.0 / 255.0, 1e-6);  // as stored, not × alpha
+  EXPECT_NEAR(tf->rgba[3], 128.0 / 255.0, 1e-6);
+  EXPECT_NEAR(tf->rgba[6], 30.0 / 255.0, 1e-6);   // colour kept even where alpha = 0
+}
+
 TEST(AtomicOutputs, NothingAppearsUntilCommitAndTempsAreRemoved) {
   test::TempDir dir;
   test::writeText(dir.file("keep.txt"), "old");

@@ -104,11 +104,9 @@ TEST_F(TfSceneCli, NonNumericControlPoint) {
   expectRejected(j, {"transfer_function.points[0]", "colour"});
 }
 
-// KNOWN BUG (io/json_reader.cpp, not this suite's code): nlohmann 3.11 does not parse 1e999
-// as +inf, it throws json::out_of_range (406, "number overflow"), which parseJsonText does
-// not catch (it catches parse_error only), so the CLI exits 1 with "internal error" instead
-// of 2. Enable this test once parseJsonText also maps out_of_range to InputError.
-TEST_F(TfSceneCli, DISABLED_OverflowingNumberIsBadInput) {
+// nlohmann 3.11 does not parse 1e999 as +inf: it throws json::out_of_range (406, "number
+// overflow"), which parseJsonText maps to bad input (exit 2), naming the number.
+TEST_F(TfSceneCli, OverflowingNumberIsBadInput) {
   std::string text = smallScene().dump();
   const std::string from = "[[0,0,[1,1,1]]";
   ASSERT_TRUE(contains(text, from)) << text;
