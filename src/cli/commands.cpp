@@ -1,5 +1,7 @@
 #include "cli/commands.h"
 
+#include "cli/report.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,11 +25,6 @@ using io::Json;
 
 namespace {
 
-int fail(const Status& s) {
-  std::cerr << "peakcast: error: " << s.message() << "\n";
-  return s.exitCode();
-}
-int badInput(const std::string& message) { return fail(Status::badInput(message)); }
 
 /// Command-line values are checked here so that the message names the flag.
 Expected<Json> overridesToPatch(const RenderOverrides& o) {

@@ -1,5 +1,7 @@
 #include "cli/histogram_command.h"
 
+#include "cli/report.h"
+
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -17,11 +19,6 @@ using io::Json;
 
 namespace {
 
-int fail(const Status& s) {
-  std::cerr << "peakcast: error: " << s.message() << "\n";
-  return s.exitCode();
-}
-int badInput(const std::string& message) { return fail(Status::badInput(message)); }
 
 }  // namespace
 

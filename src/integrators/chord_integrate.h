@@ -11,14 +11,9 @@
 
 namespace peakcast {
 
-struct ChordIntegrate {
+struct ChordIntegrate : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "chord-integrate";
 
-  struct Tables {};
-  template <class Tf>
-  static Expected<Tables> buildTables(const Scene&, const Tf&) {
-    return Tables{};
-  }
 
   /// (S8): n = max(1, ⌈‖W ⊙ (f1 − f0)‖/Δs⌉) ≤ max_tf_samples midpoint samples of the chord,
   /// each with length ℓ/n, composited front to back (C4). Shading: one lighting factor at the

@@ -11,15 +11,9 @@
 
 namespace peakcast {
 
-struct Postclass {
+struct Postclass : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "postclass";
 
-  /// No tables: postclass classifies every sample on the fly.
-  struct Tables {};
-  template <class Tf>
-  static Expected<Tables> buildTables(const Scene&, const Tf&) {
-    return Tables{};
-  }
 
   /// (S4): tag point t* = t1 (`back`, first order) or (t0 + t1)/2 (`mid`, second order);
   /// α_seg = corr(a(f(R(t*))), ℓ), C_seg = α_seg·c, shaded at R(t*). With `back` the sample is

@@ -3,7 +3,7 @@
 //
 // A mode is a struct with
 //   static constexpr std::string_view kName;          // as in modes.h
-//   struct Tables;                                     // what it precomputes (may be empty)
+//   struct Tables;                                     // what it precomputes (NoTables: none)
 //   template <class Tf> static Expected<Tables> buildTables(const Scene&, const Tf&);
 //   template <class L, class Tf> static SegmentResult<L> integrate(Segment<L, Tf>&, const Tables&);
 // buildTables runs once per render, before any ray, and only for the mode in use, so a scene

@@ -8,6 +8,7 @@
 #include "core/opacity.h"
 #include "core/vec.h"
 #include "peakcast/render_options.h"
+#include "peakcast/status.h"
 #include "peakcast/transfer_function.h"
 #include "render/shading.h"
 #include "tf/tf_eval.h"
@@ -69,6 +70,15 @@ struct RayContext {
   Vec3<L> shade(L t, const L* u, const Vec3<L>& color) const {
     if (!shader.enabled()) return color;
     return shader.shade<L>(tf, position(t), dir, u, color);
+  }
+};
+
+/// For modes that precompute nothing: an empty Tables and a buildTables that cannot fail.
+struct NoTables {
+  struct Tables {};
+  template <class Scene, class Tf>
+  static Expected<Tables> buildTables(const Scene&, const Tf&) {
+    return Tables{};
   }
 };
 
