@@ -104,7 +104,7 @@ struct PreintBox {
     if (r.alpha == L(0)) return r;
     // C = α·ē/τ̄.
     r.color = Vec3<L>(L(mean[1] / mean[0]), L(mean[2] / mean[0]), L(mean[3] / mean[0])) * r.alpha;
-    L mid[kMaxTfDims];
+    L mid[kMaxTfDims] = {};  // M = 2 (checked in buildTables)
     for (int m = 0; m < 2; ++m) mid[m] = (f0[m] + f1[m]) * L(0.5);
     shadeSegment(ctx, r, (seg.t0 + seg.t1) * L(0.5), mid);
     return r;
