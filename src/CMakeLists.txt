@@ -5,6 +5,7 @@ add_library(peakcast_core STATIC
   volume/volume.cpp
   volume/gradient_magnitude.cpp
   tf/transfer_function.cpp
+  tf/peak_table.cpp
   tf/preint_table.cpp
   tf/vtk_colormap.cpp
   render/camera.cpp

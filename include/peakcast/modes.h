@@ -14,6 +14,9 @@ enum class Mode {
   kPreint,
   kChordIntegrate,
   kPreintBox,
+  kPeak1d,
+  kPeakChord,
+  kPeakSpline,
 };
 
 struct ModeInfo {
@@ -32,6 +35,12 @@ inline constexpr ModeInfo kModes[] = {
     {Mode::kChordIntegrate, "chord-integrate",
      "integrate colour and opacity along the TF-space chord (§4)"},
     {Mode::kPreintBox, "preint-box", "simplified Kraus-style box integral over the endpoints' TF-space hull (§5)"},
+    {Mode::kPeak1d, "peak1d",
+     "1D peak finding: peaks of the TF and Diracs found per segment, bracketed secant solve (§6)"},
+    {Mode::kPeakChord, "peak-chord",
+     "peak finding by ray marching along the TF-space chord, step Δs texels (§8)"},
+    {Mode::kPeakSpline, "peak-spline",
+     "peak finding along a Catmull–Rom curve through the 4-sample stencil, step Δs texels (§9)"},
 };
 
 /// Name of a mode as used in files and on the command line.

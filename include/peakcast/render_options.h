@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -84,6 +85,54 @@ struct PreintOptions {
   std::optional<int> substeps;
 };
 
+/// TF-space stepping of `peak-chord` / `peak-spline` (`render.chord_stepping`, §8 S10, §17
+/// item 6): `corrected` (default) s_j = j/n, j = 0..n−1 (and n on the ray's last segment);
+/// `literal` the paper's printed stepping with the corrected increment d_s = Δs/‖W ⊙ (f1 − f0)‖,
+/// s = 0, d_s, 2d_s, … while s < 1 (only s = 0 when f0 = f1; s = 1 added on the last segment).
+enum class ChordStepping { kCorrected, kLiteral };
+inline const char* chordSteppingName(ChordStepping c) { return c == ChordStepping::kCorrected ? "corrected" : "literal"; }
+/// `peak-spline` tangents (`render.spline_tangents`, §9 S11, §17 item 8): `catmull-rom`
+/// (default, κ = 1) or `paper-literal` (κ = 2, the printed f1 − f−1 and f2 − f0).
+enum class SplineTangents { kCatmullRom, kPaperLiteral };
+inline const char* splineTangentsName(SplineTangents t) { return t == SplineTangents::kCatmullRom ? "catmull-rom" : "paper-literal"; }
+/// `peak-spline` sample count (`render.spline_length`, §9): n from the chord length (S10,
+/// default `chord`) or from the length of the Bézier control polygon (`polygon-length`).
+enum class SplineLength { kChord, kPolygon };
+inline const char* splineLengthName(SplineLength l) { return l == SplineLength::kChord ? "chord" : "polygon-length"; }
+
+/// `peak1d` options (`render.peak1d`, ALGORITHMS.md §6). Detection `exact` (binary search in
+/// the sorted peak list, default) or `table` (Knoll-faithful W_p × W_p table, candidates
+/// verified by the exact half-open rule, §6.2). Solver `reference` iterates Illinois regula
+/// falsi until |Δc| ≤ 10⁻⁹ℓ or 64 iterations; `gpu` runs plain regula falsi for `iterations`
+/// steps (§6.3). Peak opacity `constant` a(v) (default, §6.4) or `corrected` corr(a(v), ℓ).
+enum class PeakDetection { kExact, kTable };
+enum class PeakSolver { kReference, kGpu };
+enum class PeakOpacity { kConstant, kCorrected };
+inline const char* peakDetectionName(PeakDetection d) { return d == PeakDetection::kExact ? "exact" : "table"; }
+inline const char* peakSolverName(PeakSolver s) { return s == PeakSolver::kReference ? "reference" : "gpu"; }
+inline const char* peakOpacityName(PeakOpacity o) { return o == PeakOpacity::kConstant ? "constant" : "corrected"; }
+
+/// A user-supplied isovalue surface (§6.1): contributes only as a peak, with reference
+/// opacity `alpha` ∈ [0, 1] and non-premultiplied colour `color`.
+struct DiracPeak {
+  double value = 0.5;
+  double alpha = 1.0;
+  glm::dvec3 color{1.0};
+};
+
+struct Peak1dOptions {
+  int maxPeaks = 1;                  ///< P_max ∈ [1, 4] peaks per segment (§6.2 default 1)
+  bool peakReplacesRegular = false;  ///< drop the regular sample in segments with a peak
+  PeakOpacity opacity = PeakOpacity::kConstant;
+  PeakDetection detection = PeakDetection::kExact;
+  int tableResolution = 256;         ///< W_p (table detection), [1, 4096]
+  PeakSolver solver = PeakSolver::kReference;
+  int iterations = 4;                ///< K of solver `gpu`, [1, 64]
+  double minOpacity = 0.0;           ///< a_min: TF peaks with a(v) < a_min are ignored
+  bool tfPeaks = true;               ///< take peaks from the TF (else Diracs only)
+  std::vector<DiracPeak> diracs;
+};
+
 struct RenderOptions {
   Mode mode = Mode::kPostclass;
   double dt = 1.0;                  ///< world-space step Δt, > 0
@@ -97,6 +146,13 @@ struct RenderOptions {
   double osprayDensityScale = 1.0; ///< `ospray` law: densityScale, > 0
   ShadingOptions shading;
   PreintOptions preint;             ///< `preint` only (§3)
+  Peak1dOptions peak1d;             ///< `peak1d` only (§6)
+  /// `render.peak_opacity` of peak-chord / peak-spline (§8, §17 items 5/9): `constant`
+  /// (default) α = a(F(s_ρ̄)), step-independent; `corrected` α = corr(a, ℓ) (→ postclass, I21).
+  PeakOpacity peakOpacity = PeakOpacity::kConstant;
+  ChordStepping chordStepping = ChordStepping::kCorrected; ///< peak-chord / peak-spline (§8)
+  SplineTangents splineTangents = SplineTangents::kCatmullRom;  ///< peak-spline (§9)
+  SplineLength splineLength = SplineLength::kChord;             ///< peak-spline (§9)
   double ert = 0.0;                 ///< early-termination threshold on T, in [0, 1); 0 = off
   Precision precision = Precision::kDouble;
   glm::dvec3 background{0.0};       ///< composited behind the volume, each in [0, 1]

@@ -68,6 +68,12 @@ enum class TfFilter { kNearest, kLinear };
 const char* alphaMeaningName(AlphaMeaning a);
 const char* tfFilterName(TfFilter f);
 
+/// A control point (u, x, rgb) of a piecewise-linear 1D TF (C7).
+struct ControlPoint {
+  double u = 0.0, x = 0.0;
+  glm::dvec3 color{0.0};
+};
+
 /// An M-D texture (M ≤ 3) of res[0]×…×res[M−1] texels, axis 0 fastest. Texel i of an axis
 /// covers [i/W, (i+1)/W) (§1.3). Texels are stored premultiplied (x·r, x·g, x·b, x) so that
 /// multilinear lookup interpolates premultiplied values, as §1.3 requires.
@@ -77,6 +83,9 @@ struct TextureTf {
   std::vector<float> texels;  ///< 4 floats per texel
   TfFilter filter = TfFilter::kLinear;
   AlphaMeaning alpha = AlphaMeaning::kOpacity;
+  /// The C7 control points a piecewise-linear texture was rasterised from, sorted stably by u
+  /// (empty for other textures); `peak1d` finds C7 peaks on them (ALGORITHMS.md §6.1).
+  std::vector<ControlPoint> controlPoints;
   std::uint64_t texelCount() const;
 };
 
@@ -163,12 +172,6 @@ int tfDims(const TransferFunction& tf);
 int tfAxisResolution(const TransferFunction& tf, int m);
 /// True when the TF's alpha is zero everywhere (I10; every mode returns the background).
 bool tfIsEmpty(const TransferFunction& tf);
-
-/// A control point (u, x, rgb) of a piecewise-linear 1D TF (C7).
-struct ControlPoint {
-  double u = 0.0, x = 0.0;
-  glm::dvec3 color{0.0};
-};
 
 /// Default limit on texture memory, bytes (§14.2). Larger textures are refused before any
 /// allocation.

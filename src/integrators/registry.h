@@ -14,6 +14,9 @@
 #include <utility>
 
 #include "integrators/chord_integrate.h"
+#include "integrators/peak1d.h"
+#include "integrators/peak_chord.h"
+#include "integrators/peak_spline.h"
 #include "integrators/postclass.h"
 #include "integrators/preclass.h"
 #include "integrators/preint.h"
@@ -36,6 +39,12 @@ decltype(auto) dispatchMode(Mode mode, F&& f) {
       return std::forward<F>(f)(ChordIntegrate{});
     case Mode::kPreintBox:
       return std::forward<F>(f)(PreintBox{});
+    case Mode::kPeak1d:
+      return std::forward<F>(f)(Peak1d{});
+    case Mode::kPeakChord:
+      return std::forward<F>(f)(PeakChord{});
+    case Mode::kPeakSpline:
+      return std::forward<F>(f)(PeakSpline{});
   }
   return std::forward<F>(f)(Postclass{});
 }

@@ -109,12 +109,66 @@ class Segment {
   }
   RayContext<L, Tf>& ctx() { return ctx_; }
 
+  /// The spline stencil's outer breakpoints (§1.4, §9), set by the march loop: b_{i−1} and
+  /// b_{i+2} with their shared value caches, or `has… = false` at the ray's ends. Their values
+  /// are evaluated only when a mode asks (fm1()/f2()), so other modes pay nothing.
+  void setStencil(bool hasPrev, L tPrev, L* fPrev, bool* havePrev, bool hasNext, L tNext, L* fNext,
+                  bool* haveNext) {
+    hasPrev_ = hasPrev;
+    hasNext_ = hasNext;
+    tPrev_ = tPrev;
+    tNext_ = tNext;
+    fm1_ = fPrev;
+    f2_ = fNext;
+    havem1_ = havePrev;
+    have2_ = haveNext;
+  }
+  /// t_{−1} = b_{i−1}, or the linear ghost's t0 − ℓ at the ray's front (§9).
+  L tm1() const { return hasPrev_ ? tPrev_ : t0 - ell; }
+  /// t_2 = b_{i+2}, or the linear ghost's t1 + ℓ at the ray's back (§9).
+  L t2() const { return hasNext_ ? tNext_ : t1 + ell; }
+  /// f_{−1} = f(R(b_{i−1})), or the linear ghost 2f0 − f1 (the field is never evaluated
+  /// outside the box).
+  const L* fm1() {
+    if (!*havem1_) {
+      if (hasPrev_) {
+        ctx_.point(tPrev_, fm1_);
+      } else {
+        const L* a = f0();
+        const L* b = f1();
+        for (int m = 0; m < ctx_.tf.dims; ++m) fm1_[m] = L(2) * a[m] - b[m];
+      }
+      *havem1_ = true;
+    }
+    return fm1_;
+  }
+  /// f_2 = f(R(b_{i+2})), or the linear ghost 2f1 − f0.
+  const L* f2() {
+    if (!*have2_) {
+      if (hasNext_) {
+        ctx_.point(tNext_, f2_);
+      } else {
+        const L* a = f0();
+        const L* b = f1();
+        for (int m = 0; m < ctx_.tf.dims; ++m) f2_[m] = L(2) * b[m] - a[m];
+      }
+      *have2_ = true;
+    }
+    return f2_;
+  }
+
  private:
   RayContext<L, Tf>& ctx_;
   L* f0_;
   L* f1_;
   bool* have0_;
   bool* have1_;
+  bool hasPrev_ = false, hasNext_ = false;
+  L tPrev_ = L(0), tNext_ = L(0);
+  L* fm1_ = nullptr;
+  L* f2_ = nullptr;
+  bool* havem1_ = nullptr;
+  bool* have2_ = nullptr;
 };
 
 }  // namespace peakcast

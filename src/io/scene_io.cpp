@@ -463,6 +463,51 @@ struct SceneParser {
     if (!given) render.resolve("preint", resolved);
   }
 
+  // render.peak1d (ALGORITHMS.md §6): every key defaulted and recorded.
+  void peak1d(JsonObject& render, Peak1dOptions& po) {
+    const Json empty = Json::object();
+    Json resolved = Json::object();
+    const bool given = render.has("peak1d");
+    JsonObject p = given ? render.object("peak1d") : JsonObject(empty, file, "render.peak1d", &resolved);
+    po.maxPeaks = int(p.integer("max_peaks", 1, 1, 4));
+    po.peakReplacesRegular = p.boolean("peak_replaces_regular", false);
+    po.opacity = p.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
+                     ? PeakOpacity::kConstant
+                     : PeakOpacity::kCorrected;
+    po.detection = p.choice("detection", {"exact", "table"}, std::string("exact")) == "exact" ? PeakDetection::kExact
+                                                                                          : PeakDetection::kTable;
+    po.tableResolution = int(p.integer("table_resolution", 256, 1, 4096));
+    po.solver = p.choice("solver", {"reference", "gpu"}, std::string("reference")) == "reference" ? PeakSolver::kReference
+                                                                                              : PeakSolver::kGpu;
+    po.iterations = int(p.integer("iterations", 4, 1, 64));
+    po.minOpacity = p.number("min_opacity", 0.0);
+    if (!(po.minOpacity >= 0.0 && po.minOpacity <= 1.0)) p.fail("min_opacity", "must lie in [0, 1]");
+    po.tfPeaks = p.boolean("tf_peaks", true);
+    po.diracs.clear();
+    if (p.has("diracs")) {
+      const Json& ds = p.raw("diracs");
+      p.resolve("diracs", ds);
+      if (!ds.is_array()) p.fail("diracs", "must be an array of [value, opacity, [r, g, b]]");
+      for (std::size_t i = 0; i < ds.size(); ++i) {
+        const std::string key = "diracs[" + std::to_string(i) + "]";
+        const Json& d = ds[i];
+        if (!d.is_array() || d.size() != 3 || !d[0].is_number() || !d[1].is_number())
+          p.fail(key, "a Dirac peak is [value, opacity, [r, g, b]]");
+        DiracPeak dp;
+        dp.value = d[0].get<double>();
+        dp.alpha = d[1].get<double>();
+        dp.color = color(p, d[2], key);
+        if (!(dp.value >= 0.0 && dp.value <= 1.0)) p.fail(key, "the value must lie in [0, 1]");
+        if (!(dp.alpha >= 0.0 && dp.alpha <= 1.0)) p.fail(key, "the opacity must lie in [0, 1]");
+        po.diracs.push_back(dp);
+      }
+    } else {
+      p.resolve("diracs", Json::array());
+    }
+    p.finish();
+    if (!given) render.resolve("peak1d", resolved);
+  }
+
   RenderOptions render(JsonObject o) {
     RenderOptions r;
     const std::string mode = o.string("mode", std::string("postclass"));
@@ -501,6 +546,25 @@ struct SceneParser {
       o.resolve("shading", Json{{"model", "none"}});
     }
     if (o.has("preint") || r.mode == Mode::kPreint) preint(o, r.preint);
+    if (o.has("peak1d") || r.mode == Mode::kPeak1d) peak1d(o, r.peak1d);
+    // Peak-mode options (ALGORITHMS.md §8): recorded for the peak modes, or wherever given.
+    const bool peakMode = r.mode == Mode::kPeakChord || r.mode == Mode::kPeakSpline;
+    if (o.has("peak_opacity") || peakMode)
+      r.peakOpacity = o.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
+                          ? PeakOpacity::kConstant
+                          : PeakOpacity::kCorrected;
+    if (o.has("chord_stepping") || peakMode)
+      r.chordStepping = o.choice("chord_stepping", {"corrected", "literal"}, std::string("corrected")) == "corrected"
+                            ? ChordStepping::kCorrected
+                            : ChordStepping::kLiteral;
+    if (o.has("spline_tangents") || r.mode == Mode::kPeakSpline)
+      r.splineTangents = o.choice("spline_tangents", {"catmull-rom", "paper-literal"}, std::string("catmull-rom")) == "catmull-rom"
+                             ? SplineTangents::kCatmullRom
+                             : SplineTangents::kPaperLiteral;
+    if (o.has("spline_length") || r.mode == Mode::kPeakSpline)
+      r.splineLength = o.choice("spline_length", {"chord", "polygon-length"}, std::string("chord")) == "chord"
+                           ? SplineLength::kChord
+                           : SplineLength::kPolygon;
     r.ert = o.number("ert", 0.0);
     r.precision = o.choice("precision", {"double", "float"}, std::string("double")) == "double" ? Precision::kDouble
                                                                                            : Precision::kFloat;

@@ -70,13 +70,11 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
 
   Vec3<L> C(L(0));
   L T = L(1);
-  // Breakpoint values, shared by the two segments that touch each breakpoint (§1.6).
-  L fa[kMaxTfDims], fb[kMaxTfDims];
-  bool haveA = false, haveB = false;
-  L* front = fa;
-  L* back = fb;
-  bool* haveFront = &haveA;
-  bool* haveBack = &haveB;
+  // Breakpoint values, shared by the segments (and spline stencils, §9) that touch each
+  // breakpoint (§1.6): a ring of four, breakpoint k in slot k mod 4; b_{i−1} … b_{i+2} are
+  // live during segment i. A value is computed only when a mode asks for it.
+  L fRing[4][kMaxTfDims];
+  bool haveRing[4] = {false, false, false, false};
 
   // Breakpoints b_0 = t_in, b_i = (k_first + i − 1)·Δt, b_n = t_out; rounded once to L.
   auto breakpoint = [&](std::int64_t i) -> L {
@@ -88,13 +86,14 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   for (std::int64_t i = 0; i < nSegments; ++i) {
     const L t1 = breakpoint(i + 1);
     const bool last = i + 1 == nSegments;
-    Segment<L, Tf> seg(ctx, t0, t1, last, front, haveFront, back, haveBack);
+    // Slot (i + 2) mod 4 held b_{i−2}, which no later segment touches: it now holds b_{i+2}.
+    haveRing[(i + 2) & 3] = false;
+    const int s0 = int(i & 3), s1 = int((i + 1) & 3), sm = int((i + 3) & 3), s2 = int((i + 2) & 3);
+    Segment<L, Tf> seg(ctx, t0, t1, last, fRing[s0], &haveRing[s0], fRing[s1], &haveRing[s1]);
+    seg.setStencil(i > 0, i > 0 ? breakpoint(i - 1) : L(0), fRing[sm], &haveRing[sm], i + 2 <= nSegments,
+                   i + 2 <= nSegments ? breakpoint(i + 2) : L(0), fRing[s2], &haveRing[s2]);
     const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, tables);
     ++px.segments;
-    // Slide the breakpoint cache: this segment's back is the next one's front.
-    std::swap(front, back);
-    std::swap(haveFront, haveBack);
-    *haveBack = false;
     t0 = t1;
     if (r.alpha == L(0)) continue;
     if (px.depth == std::numeric_limits<L>::infinity()) px.depth = r.tShade;

@@ -179,6 +179,7 @@ Expected<TextureTf> makePiecewiseLinearTexture(std::vector<ControlPoint> points,
   tf.res = {resolution, 1, 1};
   tf.filter = filter;
   tf.alpha = alpha;
+  tf.controlPoints = points;
   tf.texels.resize(std::size_t(resolution) * 4);
   for (int i = 0; i < resolution; ++i) {
     const double u = (i + 0.5) / resolution;

@@ -1,0 +1,110 @@
+// peakcast — `peak-chord`: peak finding by ray marching along the TF-space chord of a segment
+// (paper Sec. 4.3, Eq. 8–10 as corrected in ALGORITHMS.md §8 and §17 items 5–7, 9).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+#include "integrators/segment.h"
+#include "integrators/tf_quadrature.h"
+#include "peakcast/render_options.h"
+#include "peakcast/scene.h"
+#include "peakcast/status.h"
+
+namespace peakcast {
+
+/// The TF-space samples of one peak search: s_j = j/denom for j = 0..jmax (C5: jmax = n − 1,
+/// or n on the ray's last segment, where s_n = 1 exactly).
+struct PeakStepping {
+  std::int64_t n = 1;      ///< samples in [0, 1)
+  double denom = 1.0;      ///< s_j = j/denom (n for `corrected`, ‖W ⊙ Δf‖/Δs for `literal`)
+};
+
+/// (S10) n = max(1, ⌈‖W ⊙ (f1 − f0)‖/Δs⌉) through the max_tf_samples cap (counted). With
+/// `chord_stepping` `corrected` the samples are s_j = j/n. With `literal` (§17 item 6, the
+/// printed stepping with the corrected increment d_s = Δs/‖W ⊙ (f1 − f0)‖) they are
+/// s_j = j·d_s while s_j < 1 — the same count n, but the last step before s = 1 is shorter;
+/// f0 = f1 gives s = 0 only; a cap hit widens d_s to 1/n_max.
+template <class L, class Tf>
+PeakStepping peakStepping(RayContext<L, Tf>& ctx, const L* f0, const L* f1) {
+  PeakStepping st;
+  const std::uint64_t hitsBefore = ctx.capHits;
+  st.n = chordSampleCount(ctx, f0, f1);  // the same n as chord-integrate (per-axis W)
+  st.denom = double(st.n);
+  if (ctx.options.chordStepping == ChordStepping::kLiteral && ctx.capHits == hitsBefore) {
+    using std::sqrt;
+    L sq = L(0);
+    for (int m = 0; m < ctx.tf.dims; ++m) {
+      const L d = L(tfObjectResolution(ctx.tf, m)) * (f1[m] - f0[m]);
+      sq = sq + d * d;
+    }
+    const double x = double(sqrt(sq) / L(ctx.options.ds));  // 1/d_s
+    if (x > 0.0) st.denom = x;  // n = ⌈x⌉ samples j/x < 1; x = 0 keeps n = 1 (s = 0 only)
+  }
+  return st;
+}
+
+/// The peak search shared by `peak-chord` and `peak-spline` (§8, §9): classify curve(s_j) for
+/// j = 0..jmax (C5 half-open, the last segment of a ray also s = 1), ρ̄ = max a (strict '>':
+/// the first maximum wins); zero ρ̄ → α = 0 (no shading). Otherwise one sample is composited:
+/// t_ρ̄ = t0 + s_ρ̄·ℓ (S9), α = a(F(s_ρ̄)) (`constant`) or corr(a, ℓ) (`corrected`), colour
+/// c(F(s_ρ̄)) shaded at R(t_ρ̄); tShade = t_ρ̄. `curve(s, j, F)` writes F(s) ∈ [0,1]^M.
+template <class L, class Tf, class Curve>
+SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&& curve) {
+  using std::expm1;
+  auto& ctx = seg.ctx();
+  const int M = ctx.tf.dims;
+  const std::int64_t jmax = seg.isLast ? st.n : st.n - 1;
+  const L denom = L(st.denom);
+  L F[kMaxTfDims], uBest[kMaxTfDims];
+  L best = L(-1), sBest = L(0), kappaBest = L(0);
+  Vec3<L> colorBest(L(0));
+  for (std::int64_t j = 0; j <= jmax; ++j) {
+    const L s = j == st.n ? L(1) : L(j) / denom;
+    curve(s, j, F);
+    const TfSample<L> smp = ctx.classify(F);
+    const L a = -expm1(-smp.kappa);  // reference opacity a = 1 − e^{−κ} (κ = ∞ → 1)
+    if (a > best) {
+      best = a;
+      sBest = s;
+      kappaBest = smp.kappa;
+      colorBest = smp.color;
+      for (int m = 0; m < M; ++m) uBest[m] = F[m];
+    }
+  }
+  SegmentResult<L> r;
+  if (!(best > L(0))) return r;  // nothing on this segment: an exact no-op
+  r.alpha = ctx.options.peakOpacity == PeakOpacity::kConstant ? best : ctx.segmentAlpha(kappaBest, seg.ell);
+  if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5): no shading
+  const L tPeak = seg.t0 + sBest * seg.ell;
+  r.color = ctx.shade(tPeak, uBest, colorBest) * r.alpha;
+  r.tShade = tPeak;
+  return r;
+}
+
+struct PeakChord : NoTables {  // classifies on the fly: no tables
+  static constexpr std::string_view kName = "peak-chord";
+
+  /// §8: sample the chord F(s) = f0 + s(f1 − f0) at s_j (S10, each F_j computed directly;
+  /// s = 1 on the ray's last segment is f1 itself) and composite the one sample of largest
+  /// reference opacity at t_ρ̄ = t0 + s_ρ̄·ℓ (S9). Classification uses the chord point, not
+  /// f(R(t_ρ̄)) [P].
+  template <class L, class Tf>
+  static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
+    auto& ctx = seg.ctx();
+    const L* f0 = seg.f0();
+    const L* f1 = seg.f1();
+    const int M = ctx.tf.dims;
+    const PeakStepping st = peakStepping(ctx, f0, f1);
+    return peakSearch(seg, st, [&](L s, std::int64_t j, L* F) {
+      if (j == st.n) {
+        for (int m = 0; m < M; ++m) F[m] = f1[m];
+      } else {
+        for (int m = 0; m < M; ++m) F[m] = f0[m] + s * (f1[m] - f0[m]);
+      }
+    });
+  }
+};
+
+}  // namespace peakcast
