@@ -15,8 +15,12 @@ enum class Mode {
   kChordIntegrate,
   kPreintBox,
   kPeak1d,
+  kPeakSeparable,
   kPeakChord,
   kPeakSpline,
+  kPeakDda,
+  kPeakWu,
+  kPeakSlab,
 };
 
 struct ModeInfo {
@@ -37,10 +41,18 @@ inline constexpr ModeInfo kModes[] = {
     {Mode::kPreintBox, "preint-box", "simplified Kraus-style box integral over the endpoints' TF-space hull (§5)"},
     {Mode::kPeak1d, "peak1d",
      "1D peak finding: peaks of the TF and Diracs found per segment, bracketed secant solve (§6)"},
+    {Mode::kPeakSeparable, "peak-separable",
+     "separable M-D TFs (sup-of-Gaussians): one bisection per segment over all channels (§7)"},
     {Mode::kPeakChord, "peak-chord",
      "peak finding by ray marching along the TF-space chord, step Δs texels (§8)"},
     {Mode::kPeakSpline, "peak-spline",
      "peak finding along a Catmull–Rom curve through the 4-sample stencil, step Δs texels (§9)"},
+    {Mode::kPeakDda, "peak-dda",
+     "scanline peak finding: Bresenham scan of the nearest TF texels between the endpoints' texels (§10)"},
+    {Mode::kPeakWu, "peak-wu",
+     "scanline peak finding: Wu scan, both texels straddling the ideal line per step (§10)"},
+    {Mode::kPeakSlab, "peak-slab",
+     "scanline peak finding: every texel the step's slab of the ideal line covers (§10)"},
 };
 
 /// Name of a mode as used in files and on the command line.

@@ -153,6 +153,11 @@ struct RenderOptions {
   ChordStepping chordStepping = ChordStepping::kCorrected; ///< peak-chord / peak-spline (§8)
   SplineTangents splineTangents = SplineTangents::kCatmullRom;  ///< peak-spline (§9)
   SplineLength splineLength = SplineLength::kChord;             ///< peak-spline (§9)
+  /// `peak-separable` bisection (§7, `render.bisection_solver`): `gpu` (default) K_bis =
+  /// `render.bisection_steps` halvings (default 8, [1, 60]); `reference` until hi − lo ≤ 10⁻⁹ℓ,
+  /// at most 60.
+  PeakSolver bisectionSolver = PeakSolver::kGpu;
+  int bisectionSteps = 8;
   double ert = 0.0;                 ///< early-termination threshold on T, in [0, 1); 0 = off
   Precision precision = Precision::kDouble;
   glm::dvec3 background{0.0};       ///< composited behind the volume, each in [0, 1]

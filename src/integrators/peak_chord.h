@@ -45,6 +45,23 @@ PeakStepping peakStepping(RayContext<L, Tf>& ctx, const L* f0, const L* f1) {
   return st;
 }
 
+/// Composites the one peak sample of a segment (§8, shared by every peak-marching mode): zero
+/// ρ̄ → an exact no-op; otherwise t_ρ̄ = t0 + s_ρ̄·ℓ (S9), α = ρ̄ (`constant`) or corr(a, ℓ)
+/// (`corrected`, from κ_ρ̄), colour c_ρ̄ shaded at R(t_ρ̄) with TF point u_ρ̄; tShade = t_ρ̄.
+template <class L, class Tf>
+SegmentResult<L> peakComposite(Segment<L, Tf>& seg, L best, L kappaBest, L sBest, const L* uBest,
+                               const Vec3<L>& colorBest) {
+  auto& ctx = seg.ctx();
+  SegmentResult<L> r;
+  if (!(best > L(0))) return r;  // nothing on this segment: an exact no-op
+  r.alpha = ctx.options.peakOpacity == PeakOpacity::kConstant ? best : ctx.segmentAlpha(kappaBest, seg.ell);
+  if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5): no shading
+  const L tPeak = seg.t0 + sBest * seg.ell;
+  r.color = ctx.shade(tPeak, uBest, colorBest) * r.alpha;
+  r.tShade = tPeak;
+  return r;
+}
+
 /// The peak search shared by `peak-chord` and `peak-spline` (§8, §9): classify curve(s_j) for
 /// j = 0..jmax (C5 half-open, the last segment of a ray also s = 1), ρ̄ = max a (strict '>':
 /// the first maximum wins); zero ρ̄ → α = 0 (no shading). Otherwise one sample is composited:
@@ -73,14 +90,7 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
       for (int m = 0; m < M; ++m) uBest[m] = F[m];
     }
   }
-  SegmentResult<L> r;
-  if (!(best > L(0))) return r;  // nothing on this segment: an exact no-op
-  r.alpha = ctx.options.peakOpacity == PeakOpacity::kConstant ? best : ctx.segmentAlpha(kappaBest, seg.ell);
-  if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5): no shading
-  const L tPeak = seg.t0 + sBest * seg.ell;
-  r.color = ctx.shade(tPeak, uBest, colorBest) * r.alpha;
-  r.tShade = tPeak;
-  return r;
+  return peakComposite(seg, best, kappaBest, sBest, uBest, colorBest);
 }
 
 struct PeakChord : NoTables {  // classifies on the fly: no tables

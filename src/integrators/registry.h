@@ -16,7 +16,11 @@
 #include "integrators/chord_integrate.h"
 #include "integrators/peak1d.h"
 #include "integrators/peak_chord.h"
+#include "integrators/peak_separable.h"
+#include "integrators/peak_dda.h"
+#include "integrators/peak_slab.h"
 #include "integrators/peak_spline.h"
+#include "integrators/peak_wu.h"
 #include "integrators/postclass.h"
 #include "integrators/preclass.h"
 #include "integrators/preint.h"
@@ -41,10 +45,18 @@ decltype(auto) dispatchMode(Mode mode, F&& f) {
       return std::forward<F>(f)(PreintBox{});
     case Mode::kPeak1d:
       return std::forward<F>(f)(Peak1d{});
+    case Mode::kPeakSeparable:
+      return std::forward<F>(f)(PeakSeparable{});
     case Mode::kPeakChord:
       return std::forward<F>(f)(PeakChord{});
     case Mode::kPeakSpline:
       return std::forward<F>(f)(PeakSpline{});
+    case Mode::kPeakDda:
+      return std::forward<F>(f)(PeakDda{});
+    case Mode::kPeakWu:
+      return std::forward<F>(f)(PeakWu{});
+    case Mode::kPeakSlab:
+      return std::forward<F>(f)(PeakSlab{});
   }
   return std::forward<F>(f)(Postclass{});
 }

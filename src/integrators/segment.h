@@ -71,6 +71,12 @@ struct RayContext {
     if (!shader.enabled()) return color;
     return shader.shade<L>(tf, position(t), dir, u, color);
   }
+
+  /// As shade(), with the normal from TF axis m's channel (§11.2, peak-separable's root channel).
+  Vec3<L> shadeAxis(L t, const L* u, const Vec3<L>& color, int m) const {
+    if (!shader.enabled()) return color;
+    return shader.shadeAxis<L>(tf, position(t), dir, u, color, m);
+  }
 };
 
 /// For modes that precompute nothing: an empty Tables and a buildTables that cannot fail.

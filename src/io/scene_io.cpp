@@ -549,7 +549,8 @@ struct SceneParser {
     if (o.has("peak1d") || r.mode == Mode::kPeak1d) peak1d(o, r.peak1d);
     // Peak-mode options (ALGORITHMS.md §8): recorded for the peak modes, or wherever given.
     const bool peakMode = r.mode == Mode::kPeakChord || r.mode == Mode::kPeakSpline;
-    if (o.has("peak_opacity") || peakMode)
+    const bool scanMode = r.mode == Mode::kPeakDda || r.mode == Mode::kPeakWu || r.mode == Mode::kPeakSlab;
+    if (o.has("peak_opacity") || peakMode || scanMode)
       r.peakOpacity = o.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
                           ? PeakOpacity::kConstant
                           : PeakOpacity::kCorrected;
@@ -565,6 +566,12 @@ struct SceneParser {
       r.splineLength = o.choice("spline_length", {"chord", "polygon-length"}, std::string("chord")) == "chord"
                            ? SplineLength::kChord
                            : SplineLength::kPolygon;
+    if (o.has("bisection_solver") || o.has("bisection_steps") || r.mode == Mode::kPeakSeparable) {  // §7
+      r.bisectionSolver = o.choice("bisection_solver", {"gpu", "reference"}, std::string("gpu")) == "gpu"
+                              ? PeakSolver::kGpu
+                              : PeakSolver::kReference;
+      r.bisectionSteps = int(o.integer("bisection_steps", 8, 1, 60));
+    }
     r.ert = o.number("ert", 0.0);
     r.precision = o.choice("precision", {"double", "float"}, std::string("double")) == "double" ? Precision::kDouble
                                                                                            : Precision::kFloat;

@@ -73,6 +73,17 @@ class Shader {
     return shadeScaled(tf, p, dir, u, color, L(1));
   }
 
+  /// §11.2 `channel` with the normal of TF axis m's channel (peak-separable: the root's
+  /// channel m*), when the rule is `channel` with no gradient channel named and M > 1;
+  /// otherwise exactly shade() (M = 1: the only channel; a named channel or another rule wins).
+  template <class L, class Tf>
+  Vec3<L> shadeAxis(const Tf& tf, const Vec3<L>& p, const Vec3<L>& dir, const L* u, const Vec3<L>& color,
+                    int m) const {
+    if (normal_ == ShadingNormal::kChannel && !delta_.empty() && m >= 0 && m < int(channels_.size()))
+      return light(channels_[std::size_t(m)].gradient(p), dir, color, L(1));
+    return shade(tf, p, dir, u, color);
+  }
+
   /// §11.1 for a premultiplied segment colour C with opacity α (preintegration family, §4):
   /// the lighting factor of shade() multiplies C and the specular term is weighted by α,
   /// clamp_[0,α](k_a C + k_d C max(0, n·L) + k_s α max(0, n·H)^p), which equals α·shade(c)

@@ -118,7 +118,9 @@ TEST(HistogramCounts, SumToTheNodeCount) {
     EXPECT_LE(v[k], 1.0f);
     EXPECT_EQ(v[k] == 0.0f, h->counts[k] == 0);
     EXPECT_FLOAT_EQ(v[k], float(std::log1p(double(h->counts[k])) / std::log1p(double(h->maxCount))));
-    if (h->counts[k] == h->maxCount) EXPECT_EQ(v[k], 1.0f);
+    if (h->counts[k] == h->maxCount) {
+      EXPECT_EQ(v[k], 1.0f);
+    }
   }
 
   // Every node is counted in the bin of its own TF-space point.
@@ -296,9 +298,8 @@ TEST_F(HistogramCli, ImageTfRoundTrip) {
           const double a = -std::expm1(-c.kappa);
           EXPECT_NEAR(a, stored(v[bj * 16 + bi]), tol) << ext << " bin " << bi << "," << bj;
           EXPECT_GT(a, 0.0);  // this node was counted there
-          // Grey RGB = alpha. (PNG colour is not checked here: readTfImage lets OIIO
-          // premultiply PNG RGB by alpha on read; the PNG bytes are checked below.)
-          if (ext == ".exr") EXPECT_NEAR(c.color.x, stored(v[bj * 16 + bi]), tol) << ext << " colour";
+          // Grey RGB = alpha (readTfImage keeps a PNG's colours unassociated).
+          EXPECT_NEAR(c.color.x, stored(v[bj * 16 + bi]), tol) << ext << " colour";
           ++checked;
         }
     EXPECT_GT(checked, 100);

@@ -47,11 +47,6 @@ void writeBytes(const std::string& path, const std::vector<unsigned char>& bytes
   out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
-std::vector<unsigned char> readBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 constexpr int kNx = 3, kNy = 2, kNz = 2;  // 12 nodes
 constexpr int kN = kNx * kNy * kNz;
 const glm::dvec3 kSpacing{0.5, 2.0, 1.25};

@@ -138,8 +138,9 @@ TEST(DerivedAxisGradient, RampIsConstantPerVoxelInsideAndOnFaces) {
     // ‖A‖/(max − min) per world unit, times the voxel size per axis.
     const glm::dvec3 perVoxel = c.gradient * c.spacing / (vmax - vmin);
     const double expected = std::sqrt(glm::dot(perVoxel, perVoxel));
-    if (c.spacing.x == c.spacing.y && c.spacing.y == c.spacing.z)
+    if (c.spacing.x == c.spacing.y && c.spacing.y == c.spacing.z) {
       EXPECT_NEAR(expected, std::sqrt(glm::dot(c.gradient, c.gradient)) / (vmax - vmin) * c.spacing.x, 1e-15);
+    }
 
     const ChannelSampler direct(v, 0, 0.0, 1.0);
     const TfSpaceSampler sampler(v, s.scene.tfSpace);

@@ -1,0 +1,178 @@
+// peakcast — the scanline peak modes `peak-dda`, `peak-wu`, `peak-slab` (ALGORITHMS.md §10,
+// paper Sec. 4.5, Fig. 6), generalised to M-D: each scans the nearest texels of the TF texture
+// between the texels of the segment's endpoints and composites the maximum with §8's peak
+// rules (peakComposite). peak_dda.h, peak_wu.h and peak_slab.h name the three modes.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+#include "integrators/peak_chord.h"
+#include "integrators/segment.h"
+#include "peakcast/scene.h"
+#include "peakcast/status.h"
+#include "tf/tf_eval.h"
+
+namespace peakcast {
+
+enum class ScanVariant { kDda, kWu, kSlab };
+
+constexpr std::string_view scanVariantName(ScanVariant v) {
+  switch (v) {
+    case ScanVariant::kDda: return "peak-dda";
+    case ScanVariant::kWu: return "peak-wu";
+    case ScanVariant::kSlab: return "peak-slab";
+  }
+  return "?";
+}
+
+/// The result of one scan (§10): ρ̄ = best (−1 if nothing was visited, which cannot happen),
+/// its κ and colour, the step j̄ of its first occurrence, N, the texel, and how many texel
+/// visits the scan made (each counts as one TF sample).
+template <class L>
+struct ScanPeak {
+  L best = L(-1);
+  L kappa = L(0);
+  Vec3<L> color{L(0)};
+  std::int64_t jBest = 0, n = 0;
+  std::int64_t texel[3] = {0, 0, 0};
+  std::uint64_t visited = 0;
+};
+
+namespace scan_detail {
+inline std::int64_t floorDiv(std::int64_t a, std::int64_t b) {  // b > 0
+  const std::int64_t q = a / b;
+  return (a % b != 0 && a < 0) ? q - 1 : q;
+}
+inline std::int64_t ceilDiv(std::int64_t a, std::int64_t b) {  // b > 0
+  const std::int64_t q = a / b;
+  return (a % b != 0 && a > 0) ? q + 1 : q;
+}
+}  // namespace scan_detail
+
+/// §10 for TF points f0, f1 ∈ [0,1]^M of a texture: p = texel(f) (nearest, min(⌊uW⌋, W − 1)),
+/// Δ = p1 − p0, N = max|Δ_m|, steps j = 0..N−1 (C5 half-open) or 0..N (`closed`, the ray's
+/// last segment); N = 0 visits p0 only. Per step and minor axis m the variant's offsets
+/// r ∈ [r_lo, r_hi] (texel p0_m + sign(Δ_m)·r) — dda: ⌊(2j|Δ_m| + N)/(2N)⌋; wu: ⌊j|Δ_m|/N⌋ and
+/// +1 if the remainder is non-zero; slab: ⌊(|Δ_m|(2j−1) + N)/(2N)⌋ (0 at j = 0) to
+/// ⌈(|Δ_m|(2j+1) − N)/(2N)⌉ — visited as a Cartesian product, offsets ascending, lexicographic
+/// with axis 0 most significant. a = 1 − e^{−κ} of the stored texel; strict '>' keeps the first
+/// maximum in visit order.
+template <ScanVariant V, class L>
+ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool closed) {
+  using std::expm1;
+  using std::floor;
+  using scan_detail::ceilDiv;
+  using scan_detail::floorDiv;
+  const int M = tf.dims;
+  const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
+  std::int64_t p0[3] = {0, 0, 0}, ad[3] = {0, 0, 0}, sg[3] = {1, 1, 1};
+  ScanPeak<L> r;
+  for (int m = 0; m < M; ++m) {
+    const int W = tf.res[m];
+    auto texel = [&](L u) {
+      const std::int64_t i = std::min<std::int64_t>(std::int64_t(floor(u * L(W))), W - 1);
+      return std::max<std::int64_t>(i, 0);
+    };
+    p0[m] = texel(f0[m]);
+    const std::int64_t d = texel(f1[m]) - p0[m];
+    ad[m] = std::llabs(d);
+    sg[m] = d < 0 ? -1 : 1;
+    r.n = std::max(r.n, ad[m]);
+  }
+  const std::int64_t N = r.n;
+  const std::int64_t jmax = closed ? N : std::max<std::int64_t>(N - 1, 0);
+  const float* t = tf.texels.data();
+  for (std::int64_t j = 0; j <= jmax; ++j) {
+    std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int m = 0; m < M; ++m) {
+      if (N == 0) continue;
+      const std::int64_t a = ad[m];
+      if constexpr (V == ScanVariant::kDda) {
+        lo[m] = hi[m] = floorDiv(2 * j * a + N, 2 * N);
+      } else if constexpr (V == ScanVariant::kWu) {
+        lo[m] = floorDiv(j * a, N);
+        hi[m] = (j * a) % N != 0 ? lo[m] + 1 : lo[m];
+      } else {
+        lo[m] = j == 0 ? 0 : floorDiv(a * (2 * j - 1) + N, 2 * N);
+        hi[m] = std::max(lo[m], ceilDiv(a * (2 * j + 1) - N, 2 * N));
+      }
+    }
+    std::int64_t off[3] = {lo[0], lo[1], lo[2]};
+    for (;;) {
+      std::int64_t idx = 0, q[3] = {0, 0, 0};
+      for (int m = 0; m < M; ++m) {
+        q[m] = p0[m] + sg[m] * off[m];
+        idx += q[m] * stride[m];
+      }
+      ++r.visited;
+      const L x = L(t[4 * idx + 3]);
+      const L kappa = kappaFromAlpha(x, tf.alpha);
+      const L a = -expm1(-kappa);  // as peakSearch: a = 1 − e^{−κ} (κ = ∞ → 1)
+      if (a > r.best) {
+        r.best = a;
+        r.kappa = kappa;
+        r.color = x > L(0) ? Vec3<L>(L(t[4 * idx]) / x, L(t[4 * idx + 1]) / x, L(t[4 * idx + 2]) / x)
+                           : Vec3<L>(L(0));
+        r.jBest = j;
+        for (int m = 0; m < 3; ++m) r.texel[m] = q[m];
+      }
+      int m = M - 1;  // odometer: the last axis varies fastest
+      while (m >= 0 && off[m] == hi[m]) {
+        off[m] = lo[m];
+        --m;
+      }
+      if (m < 0) break;
+      ++off[m];
+    }
+  }
+  return r;
+}
+
+/// A scanline mode (§10). DDA-family modes always use the texture (§12.3): any other TF is
+/// rejected with kBadInput. The texture's filter setting is irrelevant: the scan reads nearest
+/// texels. Depth t_ρ̄ = t0 + (j̄/N)·ℓ (S9, s = 0 for N = 0); the TF point handed to shading is
+/// the centre of the winning texel.
+template <ScanVariant V>
+struct PeakScanline {
+  static constexpr std::string_view kName = scanVariantName(V);
+  struct Tables {};
+
+  template <class Tf>
+  static Expected<Tables> buildTables(const Scene& scene, const Tf&) {
+    if constexpr (!std::is_same_v<Tf, TextureTf>) {
+      return Status::badInput(scene.sourcePath + ": render.mode = " + std::string(kName) +
+                              ": scans the texels of a texture transfer function (§12.3); this "
+                              "transfer function is analytic");
+    } else {
+      return Tables{};
+    }
+  }
+
+  /// The segment-level scan (exposed for tests): see scanTexels.
+  template <class L>
+  static ScanPeak<L> scan(const TextureTf& tf, const L* f0, const L* f1, bool closed) {
+    return scanTexels<V, L>(tf, f0, f1, closed);
+  }
+
+  template <class L, class Tf>
+  static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
+    if constexpr (!std::is_same_v<Tf, TextureTf>) {
+      return SegmentResult<L>{};  // unreachable: buildTables rejected the TF
+    } else {
+      auto& ctx = seg.ctx();
+      const ScanPeak<L> p = scan<L>(ctx.tf, seg.f0(), seg.f1(), seg.isLast);
+      ctx.samples += p.visited;
+      L u[kMaxTfDims] = {};
+      for (int m = 0; m < ctx.tf.dims; ++m) u[m] = (L(p.texel[m]) + L(0.5)) / L(ctx.tf.res[m]);
+      const L s = p.n == 0 ? L(0) : L(p.jBest) / L(p.n);
+      return peakComposite(seg, p.best, p.kappa, s, u, p.color);
+    }
+  }
+};
+
+}  // namespace peakcast
