@@ -191,16 +191,7 @@ TEST(PeakChord, I8ThreadsAndTilesBitIdentical) {
     base.render.threads = 1;
     base.render.tileSize = 1;
     const Film ref = renderOrDie(base);
-    for (int threads : {1, 2, 0}) {
-      for (int tile : {1, 16, 64}) {
-        Scene s = base;
-        s.render.threads = threads;
-        s.render.tileSize = tile;
-        const Film f = renderOrDie(s);
-        EXPECT_EQ(f.rgba, ref.rgba) << threads << " " << tile;
-        EXPECT_EQ(f.depth, ref.depth) << threads << " " << tile;
-      }
-    }
+    test::expectSameAcrossThreadsAndTiles(base, ref);
   }
 }
 

@@ -273,16 +273,7 @@ TEST(PeakScanRender, I8ThreadsAndTilesBitIdentical) {
     double alpha = 0.0;
     for (std::size_t i = 0; i < ref.pixelCount(); ++i) alpha += ref.rgba[4 * i + 3];
     EXPECT_GT(alpha, 10.0) << mode;
-    for (int threads : {1, 2, 0}) {
-      for (int tile : {1, 16, 64}) {
-        Scene s = base;
-        s.render.threads = threads;
-        s.render.tileSize = tile;
-        const Film f = renderOrDie(s);
-        EXPECT_EQ(f.rgba, ref.rgba) << mode << " " << threads << " " << tile;
-        EXPECT_EQ(f.depth, ref.depth) << mode << " " << threads << " " << tile;
-      }
-    }
+    test::expectSameAcrossThreadsAndTiles(base, ref, mode);
   }
 }
 

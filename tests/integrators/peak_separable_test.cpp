@@ -106,16 +106,7 @@ TEST(PeakSeparable, I8ThreadsAndTilesBitIdentical) {
     double alphaSum = 0.0;
     for (std::size_t i = 0; i < ref.pixelCount(); ++i) alphaSum += ref.rgba[4 * i + 3];
     EXPECT_GT(alphaSum, 1.0);  // the scene shows something
-    for (int threads : {1, 2, 0}) {
-      for (int tile : {1, 16, 64}) {
-        Scene s = base;
-        s.render.threads = threads;
-        s.render.tileSize = tile;
-        const Film f = renderOrDie(s);
-        EXPECT_EQ(f.rgba, ref.rgba) << threads << " " << tile;
-        EXPECT_EQ(f.depth, ref.depth) << threads << " " << tile;
-      }
-    }
+    test::expectSameAcrossThreadsAndTiles(base, ref);
   }
 }
 

@@ -29,4 +29,19 @@ inline Scene smallDemo(int w, int h, const io::Json& extra = io::Json()) {
   return sceneFromJson(io::demoSceneJson(), patch);
 }
 
+/// I8: renders `base` at threads {1, 2, all} × tiles {1, 16, 64} and expects every film to
+/// equal `ref` bit for bit (colour and depth). `label` goes into failure messages.
+inline void expectSameAcrossThreadsAndTiles(const Scene& base, const Film& ref, const std::string& label = "") {
+  for (int threads : {1, 2, 0}) {
+    for (int tile : {1, 16, 64}) {
+      Scene s = base;
+      s.render.threads = threads;
+      s.render.tileSize = tile;
+      const Film f = renderOrDie(s);
+      EXPECT_EQ(f.rgba, ref.rgba) << label << " threads " << threads << " tile " << tile;
+      EXPECT_EQ(f.depth, ref.depth) << label << " threads " << threads << " tile " << tile;
+    }
+  }
+}
+
 }  // namespace peakcast::test
