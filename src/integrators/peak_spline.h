@@ -18,6 +18,8 @@ namespace peakcast {
 
 struct PeakSpline : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "peak-spline";
+  /// Reads the 4-point stencil (fm1()/f2()): the march loop sets it only for such modes.
+  static constexpr bool kUsesStencil = true;
 
   /// §9: tangents (S11) m0 = κℓ(f1 − f−1)/(t1 − t−1), m1 = κℓ(f2 − f0)/(t2 − t0) (linear ghosts
   /// at the ray's ends, Segment::fm1()/f2()); κ = 1 (`catmull-rom`) or 2 (`paper-literal`).

@@ -89,9 +89,13 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
     // Slot (i + 2) mod 4 held b_{i−2}, which no later segment touches: it now holds b_{i+2}.
     haveRing[(i + 2) & 3] = false;
     const int s0 = int(i & 3), s1 = int((i + 1) & 3), sm = int((i + 3) & 3), s2 = int((i + 2) & 3);
+    (void)sm;
+    (void)s2;
     Segment<L, Tf> seg(ctx, t0, t1, last, fRing[s0], &haveRing[s0], fRing[s1], &haveRing[s1]);
-    seg.setStencil(i > 0, i > 0 ? breakpoint(i - 1) : L(0), fRing[sm], &haveRing[sm], i + 2 <= nSegments,
-                   i + 2 <= nSegments ? breakpoint(i + 2) : L(0), fRing[s2], &haveRing[s2]);
+    if constexpr (requires { ModeT::kUsesStencil; }) {  // only spline modes read b_{i−1}, b_{i+2}
+      seg.setStencil(i > 0, i > 0 ? breakpoint(i - 1) : L(0), fRing[sm], &haveRing[sm], i + 2 <= nSegments,
+                     i + 2 <= nSegments ? breakpoint(i + 2) : L(0), fRing[s2], &haveRing[s2]);
+    }
     const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, tables);
     ++px.segments;
     t0 = t1;
