@@ -11,6 +11,7 @@ add_library(peakcast_core STATIC
   render/camera.cpp
   render/options.cpp
   render/film.cpp
+  render/isosurface_target.cpp
 
   render/renderer.cpp
 )
@@ -33,5 +34,11 @@ target_link_libraries(peakcast_io PUBLIC peakcast_core nlohmann_json::nlohmann_j
   OpenImageIO::OpenImageIO OpenEXR::OpenEXR
   PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::CommonDataModel VTK::CommonCore)
 
+# peakcast_oracle (src/oracle): VTK + Embree.
+add_subdirectory(oracle)
+
 add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
+# The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).
+target_sources(peakcast PRIVATE cli/oracle_report.cpp)
+target_link_libraries(peakcast PRIVATE peakcast_oracle)

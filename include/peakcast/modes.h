@@ -21,12 +21,17 @@ enum class Mode {
   kPeakDda,
   kPeakWu,
   kPeakSlab,
+  kIsosurfaceMesh,
 };
 
 struct ModeInfo {
   Mode mode;
   std::string_view name;
   std::string_view summary;
+  /// A direct-volume-rendering mode: a segment integrator that peakcast::render() runs. The
+  /// one mode that is not, `isosurface-mesh`, is the oracle (src/oracle), which the CLI routes
+  /// to its own renderer; loops over "every DVR mode" skip it (isDvrMode).
+  bool dvr = true;
 };
 
 /// Every implemented mode, in the order of DESIGN.md's table.
@@ -53,12 +58,18 @@ inline constexpr ModeInfo kModes[] = {
      "scanline peak finding: Wu scan, both texels straddling the ideal line per step (§10)"},
     {Mode::kPeakSlab, "peak-slab",
      "scanline peak finding: every texel the step's slab of the ideal line covers (§10)"},
+    {Mode::kIsosurfaceMesh, "isosurface-mesh",
+     "oracle, not a DVR mode: the channel's isosurface at v extracted with VTK (flying edges or "
+     "marching cubes) and traced with Embree; depth, normal and shaded colour (ALGORITHMS.md §15 I4)",
+     false},
 };
 
 /// Name of a mode as used in files and on the command line.
 std::string_view modeName(Mode mode);
 /// Parses a mode name; std::nullopt if it names no implemented mode.
 std::optional<Mode> parseMode(std::string_view name);
+/// True for the modes peakcast::render() integrates (every mode but `isosurface-mesh`).
+bool isDvrMode(Mode mode);
 /// Comma-separated list of the implemented mode names, for error messages and --help.
 std::string modeNameList();
 

@@ -133,6 +133,33 @@ struct Peak1dOptions {
   std::vector<DiracPeak> diracs;
 };
 
+/// How the `isosurface-mesh` oracle extracts its mesh (`render.isosurface.extractor`):
+/// `flying-edges` (vtkFlyingEdges3D, default) or `marching-cubes` (vtkMarchingCubes). Both
+/// place vertices on grid edges by linear interpolation of the node values, so on every edge
+/// the mesh meets the trilinear field exactly.
+enum class IsoExtractor { kFlyingEdges, kMarchingCubes };
+inline const char* isoExtractorName(IsoExtractor e) { return e == IsoExtractor::kFlyingEdges ? "flying-edges" : "marching-cubes"; }
+/// The oracle's normal AOV and shading normal (`render.isosurface.normals`): `vertex` (default)
+/// interpolates the extractor's per-vertex normals (central-difference gradients of the node
+/// values) with the hit's barycentrics; `face` is the triangle's geometric normal. Either is
+/// turned toward the camera.
+enum class IsoNormals { kVertex, kFace };
+inline const char* isoNormalsName(IsoNormals n) { return n == IsoNormals::kVertex ? "vertex" : "face"; }
+
+/// `render.isosurface`: what the oracle extracts (src/render/isosurface_target.h resolves it).
+/// `channel` names a volume channel, or `axis` a TF-space axis whose channel is used; neither:
+/// the channel of TF-space axis 0. `value` is in channel units; without it the value comes
+/// from a Dirac-like TF (one Dirac of a 1-D peak1d TF, or the single 1-D Gaussian lobe or
+/// sup-of-Gaussians centre, mapped back through the axis range).
+struct IsosurfaceOptions {
+  bool requested = false;           ///< the block was given, or the mode is isosurface-mesh
+  std::string channel;              ///< empty: from `axis`, else TF-space axis 0
+  std::optional<int> axis;          ///< TF-space axis whose channel to use
+  std::optional<double> value;      ///< channel units; empty: derived from the TF
+  IsoExtractor extractor = IsoExtractor::kFlyingEdges;
+  IsoNormals normals = IsoNormals::kVertex;
+};
+
 struct RenderOptions {
   Mode mode = Mode::kPostclass;
   double dt = 1.0;                  ///< world-space step Δt, > 0
@@ -147,6 +174,7 @@ struct RenderOptions {
   ShadingOptions shading;
   PreintOptions preint;             ///< `preint` only (§3)
   Peak1dOptions peak1d;             ///< `peak1d` only (§6)
+  IsosurfaceOptions isosurface;     ///< `isosurface-mesh` and --compare-oracle only
   /// `render.peak_opacity` of peak-chord / peak-spline (§8, §17 items 5/9): `constant`
   /// (default) α = a(F(s_ρ̄)), step-independent; `corrected` α = corr(a, ℓ) (→ postclass, I21).
   PeakOpacity peakOpacity = PeakOpacity::kConstant;

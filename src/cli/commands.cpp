@@ -1,5 +1,6 @@
 #include "cli/commands.h"
 
+#include "cli/oracle_report.h"
 #include "cli/report.h"
 
 #include <algorithm>
@@ -118,8 +119,9 @@ int runRender(const RenderArgs& args) {
   // Never let an output replace the scene it came from, or another output.
   {
     const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));
-    const std::vector<std::pair<std::string, std::string>> outputs{
+    std::vector<std::pair<std::string, std::string>> outputs{
         {"-o", out}, {"--png", png}, {"stats file", withExtension(out, ".json")}};
+    if (args.compareOracle) outputs.push_back({"oracle image", oracleImagePath(out)});
     for (std::size_t i = 0; i < outputs.size(); ++i) {
       const std::string& p = outputs[i].second;
       if (p.empty()) continue;
@@ -133,15 +135,26 @@ int runRender(const RenderArgs& args) {
   }
   Expected<Json> patch = overridesToPatch(args.overrides);
   if (!patch) return fail(patch.status());
+  if (Status s = addOracleOverrides(args, *patch); !s) return fail(s);
 
   Expected<io::LoadedScene> loaded = isDemo ? io::loadSceneText(io::demoSceneJson(), "<embedded demo scene>", "", *patch)
                                             : io::loadScene(args.scene, *patch);
   if (!loaded) return fail(loaded.status());
   const Scene& scene = loaded->scene;
   warnSanitized(*scene.volume);
+  if (Status s = checkOracleArgs(args, scene); !s) return fail(s);
 
+  // Mode isosurface-mesh is the oracle, not a DVR mode: it has its own renderer.
+  const bool oracleMode = scene.render.mode == Mode::kIsosurfaceMesh;
   RenderStats stats;
-  Expected<Film> film = peakcast::render(scene, &stats);
+  oracle::OracleStats oracleStats;
+  std::optional<Film> oracleFilm;  // --compare-oracle: first, so that a bad target costs no render
+  if (args.compareOracle) {
+    Expected<Film> f = oracle::renderIsosurface(scene, &oracleStats);
+    if (!f) return fail(f.status());
+    oracleFilm = std::move(f.value());
+  }
+  Expected<Film> film = oracleMode ? oracle::renderIsosurface(scene, &oracleStats) : peakcast::render(scene, &stats);
   if (!film) return fail(film.status());
   if (stats.tfSampleCapHits > 0)
     std::cerr << "peakcast: warning: " << stats.tfSampleCapHits << " segments on " << stats.raysCapped
@@ -156,27 +169,43 @@ int runRender(const RenderArgs& args) {
   record["scene_file"] = scene.sourcePath;
   record["scene_hash"] = loaded->hash;
   record["scene"] = loaded->resolved;
-  record["stats"] = statsJson(stats);
+  record["stats"] = oracleMode ? Json{{"rays", oracleStats.rays}, {"rays_hit", oracleStats.raysHit},
+                                      {"triangles", oracleStats.triangles}, {"threads", oracleStats.threads}}
+                              : statsJson(stats);
   record["timings"] = {{"load_seconds", loaded->loadSeconds},
                        {"table_seconds", stats.tableSeconds},
-                       {"render_seconds", stats.wallSeconds}};
+                       {"render_seconds", oracleMode ? oracleStats.traceSeconds : stats.wallSeconds}};
+  if (oracleMode || oracleFilm) record["oracle"] = oracleJson(scene, oracleStats);
+  if (oracleFilm) {
+    record["depth_comparison"] = depthComparisonJson(scene, compareDepth(*film, *oracleFilm), film->width);
+    record["oracle"]["image"] = oracleImagePath(out);
+  }
   record["sanitized_voxels"] = sanitizeJson(*scene.volume);
   record["outputs"] = {{"exr", out}, {"png", png.empty() ? Json() : Json(png)}, {"stats", side}};
   record["aovs"] = {{"Z", "ray parameter t (world units from the ray origin) of the first contribution; +inf where none"},
                     {"samples", "TF classifications per pixel"}};
+  if (oracleMode)
+    record["aovs"] = {{"Z", "ray parameter t (world units from the ray origin) of the closest mesh hit; +inf where none"},
+                      {"N", "unit mesh normal facing the camera (N.X, N.Y, N.Z); 0 where no hit"},
+                      {"samples", "0 (the oracle classifies nothing)"}};
 
   std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
                                           {"scene_hash", loaded->hash},
                                           {"version", PEAKCAST_VERSION},
                                           {"mode", std::string(modeName(scene.render.mode))},
-                                          {"stats", statsJson(stats).dump()},
-                                          {"timings", Json{{"load_seconds", loaded->loadSeconds},
-                                                           {"table_seconds", stats.tableSeconds},
-                                                           {"render_seconds", stats.wallSeconds}}.dump()}};
+                                          {"stats", record["stats"].dump()},
+                                          {"timings", record["timings"].dump()}};
   io::AtomicOutputs outputs;
   if (Status s = io::writeExr(*film, outputs.add(out), meta); !s) return fail(s);
   if (!png.empty())
     if (Status s = io::writePng(*film, outputs.add(png)); !s) return fail(s);
+  if (oracleFilm) {
+    std::map<std::string, std::string> oracleMeta = meta;
+    oracleMeta["mode"] = std::string(modeName(Mode::kIsosurfaceMesh));
+    oracleMeta["stats"] = record["oracle"].dump();
+    oracleMeta["compared_mode"] = std::string(modeName(scene.render.mode));
+    if (Status s = io::writeExr(*oracleFilm, outputs.add(oracleImagePath(out)), oracleMeta); !s) return fail(s);
+  }
   record["timings"]["write_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - writeStart).count();
   {
@@ -192,6 +221,17 @@ int runRender(const RenderArgs& args) {
     std::cout << "image: " << fs::absolute(out).string() << "\n";
     if (!png.empty()) std::cout << "preview: " << fs::absolute(png).string() << "\n";
     std::cout << "stats: " << fs::absolute(side).string() << "\n";
+    if (oracleFilm) std::cout << "oracle image: " << fs::absolute(oracleImagePath(out)).string() << "\n";
+    if (oracleMode) {
+      std::cout << std::setprecision(4) << "oracle: " << oracleStats.triangles << " triangles ("
+                << isoExtractorName(scene.render.isosurface.extractor) << ", channel '" << oracleStats.target.channel
+                << "' at " << std::setprecision(9) << oracleStats.target.value << std::setprecision(4) << "), extraction "
+                << oracleStats.extractionSeconds << " s, BVH " << oracleStats.bvhSeconds << " s, trace "
+                << oracleStats.traceSeconds << " s (" << oracleStats.threads << " threads), " << oracleStats.raysHit
+                << " of " << oracleStats.rays << " rays hit\n";
+      return 0;
+    }
+    if (oracleFilm) printDepthComparison(std::cout, scene, compareDepth(*film, *oracleFilm), film->width);
     std::cout << std::setprecision(4) << "time: " << stats.wallSeconds << " s (" << stats.threads
               << " threads, " << precisionName(scene.render.precision) << ", mode "
               << modeName(scene.render.mode) << ", dt " << scene.render.dt << ")\n";

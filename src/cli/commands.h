@@ -21,6 +21,9 @@ struct RenderArgs {
   bool noPng = false;
   bool quiet = false;
   RenderOverrides overrides;
+  /// Also render the isosurface-mesh oracle and compare the depth AOVs (cli/oracle_report.h).
+  bool compareOracle = false;
+  std::optional<double> oracleValue;  ///< render.isosurface.value for the oracle, channel units
 };
 
 int runRender(const RenderArgs& args);

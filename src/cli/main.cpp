@@ -40,6 +40,11 @@ int main(int argc, char** argv) {
   r->add_flag("--no-png", render.noPng, "Do not write the PNG preview");
   r->add_flag("-q,--quiet", render.quiet, "Print only errors");
   addOverrides(r, render.overrides);
+  r->add_flag("--compare-oracle", render.compareOracle,
+              "Also render the isosurface-mesh oracle with the same camera; report the depth error of the scene's mode "
+              "against it (stdout, OUT.json depth_comparison) and write its image to OUT_oracle.exr");
+  r->add_option("--oracle-value", render.oracleValue,
+                "Iso value of the oracle, channel units (default: render.isosurface.value, else the Dirac-like TF's)");
 
   RenderArgs demo;
   demo.output = "peakcast_demo.exr";

@@ -16,6 +16,12 @@ std::optional<Mode> parseMode(std::string_view name) {
   return std::nullopt;
 }
 
+bool isDvrMode(Mode mode) {
+  for (const auto& m : kModes)
+    if (m.mode == mode) return m.dvr;
+  return false;
+}
+
 std::string modeNameList() {
   std::string s;
   for (const auto& m : kModes) {

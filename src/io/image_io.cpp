@@ -20,9 +20,11 @@ float srgbEncode(float v) {
 
 Status writeExr(const Film& film, const std::string& path,
                 const std::map<std::string, std::string>& metadata) {
-  const int nc = 6;
+  const bool normals = film.normal.size() == 3 * film.pixelCount() && film.pixelCount() > 0;
+  const int nc = normals ? 9 : 6;
   ImageSpec spec(film.width, film.height, nc, TypeDesc::FLOAT);
   spec.channelnames = {"R", "G", "B", "A", "Z", "samples"};
+  if (normals) spec.channelnames.insert(spec.channelnames.end(), {"N.X", "N.Y", "N.Z"});
   spec.alpha_channel = 3;
   spec.z_channel = 4;
   spec.attribute("compression", "zip");
@@ -33,6 +35,8 @@ Status writeExr(const Film& film, const std::string& path,
     for (int c = 0; c < 4; ++c) pixels[nc * i + c] = float(film.rgba[4 * i + c]);
     pixels[nc * i + 4] = float(film.depth[i]);
     pixels[nc * i + 5] = float(film.samples[i]);
+    if (normals)
+      for (int c = 0; c < 3; ++c) pixels[nc * i + 6 + c] = float(film.normal[3 * i + c]);
   }
   auto out = ImageOutput::create(path);
   if (!out) return Status::failure(path + ": cannot create an EXR writer: " + OIIO::geterror());
@@ -65,11 +69,16 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
   film.resize(spec.width, spec.height);
   auto channel = [&](const char* name) { return spec.channelindex(name); };
   const int idx[6] = {channel("R"), channel("G"), channel("B"), channel("A"), channel("Z"), channel("samples")};
+  const int nidx[3] = {channel("N.X"), channel("N.Y"), channel("N.Z")};
+  const bool normals = nidx[0] >= 0 && nidx[1] >= 0 && nidx[2] >= 0;
+  if (normals) film.normal.assign(film.pixelCount() * 3, 0.0);
   for (std::size_t i = 0; i < film.pixelCount(); ++i) {
     const float* p = &pixels[i * spec.nchannels];
     for (int c = 0; c < 4; ++c) film.rgba[4 * i + c] = idx[c] >= 0 ? p[idx[c]] : (c == 3 ? 1.0f : 0.0f);
     if (idx[4] >= 0) film.depth[i] = p[idx[4]];
     if (idx[5] >= 0) film.samples[i] = std::uint32_t(p[idx[5]]);
+    if (normals)
+      for (int c = 0; c < 3; ++c) film.normal[3 * i + c] = p[nidx[c]];
   }
   if (metadata) {
     for (const ParamValue& pv : spec.extra_attribs) {

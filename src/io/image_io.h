@@ -13,16 +13,16 @@
 namespace peakcast::io {
 
 /// Writes channels R, G, B, A (linear, RGB composited over the background), Z (depth of the
-/// first contribution, +∞ where none) and `samples` as 32-bit float, with every entry of
-/// `metadata` as a string attribute "peakcast:<key>".
+/// first contribution, +∞ where none), `samples` and, when the film has a normal AOV, N.X, N.Y,
+/// N.Z as 32-bit float, with every entry of `metadata` as a string attribute "peakcast:<key>".
 Status writeExr(const Film& film, const std::string& path,
                 const std::map<std::string, std::string>& metadata);
 
 /// 8-bit sRGB PNG of the RGB (already composited over the scene background), opaque.
 Status writePng(const Film& film, const std::string& path);
 
-/// Reads an EXR written by writeExr (RGBA, depth and samples if present) plus its peakcast
-/// metadata.
+/// Reads an EXR written by writeExr (RGBA, depth, samples and normals if present) plus its
+/// peakcast metadata.
 Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
 
 /// A TF image: width×height texels of RGBA as stored (no colour-space conversion; 8/16-bit

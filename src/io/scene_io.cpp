@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "io/image_io.h"
 #include "io/paraview_preset.h"
 #include "io/volume_io.h"
+#include "render/isosurface_target.h"
 #include "tf/preint_table.h"
 #include "volume/gradient_magnitude.h"
 
@@ -29,6 +31,12 @@ std::string resolvePath(const std::string& baseDir, const std::string& p) {
 
 struct SceneParser {
   std::string file, baseDir;
+  /// A channel only render.isosurface names (so that a missing one is reported there).
+  std::string isoOnlyChannel;
+
+  [[noreturn]] void failIsoChannel(const std::string& n) const {
+    throwInput(file + ": render.isosurface.channel: '" + n + "' is not a channel of the volume");
+  }
 
   FieldKind generatorKind(JsonObject& o, const std::string& key) {
     const std::string g = o.choice(key, {"marschner-lobb", "ramp", "sphere"});
@@ -75,8 +83,10 @@ struct SceneParser {
       const std::string path = resolvePath(baseDir, o.string("file"));
       const auto declared = o.strings("channels", std::vector<std::string>{});
       for (const auto& n : needed)
-        if (!declared.empty() && std::find(declared.begin(), declared.end(), n) == declared.end())
+        if (!declared.empty() && std::find(declared.begin(), declared.end(), n) == declared.end()) {
+          if (n == isoOnlyChannel) failIsoChannel(n);
           o.fail("channels", "does not list '" + n + "', which tf_space or shading uses");
+        }
       o.finish();
       Expected<Volume> r = readVolume(path, std::vector<std::string>(needed.begin(), needed.end()),
                                       o.where("file"));
@@ -113,7 +123,10 @@ struct SceneParser {
     }
     o.finish();
     for (const auto& n : needed)
-      if (v->findChannel(n) < 0) o.fail("", "has no channel '" + n + "' (tf_space and shading name it)");
+      if (v->findChannel(n) < 0) {
+        if (n == isoOnlyChannel) failIsoChannel(n);
+        o.fail("", "has no channel '" + n + "' (tf_space and shading name it)");
+      }
     return v;
   }
 
@@ -508,6 +521,39 @@ struct SceneParser {
     if (!given) render.resolve("peak1d", resolved);
   }
 
+  // render.isosurface (the isosurface-mesh oracle): `channel` is a channel name or a TF-space
+  // axis index; `value` (channel units) is optional here and resolved with the TF later
+  // (resolveIsosurface), as are the defaults of `channel`.
+  void isosurface(JsonObject& render, IsosurfaceOptions& iso) {
+    const bool given = render.has("isosurface");
+    const Json empty = Json::object();
+    Json resolved;
+    JsonObject s = given ? render.object("isosurface") : JsonObject(empty, file, "render.isosurface", &resolved);
+    iso.requested = true;
+    if (s.has("channel")) {
+      const Json& c = s.raw("channel");
+      s.resolve("channel", c);
+      if (c.is_string()) {
+        iso.channel = c.get<std::string>();
+        if (iso.channel.empty()) s.fail("channel", "must be a channel name or a TF-space axis index");
+      } else if (c.is_number_integer() || (c.is_number() && c.get<double>() == std::floor(c.get<double>()))) {
+        const double a = c.get<double>();
+        if (!(a >= 0.0 && a < double(kMaxTfDims))) s.fail("channel", "a TF-space axis index must lie in [0, " + std::to_string(kMaxTfDims - 1) + "]");
+        iso.axis = int(a);
+      } else {
+        s.fail("channel", "must be a channel name or a TF-space axis index");
+      }
+    }
+    iso.value = s.optionalNumber("value");
+    iso.extractor = s.choice("extractor", {"flying-edges", "marching-cubes"}, std::string("flying-edges")) == "flying-edges"
+                       ? IsoExtractor::kFlyingEdges
+                       : IsoExtractor::kMarchingCubes;
+    iso.normals = s.choice("normals", {"vertex", "face"}, std::string("vertex")) == "vertex" ? IsoNormals::kVertex
+                                                                                         : IsoNormals::kFace;
+    s.finish();
+    if (!given) render.resolve("isosurface", resolved);
+  }
+
   RenderOptions render(JsonObject o) {
     RenderOptions r;
     const std::string mode = o.string("mode", std::string("postclass"));
@@ -547,6 +593,7 @@ struct SceneParser {
     }
     if (o.has("preint") || r.mode == Mode::kPreint) preint(o, r.preint);
     if (o.has("peak1d") || r.mode == Mode::kPeak1d) peak1d(o, r.peak1d);
+    if (o.has("isosurface") || r.mode == Mode::kIsosurfaceMesh) isosurface(o, r.isosurface);
     // Peak-mode options (ALGORITHMS.md §8): recorded for the peak modes, or wherever given.
     const bool peakMode = r.mode == Mode::kPeakChord || r.mode == Mode::kPeakSpline;
     const bool scanMode = r.mode == Mode::kPeakDda || r.mode == Mode::kPeakWu || r.mode == Mode::kPeakSlab;
@@ -628,7 +675,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     Json& res = out.resolved;
     JsonObject top(doc, name, "", &res);
     top.integer("peakcast", std::nullopt, 1, 1);
-    SceneParser p{name, baseDir};
+    SceneParser p{name, baseDir, {}};
 
     // Render options first: they decide which channels and tables are needed.
     Json renderDoc = doc.contains("render") ? doc["render"] : Json::object();
@@ -674,6 +721,10 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     std::set<std::string> needed;
     for (const TfAxis& a : space.axes) needed.insert(a.channel);
     if (ropt.shading.enabled && !ropt.shading.gradientChannel.empty()) needed.insert(ropt.shading.gradientChannel);
+    if (ropt.isosurface.requested && !ropt.isosurface.channel.empty() && !needed.count(ropt.isosurface.channel)) {
+      needed.insert(ropt.isosurface.channel);
+      p.isoOnlyChannel = ropt.isosurface.channel;
+    }
 
     std::shared_ptr<Volume> volume = p.volume(top.object("volume"), needed);
     for (std::size_t m = 0; m < space.axes.size(); ++m) {
@@ -734,6 +785,18 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     }
 
     if (Status s = validateScene(out.scene, name); !s) return s;
+    if (ropt.isosurface.requested) {  // the oracle's target, recorded as used
+      Expected<IsoTarget> t = resolveIsosurface(out.scene, name);
+      if (!t) return t.status();
+      Json& iso = res["render"]["isosurface"];
+      iso["channel"] = t->channel;
+      iso["axis"] = t->axis >= 0 ? Json(t->axis) : Json();
+      iso["value"] = t->value;
+      iso["value_source"] = isoValueSourceName(t->source);
+      iso["u"] = std::isfinite(t->u) ? Json(t->u) : Json();
+      iso["color"] = {t->color.x, t->color.y, t->color.z};
+      iso["color_source"] = t->colorSource;
+    }
     out.hash = fnvHex(res.dump(), *volume);
     out.loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;

@@ -100,6 +100,10 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
+  if (!isDvrMode(opt.mode))
+    return Status::badInput(where + ": render.mode: '" + std::string(modeName(opt.mode)) +
+                            "' is not a DVR mode: it is rendered by the isosurface-mesh oracle "
+                            "(oracle::renderIsosurface in src/oracle; `peakcast render` routes it there)");
 
   const Volume& vol = *scene.volume;
   const glm::dvec3 diag = vol.boxHi() - vol.boxLo();

@@ -1,9 +1,11 @@
-// The example scenes under eval/scenes/ load, validate and render.
+// The example scenes under eval/scenes/ load, validate and render (the isosurface-mesh one
+// through the oracle).
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
 #include "io/scene_io.h"
+#include "oracle/isosurface_oracle.h"
 #include "peakcast/renderer.h"
 #include "test_util.h"
 
@@ -11,21 +13,30 @@ namespace peakcast {
 namespace {
 
 TEST(ShippedScenes, EveryExampleRendersSomething) {
-  int scenes = 0;
+  int scenes = 0, oracleScenes = 0;
   for (const auto& e : std::filesystem::directory_iterator(std::string(PEAKCAST_SOURCE_DIR) + "/eval/scenes")) {
     if (e.path().extension() != ".json") continue;
     ++scenes;
     auto loaded = io::loadScene(e.path().string(), io::Json{{"camera", {{"size", {24, 24}}}}});
     ASSERT_TRUE(loaded) << loaded.status().message();
+    // The isosurface-mesh oracle is not a DVR mode: it has its own renderer.
+    const bool oracleMode = !isDvrMode(loaded->scene.render.mode);
     RenderStats stats;
-    auto film = render(loaded->scene, &stats);
+    oracle::OracleStats oracleStats;
+    auto film = oracleMode ? oracle::renderIsosurface(loaded->scene, &oracleStats) : render(loaded->scene, &stats);
     ASSERT_TRUE(film) << film.status().message();
     double alpha = 0.0;
     for (std::size_t i = 0; i < film->pixelCount(); ++i) alpha += film->rgba[4 * i + 3];
     EXPECT_GT(alpha, 0.5) << e.path();  // every example shows something
-    EXPECT_GT(stats.samples, 0u) << e.path();
+    if (oracleMode) {
+      EXPECT_GT(oracleStats.triangles, 0u) << e.path();
+      ++oracleScenes;
+    } else {
+      EXPECT_GT(stats.samples, 0u) << e.path();
+    }
   }
   EXPECT_GE(scenes, 4);
+  EXPECT_GE(oracleScenes, 1);
 }
 
 TEST(ShippedScenes, DemoFileMatchesTheEmbeddedScene) {
