@@ -37,7 +37,7 @@ target_link_libraries(peakcast_io PUBLIC peakcast_core nlohmann_json::nlohmann_j
 # peakcast_oracle (src/oracle): VTK + Embree.
 add_subdirectory(oracle)
 
-add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp)
+add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp cli/probe_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
 # The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).
 target_sources(peakcast PRIVATE cli/oracle_report.cpp)

@@ -17,6 +17,8 @@ struct RenderStats {
   std::uint64_t terminatedEarly = 0;  ///< rays stopped by ERT (T ≤ ε) before t_out
   std::uint64_t tfSampleCapHits = 0;  ///< segments whose TF-space samples hit max_tf_samples
   std::uint64_t raysCapped = 0;       ///< rays with at least one such segment
+  int firstCappedX = -1, firstCappedY = -1;  ///< the first such pixel in row-major order (probe it)
+  std::uint64_t solverIterations = 0;  ///< root-solver iterations (peak1d secant, peak-separable bisection)
   double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
   double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;

@@ -24,9 +24,6 @@ namespace peakcast::cli {
 namespace fs = std::filesystem;
 using io::Json;
 
-namespace {
-
-
 /// Command-line values are checked here so that the message names the flag.
 Expected<Json> overridesToPatch(const RenderOverrides& o) {
   Json patch = Json::object();
@@ -71,6 +68,8 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
   return patch;
 }
 
+namespace {
+
 std::string withExtension(const std::string& path, const std::string& ext) {
   fs::path p(path);
   p.replace_extension(ext);
@@ -85,6 +84,8 @@ Json statsJson(const RenderStats& s) {
               {"rays_terminated_early", s.terminatedEarly},
               {"tf_sample_cap_hits", s.tfSampleCapHits},
               {"rays_capped", s.raysCapped},
+              {"first_capped_pixel", s.raysCapped ? Json{s.firstCappedX, s.firstCappedY} : Json()},
+              {"solver_iterations", s.solverIterations},
               {"table_seconds", s.tableSeconds},
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},
@@ -159,7 +160,10 @@ int runRender(const RenderArgs& args) {
   if (stats.tfSampleCapHits > 0)
     std::cerr << "peakcast: warning: " << stats.tfSampleCapHits << " segments on " << stats.raysCapped
               << " rays hit max_tf_samples = " << scene.render.maxTfSamples
-              << " TF samples; those segments are under-sampled in TF space (raise render.max_tf_samples or Δs)\n";
+              << " TF samples; those segments are under-sampled in TF space (raise render.max_tf_samples or Δs). "
+              << "The first is at pixel " << stats.firstCappedX << "," << stats.firstCappedY << ": `peakcast probe "
+              << (isDemo ? std::string() : args.scene + " ") << "--pixel " << stats.firstCappedX << ","
+              << stats.firstCappedY << "` with the same overrides lists its capped segments\n";
 
   const auto writeStart = std::chrono::steady_clock::now();
   const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));

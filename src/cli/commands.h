@@ -5,6 +5,9 @@
 #include <optional>
 #include <string>
 
+#include "io/json_reader.h"
+#include "peakcast/status.h"
+
 namespace peakcast::cli {
 
 /// Overrides that `render` and `demo` accept on top of the scene file.
@@ -13,6 +16,10 @@ struct RenderOverrides {
   std::optional<double> dt, ds;
   std::optional<int> tfRes, threads, tile;
 };
+
+/// The scene merge patch (RFC 7386) that the overrides stand for; a bad value is bad input
+/// naming the flag.
+Expected<io::Json> overridesToPatch(const RenderOverrides& o);
 
 struct RenderArgs {
   std::string scene;  ///< empty: the embedded demo scene

@@ -1,4 +1,4 @@
-// peakcast — one binary, subcommands `render`, `demo`, `info` (STYLE.md "Errors").
+// peakcast — one binary, subcommands `render`, `demo`, `probe`, `info`, `histogram` (STYLE.md "Errors").
 #include <cstdio>
 #include <iostream>
 
@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/histogram_command.h"
+#include "cli/probe_command.h"
 #include "peakcast/modes.h"
 
 using namespace peakcast::cli;
@@ -60,6 +61,17 @@ int main(int argc, char** argv) {
   i->add_option("path", info.path, "Scene (.json with \"peakcast\") or volume (.json sidecar, .vti, .vtk, .nrrd, .mha)")->required();
   i->add_option("--bins", info.bins, "Histogram bins (default: 16)")->check(CLI::Range(1, 1000));
 
+  ProbeArgs probe;
+  CLI::App* pr = app.add_subcommand(
+      "probe", "Trace one pixel's ray and print every segment as JSON (t, f, TF samples, peak, alpha, colour, T)");
+  pr->footer("The final accumulation equals that pixel of `peakcast render` with the same scene and overrides, "
+             "bit for bit. Exit 2 on bad input.");
+  pr->add_option("scene", probe.scene, "Scene file (JSON, \"peakcast\": 1); omit for the embedded demo scene");
+  pr->add_option("--pixel", probe.pixel, "Pixel X,Y (row 0 at the top), e.g. 256,128")->required();
+  pr->add_option("-o,--output", probe.output, "Write the JSON here instead of stdout");
+  pr->add_flag("--only-contributing", probe.onlyContributing, "List only segments with alpha > 0");
+  addOverrides(pr, probe.overrides);
+
   HistogramArgs histogram;
   CLI::App* h = addHistogramCommand(app, histogram);
 
@@ -80,6 +92,7 @@ int main(int argc, char** argv) {
     if (d->parsed()) return runRender(demo);
     if (i->parsed()) return runInfo(info);
     if (h->parsed()) return runHistogram(histogram);
+    if (pr->parsed()) return runProbe(probe);
   } catch (const std::bad_alloc&) {
     std::cerr << "peakcast: out of memory\n";
     return 1;

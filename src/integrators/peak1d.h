@@ -56,6 +56,7 @@ struct Peak1d {
     L c = hi;
     int kept = 0;  // +1: lo was replaced last time, −1: hi was
     for (int it = 0; it < K; ++it) {
+      ++ctx.solverIterations;
       const L cOld = c;
       c = hi - ghi * (hi - lo) / (ghi - glo);
       c = std::clamp(c, lo, hi);
@@ -113,19 +114,21 @@ struct Peak1d {
       const L t = solve(ctx, v, tPrev, fPrev - v, seg.t1, sb - v, seg.ell);
       tPrev = t;
       fPrev = v;
-      L a;
+      L a, rho;
       Vec3<L> c;
       const L u[1] = {v};
       if (p.dirac) {
-        a = L(p.alpha);
+        a = rho = L(p.alpha);
         if (o.opacity == PeakOpacity::kCorrected) a = ctx.segmentAlpha(-std::log1p(-a), seg.ell);
         c = Vec3<L>::from(p.color);
       } else {
         const TfSample<L> s = ctx.classify(u);
         using std::expm1;
-        a = o.opacity == PeakOpacity::kCorrected ? ctx.segmentAlpha(s.kappa, seg.ell) : -expm1(-s.kappa);
+        rho = -expm1(-s.kappa);
+        a = o.opacity == PeakOpacity::kCorrected ? ctx.segmentAlpha(s.kappa, seg.ell) : rho;
         c = s.color;
       }
+      ctx.notePeak(seg.ell > L(0) ? (t - seg.t0) / seg.ell : L(0), t, rho, u, p.dirac);
       if (a == L(0)) continue;  // zero-opacity no-op: no shading
       add(a, ctx.shade(t, u, c) * a, t);
     }

@@ -54,9 +54,10 @@ SegmentResult<L> peakComposite(Segment<L, Tf>& seg, L best, L kappaBest, L sBest
   auto& ctx = seg.ctx();
   SegmentResult<L> r;
   if (!(best > L(0))) return r;  // nothing on this segment: an exact no-op
+  const L tPeak = seg.t0 + sBest * seg.ell;
+  ctx.notePeak(sBest, tPeak, best, uBest);
   r.alpha = ctx.options.peakOpacity == PeakOpacity::kConstant ? best : ctx.segmentAlpha(kappaBest, seg.ell);
   if (r.alpha == L(0)) return r;  // zero-opacity no-op (§1.5): no shading
-  const L tPeak = seg.t0 + sBest * seg.ell;
   r.color = ctx.shade(tPeak, uBest, colorBest) * r.alpha;
   r.tShade = tPeak;
   return r;

@@ -114,6 +114,7 @@ struct PeakSeparable {
         const L tol = L(kBisectionTolRel) * seg.ell;
         for (int it = 0; it < K; ++it) {
           if (reference && hi - lo <= tol) break;
+          ++ctx.solverIterations;
           const L c = (lo + hi) * L(0.5);
           ctx.point(c, fc);  // one M-channel fetch
           bool left = false;
@@ -137,6 +138,7 @@ struct PeakSeparable {
       up[mStar] = v[mStar];  // snapped (§7): the peak height is not lost to solver tolerance
       const TfSample<L> s = ctx.classify(up);
       const L a = -expm1(-s.kappa);  // constant opacity a(u_p)
+      ctx.notePeak(seg.ell > L(0) ? (tPeak - seg.t0) / seg.ell : L(0), tPeak, a, up);
       if (a > L(0)) {
         r.color = ctx.shadeAxis(tPeak, up, s.color, mStar) * a;
         r.alpha = a;

@@ -7,6 +7,7 @@
 
 #include "core/opacity.h"
 #include "core/vec.h"
+#include "peakcast/probe.h"
 #include "peakcast/render_options.h"
 #include "peakcast/status.h"
 #include "peakcast/transfer_function.h"
@@ -39,6 +40,23 @@ struct RayContext {
   L texScale;                 ///< ℓ_tex/ℓ for this ray (peer laws that work in texture space)
   std::uint64_t samples = 0;  ///< TF classifications on this ray
   std::uint64_t capHits = 0;  ///< segments whose TF-space sample count hit max_tf_samples
+  std::uint64_t solverIterations = 0;  ///< root-solver iterations (peak1d secant, bisection)
+  /// Set only by probePixel: where the current segment's composited peaks are recorded.
+  std::vector<ProbePeak>* probePeaks = nullptr;
+
+  /// Records a composited peak for a probe trace (s along the segment, ray parameter t,
+  /// ρ, TF point u); a no-op when not probing. Never changes a computed value.
+  void notePeak(L s, L t, L rho, const L* u, bool dirac = false) const {
+    if (probePeaks == nullptr) [[likely]]
+      return;
+    ProbePeak p;
+    p.s = double(s);
+    p.t = double(t);
+    p.rho = double(rho);
+    p.dirac = dirac;
+    for (int m = 0; m < tf.dims; ++m) p.u.push_back(double(u[m]));
+    probePeaks->push_back(std::move(p));
+  }
 
   /// n = max(1, ⌈x⌉) capped at max_tf_samples (§14.2); a cap hit is counted, never silent.
   std::int64_t tfSampleCount(L x) {

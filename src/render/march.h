@@ -4,8 +4,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "integrators/segment.h"
+#include "peakcast/probe.h"
 #include "peakcast/render_options.h"
 
 namespace peakcast {
@@ -44,6 +46,43 @@ inline void latticeRange(double tIn, double tOut, double dt, std::int64_t& kFirs
   while (double(kLast) * dt >= tOut) --kLast;
 }
 
+/// Fills a probe record from a segment just integrated: the values are the ones the mode
+/// used (f0, f1 and the stencil re-read through the same sampler), widened to double.
+template <class ModeT, class L, class Tf>
+void recordProbeSegment(ProbeSegment& ps, RayContext<L, Tf>& ctx, Segment<L, Tf>& seg, const SegmentResult<L>& r,
+                        std::int64_t index, const Vec3<L>& C, L T, std::uint64_t tfSamples, bool capped,
+                        std::uint64_t iterations) {
+  const int M = ctx.tf.dims;
+  auto widen = [M](const L* u) {
+    std::vector<double> v(static_cast<std::size_t>(M));
+    for (int m = 0; m < M; ++m) v[std::size_t(m)] = double(u[m]);
+    return v;
+  };
+  ps.index = index;
+  ps.t0 = double(seg.t0);
+  ps.t1 = double(seg.t1);
+  ps.ell = double(seg.ell);
+  ps.last = seg.isLast;
+  ps.f0 = widen(seg.f0());
+  ps.f1 = widen(seg.f1());
+  if constexpr (requires { ModeT::kUsesStencil; }) {
+    ps.hasStencil = true;
+    ps.tm1 = double(seg.tm1());
+    ps.t2 = double(seg.t2());
+    ps.fm1 = widen(seg.fm1());
+    ps.f2 = widen(seg.f2());
+  }
+  ps.tfSamples = tfSamples;
+  ps.capped = capped;
+  ps.solverIterations = iterations;
+  ps.alpha = double(r.alpha);
+  ps.color = {double(r.color.x), double(r.color.y), double(r.color.z)};
+  ps.tShade = r.alpha != L(0) ? double(r.tShade) : 0.0;
+  ps.accColor = {double(C.x), double(C.y), double(C.z)};
+  ps.transmittance = double(T);
+  ctx.probePeaks = nullptr;
+}
+
 template <class L>
 struct PixelResult {
   Vec3<L> rgb{L(0)};
@@ -52,16 +91,18 @@ struct PixelResult {
   std::uint64_t segments = 0;
   std::uint64_t samples = 0;
   std::uint64_t capHits = 0;
+  std::uint64_t solverIterations = 0;
   bool hit = false;
   bool terminatedEarly = false;
 };
 
 /// Marches one ray through [t_in, t_out] segment by segment and composites front to back
 /// (S3): C ← C + T·C_seg, T ← T·(1 − α_seg); α_seg = 0 is an exact no-op; stops when T ≤ ε_ert
-/// and still adds T·B.
+/// and still adds T·B. With `probe` set, every segment is also recorded there (probePixel);
+/// recording reads values, it never changes one, so a probe's pixel is the rendered pixel.
 template <class ModeT, class L, class Tf>
 PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& tables, double tIn,
-                        double tOut, double dt, const Vec3<L>& background) {
+                        double tOut, double dt, const Vec3<L>& background, ProbeResult* probe = nullptr) {
   PixelResult<L> px;
   std::int64_t kFirst, kLast;
   latticeRange(tIn, tOut, dt, kFirst, kLast);
@@ -96,14 +137,24 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
       seg.setStencil(i > 0, i > 0 ? breakpoint(i - 1) : L(0), fRing[sm], &haveRing[sm], i + 2 <= nSegments,
                      i + 2 <= nSegments ? breakpoint(i + 2) : L(0), fRing[s2], &haveRing[s2]);
     }
+    ProbeSegment* ps = nullptr;
+    const std::uint64_t samples0 = ctx.samples, caps0 = ctx.capHits, iters0 = ctx.solverIterations;
+    if (probe != nullptr) [[unlikely]] {
+      ps = &probe->segments.emplace_back();
+      ctx.probePeaks = &ps->peaks;
+    }
     const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, tables);
     ++px.segments;
+    if (r.alpha != L(0)) {  // α_seg = 0 is an exact no-op (§1.5)
+      if (px.depth == std::numeric_limits<L>::infinity()) px.depth = r.tShade;
+      C = C + r.color * T;
+      T = T * (L(1) - r.alpha);
+    }
+    if (ps != nullptr) [[unlikely]]
+      recordProbeSegment<ModeT>(*ps, ctx, seg, r, i, C, T, ctx.samples - samples0, ctx.capHits != caps0,
+                                ctx.solverIterations - iters0);
     t0 = t1;
-    if (r.alpha == L(0)) continue;
-    if (px.depth == std::numeric_limits<L>::infinity()) px.depth = r.tShade;
-    C = C + r.color * T;
-    T = T * (L(1) - r.alpha);
-    if (T <= L(ctx.options.ert)) {
+    if (r.alpha != L(0) && T <= L(ctx.options.ert)) {
       px.terminatedEarly = !last;
       break;
     }
@@ -112,6 +163,7 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   px.alpha = L(1) - T;
   px.samples = ctx.samples;
   px.capHits = ctx.capHits;
+  px.solverIterations = ctx.solverIterations;
   return px;
 }
 

@@ -13,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include "integrators/registry.h"
+#include "peakcast/probe.h"
 #include "render/march.h"
 #include "render/shading.h"
 #include "volume/sampler.h"
@@ -26,7 +27,8 @@ constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
 struct TileCounters {
   std::uint64_t rays = 0, raysHit = 0, segments = 0, samples = 0, terminated = 0, capHits = 0,
-                raysCapped = 0;
+                raysCapped = 0, solverIterations = 0;
+  std::uint64_t firstCapped = ~std::uint64_t(0);  ///< lowest pixel index with a capped segment
 };
 
 struct RenderSetup {
@@ -39,36 +41,59 @@ struct RenderSetup {
   glm::dvec3 texExtent;  ///< N ⊙ h: the peers' texture space (opacity laws voreen, inviwo)
 };
 
+/// One pixel's ray, the same code for render() and probePixel() (so a probe is the pixel).
 template <class ModeT, class L, class Tf>
-void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, int x0, int y0, int x1, int y1, Film& film,
-                TileCounters& counters) {
+PixelResult<L> tracePixel(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, int p, int q,
+                          ProbeResult* probe) {
   const Camera& cam = s.scene.camera;
   const RenderOptions& opt = s.scene.render;
   const Vec3<L> background = Vec3<L>::from(opt.background);
+  glm::dvec3 o, d;
+  cam.ray(p, q, o, d);
+  double tIn, tOut;
+  PixelResult<L> px;
+  const bool hit = clipRay(o, d, s.boxLo, s.boxHi, tIn, tOut);
+  if (probe != nullptr) {
+    probe->origin = {o.x, o.y, o.z};
+    probe->direction = {d.x, d.y, d.z};
+    probe->hit = hit;
+    if (hit) {
+      probe->tIn = tIn;
+      probe->tOut = tOut;
+      latticeRange(tIn, tOut, opt.dt, probe->kFirst, probe->kLast);
+    }
+  }
+  if (hit) {
+    const double texScale = s.law.needsTexScale() ? glm::length(d / s.texExtent) : 1.0;
+    RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
+                          L(s.dtRef), opt, s.law, L(texScale)};
+    px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background, probe);
+  } else {
+    // A miss is pure background (§1.4), in the lane's precision like every other pixel,
+    // so an empty TF gives the same bits on hits and misses (I10).
+    px.rgb = background;
+  }
+  return px;
+}
+
+template <class ModeT, class L, class Tf>
+void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, int x0, int y0, int x1, int y1, Film& film,
+                TileCounters& counters) {
   for (int q = y0; q < y1; ++q) {
     for (int p = x0; p < x1; ++p) {
-      glm::dvec3 o, d;
-      cam.ray(p, q, o, d);
       ++counters.rays;
       const std::size_t idx = std::size_t(q) * film.width + p;
       double* out = &film.rgba[4 * idx];
-      double tIn, tOut;
-      PixelResult<L> px;
-      if (clipRay(o, d, s.boxLo, s.boxHi, tIn, tOut)) {
-        const double texScale = s.law.needsTexScale() ? glm::length(d / s.texExtent) : 1.0;
-        RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
-                              L(s.dtRef), opt, s.law, L(texScale)};
-        px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background);
+      const PixelResult<L> px = tracePixel<ModeT, L, Tf>(s, tf, tables, p, q, nullptr);
+      if (px.hit) {
         ++counters.raysHit;
         counters.segments += px.segments;
         counters.samples += px.samples;
         counters.terminated += px.terminatedEarly ? 1 : 0;
         counters.capHits += px.capHits;
         counters.raysCapped += px.capHits ? 1 : 0;
-      } else {
-        // A miss is pure background (§1.4), in the lane's precision like every other pixel,
-        // so an empty TF gives the same bits on hits and misses (I10).
-        px.rgb = background;
+        counters.solverIterations += px.solverIterations;
+        if (px.capHits) counters.firstCapped = std::min<std::uint64_t>(counters.firstCapped, idx);
       }
       out[0] = double(px.rgb.x);
       out[1] = double(px.rgb.y);
@@ -94,9 +119,12 @@ void renderAll(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables&
                     });
 }
 
-}  // namespace
-
-Expected<Film> render(const Scene& scene, RenderStats* stats) {
+/// Validates the scene, builds the sampler, shader, opacity law and the mode's tables, and
+/// calls body.template operator()<ModeT, L, Tf>(setup, tf, tables) once — shared by render()
+/// and probePixel(), so both run the same setup. Tables are built eagerly and
+/// deterministically before any ray (§14.5).
+template <class Body>
+Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
@@ -125,46 +153,60 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
   law.densityScale = opt.osprayDensityScale;
   const RenderSetup setup{scene, sampler, shader, vol.boxLo(), vol.boxHi(), scene.dtRef(), law,
                           glm::dvec3(vol.dims) * vol.spacing};
+  Status status;
+  dispatchMode(opt.mode, [&](auto mode) {
+    using ModeT = decltype(mode);
+    std::visit(
+        [&](const auto& tf) {
+          using Tf = std::decay_t<decltype(tf)>;
+          const auto t0 = std::chrono::steady_clock::now();
+          Expected<typename ModeT::Tables> tables = ModeT::buildTables(scene, tf);
+          if (tableSeconds) *tableSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          if (!tables) {
+            status = tables.status();
+            return;
+          }
+          if (opt.precision == Precision::kDouble)
+            body.template operator()<ModeT, double, Tf>(setup, tf, *tables);
+          else
+            body.template operator()<ModeT, float, Tf>(setup, tf, *tables);
+        },
+        scene.tf);
+  });
+  return status;
+}
 
+}  // namespace
+
+Expected<Film> render(const Scene& scene, RenderStats* stats) {
+  const RenderOptions& opt = scene.render;
   Film film;
-  film.resize(scene.camera.width, scene.camera.height);
-  const int tile = opt.tileSize;
-  const int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
-  std::vector<TileCounters> tiles(std::size_t(tilesX) * tilesY);
+  std::vector<TileCounters> tiles;
 
   const int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   tbb::task_arena arena(threads);
-  Status tableStatus;
+  Status status;
   double tableSeconds = 0.0, seconds = 0.0;
   arena.execute([&] {
-    dispatchMode(opt.mode, [&](auto mode) {
-      using ModeT = decltype(mode);
-      std::visit(
-          [&](const auto& tf) {
-            using Tf = std::decay_t<decltype(tf)>;
-            // Tables are built eagerly and deterministically before any ray (§14.5).
-            const auto t0 = std::chrono::steady_clock::now();
-            Expected<typename ModeT::Tables> tables = ModeT::buildTables(scene, tf);
-            const auto t1 = std::chrono::steady_clock::now();
-            tableSeconds = std::chrono::duration<double>(t1 - t0).count();
-            if (!tables) {
-              tableStatus = tables.status();
-              return;
-            }
-            if (opt.precision == Precision::kDouble)
-              renderAll<ModeT, double, Tf>(setup, tf, *tables, film, tiles, tile, tilesX, tilesY);
-            else
-              renderAll<ModeT, float, Tf>(setup, tf, *tables, film, tiles, tile, tilesX, tilesY);
-            seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-          },
-          scene.tf);
-    });
+    status = withRenderSetup(scene, &tableSeconds,
+                             [&]<class ModeT, class L, class Tf>(const RenderSetup& setup, const Tf& tf,
+                                                                 const typename ModeT::Tables& tables) {
+                               // Allocated only once the scene validated (camera size included).
+                               film.resize(scene.camera.width, scene.camera.height);
+                               const int tile = opt.tileSize;
+                               const int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
+                               tiles.assign(std::size_t(tilesX) * tilesY, TileCounters{});
+                               const auto t1 = std::chrono::steady_clock::now();
+                               renderAll<ModeT, L, Tf>(setup, tf, tables, film, tiles, tile, tilesX, tilesY);
+                               seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+                             });
   });
-  if (!tableStatus) return tableStatus;
+  if (!status) return status;
 
   if (stats) {
     RenderStats st;
-    for (const TileCounters& t : tiles) {  // integer sums: independent of order
+    std::uint64_t firstCapped = ~std::uint64_t(0);
+    for (const TileCounters& t : tiles) {  // integer sums and a min: independent of order
       st.rays += t.rays;
       st.raysHit += t.raysHit;
       st.segments += t.segments;
@@ -172,6 +214,12 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
       st.terminatedEarly += t.terminated;
       st.tfSampleCapHits += t.capHits;
       st.raysCapped += t.raysCapped;
+      st.solverIterations += t.solverIterations;
+      firstCapped = std::min(firstCapped, t.firstCapped);
+    }
+    if (st.raysCapped > 0) {
+      st.firstCappedX = int(firstCapped % std::uint64_t(film.width));
+      st.firstCappedY = int(firstCapped / std::uint64_t(film.width));
     }
     st.tableSeconds = tableSeconds;
     st.wallSeconds = seconds;
@@ -180,6 +228,36 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
     *stats = st;
   }
   return film;
+}
+
+Expected<ProbeResult> probePixel(const Scene& scene, int x, int y) {
+  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
+  if (x < 0 || y < 0 || x >= scene.camera.width || y >= scene.camera.height) {
+    std::ostringstream s;
+    s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
+      << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
+      << scene.camera.height - 1 << "], row 0 at the top)";
+    return Status::badInput(s.str());
+  }
+  ProbeResult result;
+  result.x = x;
+  result.y = y;
+  tbb::task_arena arena(1);  // a probe is one ray; tables are built the same for any thread count
+  Status status;
+  arena.execute([&] {
+    status = withRenderSetup(scene, nullptr,
+                             [&]<class ModeT, class L, class Tf>(const RenderSetup& setup, const Tf& tf,
+                                                                 const typename ModeT::Tables& tables) {
+                               const PixelResult<L> px = tracePixel<ModeT, L, Tf>(setup, tf, tables, x, y, &result);
+                               result.rgba = {double(px.rgb.x), double(px.rgb.y), double(px.rgb.z), double(px.alpha)};
+                               result.depth = double(px.depth);
+                               result.samples = px.samples;
+                               result.solverIterations = px.solverIterations;
+                               result.terminatedEarly = px.terminatedEarly;
+                             });
+  });
+  if (!status) return status;
+  return result;
 }
 
 }  // namespace peakcast
