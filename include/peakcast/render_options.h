@@ -104,7 +104,7 @@ inline const char* splineLengthName(SplineLength l) { return l == SplineLength::
 /// the sorted peak list, default) or `table` (Knoll-faithful W_p × W_p table, candidates
 /// verified by the exact half-open rule, §6.2). Solver `reference` iterates Illinois regula
 /// falsi until |Δc| ≤ 10⁻⁹ℓ or 64 iterations; `gpu` runs plain regula falsi for `iterations`
-/// steps (§6.3). Peak opacity `constant` a(v) (default, §6.4) or `corrected` corr(a(v), ℓ).
+/// steps (§6.3). The peak opacity rule is render.peak_opacity, shared by every peak mode.
 enum class PeakDetection { kExact, kTable };
 enum class PeakSolver { kReference, kGpu };
 enum class PeakOpacity { kConstant, kCorrected };
@@ -123,7 +123,6 @@ struct DiracPeak {
 struct Peak1dOptions {
   int maxPeaks = 1;                  ///< P_max ∈ [1, 4] peaks per segment (§6.2 default 1)
   bool peakReplacesRegular = false;  ///< drop the regular sample in segments with a peak
-  PeakOpacity opacity = PeakOpacity::kConstant;
   PeakDetection detection = PeakDetection::kExact;
   int tableResolution = 256;         ///< W_p (table detection), [1, 4096]
   PeakSolver solver = PeakSolver::kReference;
@@ -175,8 +174,9 @@ struct RenderOptions {
   PreintOptions preint;             ///< `preint` only (§3)
   Peak1dOptions peak1d;             ///< `peak1d` only (§6)
   IsosurfaceOptions isosurface;     ///< `isosurface-mesh` and --compare-oracle only
-  /// `render.peak_opacity` of peak-chord / peak-spline (§8, §17 items 5/9): `constant`
-  /// (default) α = a(F(s_ρ̄)), step-independent; `corrected` α = corr(a, ℓ) (→ postclass, I21).
+  /// `render.peak_opacity` of every peak mode (peak1d §6.4, peak-separable §7, peak-chord /
+  /// peak-spline / scanline §8, §17 items 5/9): `constant` (default) α = a at the peak,
+  /// step-independent; `corrected` α = corr(a, ℓ) (→ postclass as Δt → 0, I21).
   PeakOpacity peakOpacity = PeakOpacity::kConstant;
   ChordStepping chordStepping = ChordStepping::kCorrected; ///< peak-chord / peak-spline (§8)
   SplineTangents splineTangents = SplineTangents::kCatmullRom;  ///< peak-spline (§9)

@@ -119,13 +119,13 @@ struct Peak1d {
       const L u[1] = {v};
       if (p.dirac) {
         a = rho = L(p.alpha);
-        if (o.opacity == PeakOpacity::kCorrected) a = ctx.segmentAlpha(-std::log1p(-a), seg.ell);
+        if (ctx.options.peakOpacity == PeakOpacity::kCorrected) a = ctx.segmentAlpha(-std::log1p(-a), seg.ell);
         c = Vec3<L>::from(p.color);
       } else {
         const TfSample<L> s = ctx.classify(u);
         using std::expm1;
         rho = -expm1(-s.kappa);
-        a = o.opacity == PeakOpacity::kCorrected ? ctx.segmentAlpha(s.kappa, seg.ell) : rho;
+        a = ctx.options.peakOpacity == PeakOpacity::kCorrected ? ctx.segmentAlpha(s.kappa, seg.ell) : rho;
         c = s.color;
       }
       ctx.notePeak(seg.ell > L(0) ? (t - seg.t0) / seg.ell : L(0), t, rho, u, p.dirac);

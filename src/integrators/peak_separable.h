@@ -137,8 +137,10 @@ struct PeakSeparable {
       }
       up[mStar] = v[mStar];  // snapped (§7): the peak height is not lost to solver tolerance
       const TfSample<L> s = ctx.classify(up);
-      const L a = -expm1(-s.kappa);  // constant opacity a(u_p)
-      ctx.notePeak(seg.ell > L(0) ? (tPeak - seg.t0) / seg.ell : L(0), tPeak, a, up);
+      const L rho = -expm1(-s.kappa);  // the reference opacity a(u_p)
+      ctx.notePeak(seg.ell > L(0) ? (tPeak - seg.t0) / seg.ell : L(0), tPeak, rho, up);
+      // render.peak_opacity: `constant` a(u_p) (default), or `corrected` corr(a(u_p), ℓ).
+      const L a = ctx.options.peakOpacity == PeakOpacity::kConstant ? rho : ctx.segmentAlpha(s.kappa, seg.ell);
       if (a > L(0)) {
         r.color = ctx.shadeAxis(tPeak, up, s.color, mStar) * a;
         r.alpha = a;

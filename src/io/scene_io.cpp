@@ -484,9 +484,8 @@ struct SceneParser {
     JsonObject p = given ? render.object("peak1d") : JsonObject(empty, file, "render.peak1d", &resolved);
     po.maxPeaks = int(p.integer("max_peaks", 1, 1, 4));
     po.peakReplacesRegular = p.boolean("peak_replaces_regular", false);
-    po.opacity = p.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
-                     ? PeakOpacity::kConstant
-                     : PeakOpacity::kCorrected;
+    if (p.has("peak_opacity"))  // one rule for every peak mode: render.peak_opacity
+      p.fail("peak_opacity", "is render.peak_opacity (one peak opacity rule for every peak mode); move it there");
     po.detection = p.choice("detection", {"exact", "table"}, std::string("exact")) == "exact" ? PeakDetection::kExact
                                                                                           : PeakDetection::kTable;
     po.tableResolution = int(p.integer("table_resolution", 256, 1, 4096));
@@ -597,7 +596,8 @@ struct SceneParser {
     // Peak-mode options (ALGORITHMS.md §8): recorded for the peak modes, or wherever given.
     const bool peakMode = r.mode == Mode::kPeakChord || r.mode == Mode::kPeakSpline;
     const bool scanMode = r.mode == Mode::kPeakDda || r.mode == Mode::kPeakWu || r.mode == Mode::kPeakSlab;
-    if (o.has("peak_opacity") || peakMode || scanMode)
+    const bool solvedPeakMode = r.mode == Mode::kPeak1d || r.mode == Mode::kPeakSeparable;
+    if (o.has("peak_opacity") || peakMode || scanMode || solvedPeakMode)
       r.peakOpacity = o.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
                           ? PeakOpacity::kConstant
                           : PeakOpacity::kCorrected;

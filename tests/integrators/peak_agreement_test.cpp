@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/scene_io.h"
 #include "peakcast/probe.h"
 #include "render/scene_builders.h"
 
@@ -67,6 +68,48 @@ TEST(PeakAgreement, I12PeakChordMatchesPeak1dPerSegment) {
   EXPECT_GT(lastHalf, 0) << "no case exercised C10's last-half-step bound";
   std::printf("[I12] %d peaks checked (%d in a last half step), worst |t_chord − t_peak1d| = %.3f of the bound\n",
               checked, lastHalf, worstRatio);
+}
+
+}  // namespace
+}  // namespace peakcast
+
+namespace peakcast {
+namespace {
+
+// One peak opacity rule (render.peak_opacity) for every peak mode: recorded in the resolved
+// scene, `corrected` differs from `constant` where segments are long (α = corr(a, ℓ) ≠ a), and
+// the old per-mode key is refused with a message that says where it went.
+TEST(PeakOpacityRule, SharedByEveryPeakMode) {
+  for (const char* mode : {"peak1d", "peak-separable", "peak-chord", "peak-spline"}) {
+    SCOPED_TRACE(mode);
+    const std::string text = R"({"peakcast": 1,
+      "volume": {"generator": "ramp", "gradient": [1, 0.5, 0.25], "dims": [16, 16, 16]},
+      "tf_space": [{"channel": "value", "range": [0, 1]}],
+      "transfer_function": {"type": "sup-gaussian", "height": 0.3},
+      "camera": {"eye": [40, -22, 30], "target": [7.5, 7.5, 7.5], "up": [0, 0, 1], "fov_deg": 16, "size": [5, 4]},
+      "render": {"dt": 5.0}})";
+    double alpha[2] = {0.0, 0.0};
+    int k = 0;
+    for (const char* rule : {"constant", "corrected"}) {
+      auto loaded = io::loadSceneText(text, "t", "", Json{{"render", {{"mode", mode}, {"peak_opacity", rule}}}});
+      ASSERT_TRUE(loaded.hasValue()) << loaded.status().message();
+      EXPECT_EQ(loaded->resolved["render"]["peak_opacity"], rule);
+      const Film f = test::renderOrDie(loaded->scene);
+      for (std::size_t i = 0; i < f.pixelCount(); ++i) alpha[k] += f.rgba[4 * i + 3];
+      ++k;
+    }
+    // ℓ = 5 dt_ref: corr(a, 5) = 1 − (1 − a)^5 > a for 0 < a < 1.
+    EXPECT_GT(alpha[1], alpha[0] * 1.5);
+    auto old = io::loadSceneText(text, "t", "", Json{{"render", {{"mode", mode}, {"peak1d", {{"peak_opacity", "corrected"}}}}}});
+    ASSERT_FALSE(old.hasValue());
+    EXPECT_NE(old.status().message().find("render.peak_opacity"), std::string::npos) << old.status().message();
+  }
+  // The default is recorded for every peak mode, the rule the output used.
+  auto loaded = io::loadSceneText(R"({"peakcast": 1, "volume": {"generator": "ramp", "dims": [4, 4, 4]},
+      "tf_space": [{"channel": "value", "range": [0, 1]}], "transfer_function": {"type": "sup-gaussian"},
+      "camera": {"eye": [10, 10, 10], "size": [2, 2]}, "render": {"mode": "peak1d"}})", "t", "");
+  ASSERT_TRUE(loaded.hasValue()) << loaded.status().message();
+  EXPECT_EQ(loaded->resolved["render"]["peak_opacity"], "constant");
 }
 
 }  // namespace
