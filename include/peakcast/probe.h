@@ -64,4 +64,7 @@ struct ProbeResult {
 /// pixel lies outside the image (the message names `pixel`).
 Expected<ProbeResult> probePixel(const Scene& scene, int x, int y);
 
+/// Several pixels with one setup (the mode's tables are built once).
+Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::vector<std::array<int, 2>>& pixels);
+
 }  // namespace peakcast

@@ -230,34 +230,46 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
   return film;
 }
 
-Expected<ProbeResult> probePixel(const Scene& scene, int x, int y) {
+Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::vector<std::array<int, 2>>& pixels) {
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
-  if (x < 0 || y < 0 || x >= scene.camera.width || y >= scene.camera.height) {
-    std::ostringstream s;
-    s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
-      << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
-      << scene.camera.height - 1 << "], row 0 at the top)";
-    return Status::badInput(s.str());
+  std::vector<ProbeResult> results(pixels.size());
+  for (std::size_t k = 0; k < pixels.size(); ++k) {
+    const int x = pixels[k][0], y = pixels[k][1];
+    if (x < 0 || y < 0 || x >= scene.camera.width || y >= scene.camera.height) {
+      std::ostringstream s;
+      s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
+        << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
+        << scene.camera.height - 1 << "], row 0 at the top)";
+      return Status::badInput(s.str());
+    }
+    results[k].x = x;
+    results[k].y = y;
   }
-  ProbeResult result;
-  result.x = x;
-  result.y = y;
-  tbb::task_arena arena(1);  // a probe is one ray; tables are built the same for any thread count
+  tbb::task_arena arena(1);  // rays one by one; tables are built the same for any thread count
   Status status;
   arena.execute([&] {
     status = withRenderSetup(scene, nullptr,
                              [&]<class ModeT, class L, class Tf>(const RenderSetup& setup, const Tf& tf,
                                                                  const typename ModeT::Tables& tables) {
-                               const PixelResult<L> px = tracePixel<ModeT, L, Tf>(setup, tf, tables, x, y, &result);
-                               result.rgba = {double(px.rgb.x), double(px.rgb.y), double(px.rgb.z), double(px.alpha)};
-                               result.depth = double(px.depth);
-                               result.samples = px.samples;
-                               result.solverIterations = px.solverIterations;
-                               result.terminatedEarly = px.terminatedEarly;
+                               for (ProbeResult& result : results) {
+                                 const PixelResult<L> px =
+                                     tracePixel<ModeT, L, Tf>(setup, tf, tables, result.x, result.y, &result);
+                                 result.rgba = {double(px.rgb.x), double(px.rgb.y), double(px.rgb.z), double(px.alpha)};
+                                 result.depth = double(px.depth);
+                                 result.samples = px.samples;
+                                 result.solverIterations = px.solverIterations;
+                                 result.terminatedEarly = px.terminatedEarly;
+                               }
                              });
   });
   if (!status) return status;
-  return result;
+  return results;
+}
+
+Expected<ProbeResult> probePixel(const Scene& scene, int x, int y) {
+  Expected<std::vector<ProbeResult>> r = probePixels(scene, {{x, y}});
+  if (!r) return r.status();
+  return std::move(r->front());
 }
 
 }  // namespace peakcast

@@ -2,6 +2,7 @@
 // both lanes, the probe's final accumulation is the rendered pixel bit for bit, and its
 // segment records are consistent with the march loop (§1.4–§1.6) and the mode's peak rule.
 #include <cmath>
+#include <array>
 #include <limits>
 #include <set>
 #include <string>
@@ -54,12 +55,9 @@ Scene sceneFor(Mode mode, const std::string& precision) {
 }
 
 // The probe of pixel (x, y) against the rendered film; returns whether the pixel contributed.
-bool checkPixel(const Scene& scene, const Film& film, int x, int y, const std::string& label) {
+bool checkPixel(const Scene& scene, const Film& film, const ProbeResult& p, const std::string& label) {
+  const int x = p.x, y = p.y;
   SCOPED_TRACE(label + " pixel " + std::to_string(x) + "," + std::to_string(y));
-  Expected<ProbeResult> probe = probePixel(scene, x, y);
-  EXPECT_TRUE(probe.hasValue()) << probe.status().message();
-  if (!probe) return false;
-  const ProbeResult& p = *probe;
   const std::size_t idx = std::size_t(y) * std::size_t(film.width) + std::size_t(x);
   // Bit for bit: the same code path renders and probes.
   for (int c = 0; c < 4; ++c) EXPECT_EQ(p.rgba[c], film.rgba[4 * idx + c]) << "channel " << c;
@@ -135,12 +133,20 @@ TEST_P(ProbeEveryMode, FinalAccumulationIsTheRenderedPixel) {
   ASSERT_EQ(film.width, kW);
   int hits = 0, misses = 0;
   // The corners (misses for this camera), the middle row and a few others.
-  std::vector<std::pair<int, int>> pixels{{0, 0}, {kW - 1, kH - 1}, {5, 2}, {6, 7}};
-  for (int x = 0; x < kW; ++x) pixels.emplace_back(x, kH / 2);
-  for (const auto& [x, y] : pixels) {
-    if (checkPixel(scene, film, x, y, std::string(modeName(mode)) + "/" + precision)) ++hits;
+  std::vector<std::array<int, 2>> pixels{{0, 0}, {kW - 1, kH - 1}, {5, 2}, {6, 7}};
+  for (int x = 0; x < kW; ++x) pixels.push_back({x, kH / 2});
+  const Expected<std::vector<ProbeResult>> probes = probePixels(scene, pixels);
+  ASSERT_TRUE(probes.hasValue()) << probes.status().message();
+  ASSERT_EQ(probes->size(), pixels.size());
+  for (const ProbeResult& p : *probes) {
+    if (checkPixel(scene, film, p, std::string(modeName(mode)) + "/" + precision)) ++hits;
     else ++misses;
   }
+  // One pixel alone traces the same ray as in a batch.
+  const Expected<ProbeResult> one = probePixel(scene, pixels[6][0], pixels[6][1]);
+  ASSERT_TRUE(one.hasValue());
+  EXPECT_EQ(one->rgba, (*probes)[6].rgba);
+  EXPECT_EQ(one->segments.size(), (*probes)[6].segments.size());
   EXPECT_GE(misses, 2);
   EXPECT_GE(hits, 3) << "the probed pixels should mostly see the surface";
 }
