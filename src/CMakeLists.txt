@@ -29,15 +29,24 @@ add_library(peakcast_io STATIC
   io/image_io.cpp
   io/atomic_file.cpp
   io/histogram.cpp
+  # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
+  io/convert.cpp
+  io/netcdf_convert.cpp
+  io/netcdf_reader.cpp
+  io/nifti_convert.cpp
+  io/sha256.cpp
+  io/vtk_capture.cpp
+  io/vtu_resample.cpp
 )
 target_link_libraries(peakcast_io PUBLIC peakcast_core nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO OpenEXR::OpenEXR
-  PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::CommonDataModel VTK::CommonCore)
+  PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)
 
 # peakcast_oracle (src/oracle): VTK + Embree.
 add_subdirectory(oracle)
 
-add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp cli/probe_command.cpp)
+add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp cli/probe_command.cpp
+  cli/convert_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
 # The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).
 target_sources(peakcast PRIVATE cli/oracle_report.cpp)

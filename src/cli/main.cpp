@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/convert_command.h"
 #include "cli/histogram_command.h"
 #include "cli/probe_command.h"
 #include "peakcast/modes.h"
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
 
   HistogramArgs histogram;
   CLI::App* h = addHistogramCommand(app, histogram);
+  ConvertArgs convert; CLI::App* cv = addConvertCommand(app, convert);
 
   try {
     app.parse(argc, argv);
@@ -92,6 +94,7 @@ int main(int argc, char** argv) {
     if (d->parsed()) return runRender(demo);
     if (i->parsed()) return runInfo(info);
     if (h->parsed()) return runHistogram(histogram);
+    if (cv->parsed()) return runConvert(convert);
     if (pr->parsed()) return runProbe(probe);
   } catch (const std::bad_alloc&) {
     std::cerr << "peakcast: out of memory\n";

@@ -80,6 +80,8 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
     const Json& channels = o.raw("channels");
     if (!channels.is_array() || channels.empty())
       o.fail("channels", "must be a non-empty array of {\"name\", \"file\", \"offset\"}");
+    // Where the data came from (`peakcast convert`): recorded for people, not used to render.
+    if (o.has("provenance") && !o.raw("provenance").is_object()) o.fail("provenance", "must be a JSON object");
     o.finish();
 
     const std::uint64_t count = v.nodeCount();
@@ -133,9 +135,10 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
   }
 }
 
-Status writeRawVolume(const Volume& volume, const std::string& sidecarPath) {
+Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance) {
   const fs::path side(sidecarPath);
   Json doc;
+  if (!provenance.is_null()) doc["provenance"] = provenance;
   doc["peakcast_raw"] = 1;
   doc["dims"] = {volume.dims.x, volume.dims.y, volume.dims.z};
   doc["spacing"] = {volume.spacing.x, volume.spacing.y, volume.spacing.z};

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "io/json_reader.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
 
@@ -23,13 +24,15 @@ Expected<Volume> readVolume(const std::string& path, const std::vector<std::stri
 ///    "channels": [{"name": "value", "file": "v.raw", "offset": 0}]}
 /// Each channel is X·Y·Z values, x fastest, starting `offset` bytes into its file (relative
 /// paths are relative to the sidecar). The file must hold exactly offset + X·Y·Z·size bytes
-/// unless "allow_trailing": true.
+/// unless "allow_trailing": true. An optional "provenance" object (written by `peakcast
+/// convert`: source, licence, checksums) is accepted and not used.
 Expected<Volume> readRawVolume(const std::string& sidecarPath,
                                const std::vector<std::string>& channels, const std::string& where);
 
 /// Writes every grid channel of `volume` as float32 little-endian raw files beside
-/// `sidecarPath` (named <stem>.<channel>.raw) plus the sidecar. Atomic per file.
-Status writeRawVolume(const Volume& volume, const std::string& sidecarPath);
+/// `sidecarPath` (named <stem>.<channel>.raw) plus the sidecar. Atomic per file. A non-null
+/// `provenance` object is stored under the sidecar's "provenance" key.
+Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance = Json());
 
 /// VTK-backed reader (vtk_reader.cpp): image data from .vti (XML), .vtk (legacy structured
 /// points / image data), .nrrd/.nhdr, .mha/.mhd. Point-data arrays become channels (an

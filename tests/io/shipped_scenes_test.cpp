@@ -16,6 +16,9 @@ TEST(ShippedScenes, EveryExampleRendersSomething) {
   int scenes = 0, oracleScenes = 0;
   for (const auto& e : std::filesystem::directory_iterator(std::string(PEAKCAST_SOURCE_DIR) + "/eval/scenes")) {
     if (e.path().extension() != ".json") continue;
+    // real_*.json need data_gen/real/fetch.sh's output: tests/io/real_datasets_test.cpp
+    // renders them from a fresh conversion of the packaged files.
+    if (e.path().filename().string().rfind("real_", 0) == 0) continue;
     ++scenes;
     auto loaded = io::loadScene(e.path().string(), io::Json{{"camera", {{"size", {24, 24}}}}});
     ASSERT_TRUE(loaded) << loaded.status().message();
