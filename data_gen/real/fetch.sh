@@ -52,6 +52,7 @@ apt_download() {
 unpack_into_cache() {
   local pkg="$1" tmp
   tmp="$(mktemp -d)"
+  chmod 755 "$tmp"  # so that apt-get download can drop to its _apt user
   (cd "$tmp" && apt_download "$pkg")
   dpkg -x "$tmp"/"$pkg"_*.deb "$cache/$pkg"
   dpkg-deb -f "$tmp"/"$pkg"_*.deb Version > "$cache/$pkg/VERSION"
@@ -81,6 +82,7 @@ ensure_mayavi2() {
   if [ -f "$dst/$FIRE" ] && [ -f "$dst/VERSION" ]; then return 0; fi
   echo "fetch.sh: apt-get download mayavi2 (data file only; mayavi2 is not installed)"
   tmp="$(mktemp -d)"
+  chmod 755 "$tmp"  # so that apt-get download can drop to its _apt user
   (cd "$tmp" && apt_download mayavi2)
   dpkg -x "$tmp"/mayavi2_*.deb "$tmp/x"
   mkdir -p "$dst/$(dirname "$FIRE")"
