@@ -11,6 +11,7 @@ add_library(peakcast_core STATIC
   render/camera.cpp
   render/options.cpp
   render/film.cpp
+  render/metrics.cpp
   render/isosurface_target.cpp
 
   render/renderer.cpp
@@ -29,6 +30,7 @@ add_library(peakcast_io STATIC
   io/image_io.cpp
   io/atomic_file.cpp
   io/histogram.cpp
+  io/image_metrics.cpp
   # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
   io/convert.cpp
   io/netcdf_convert.cpp
@@ -51,3 +53,5 @@ target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
 # The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).
 target_sources(peakcast PRIVATE cli/oracle_report.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_oracle)
+# `peakcast compare` (image-quality metrics, heat map).
+target_sources(peakcast PRIVATE cli/compare_command.cpp)

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/compare_command.h"
 #include "cli/convert_command.h"
 #include "cli/histogram_command.h"
 #include "cli/probe_command.h"
@@ -77,6 +78,8 @@ int main(int argc, char** argv) {
   CLI::App* h = addHistogramCommand(app, histogram);
   ConvertArgs convert; CLI::App* cv = addConvertCommand(app, convert);
 
+  CompareArgs compare; CLI::App* cmp = addCompareCommand(app, compare);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -96,6 +99,7 @@ int main(int argc, char** argv) {
     if (h->parsed()) return runHistogram(histogram);
     if (cv->parsed()) return runConvert(convert);
     if (pr->parsed()) return runProbe(probe);
+    if (cmp->parsed()) return runCompare(compare);
   } catch (const std::bad_alloc&) {
     std::cerr << "peakcast: out of memory\n";
     return 1;

@@ -1,5 +1,6 @@
 #include "io/image_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -58,28 +59,53 @@ Status writePng(const Film& film, const std::string& path) {
   return Status::ok();
 }
 
-Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata) {
+Status writeExrChannels(const std::string& path, int width, int height, const std::vector<std::string>& names,
+                        const std::vector<float>& pixels, const std::map<std::string, std::string>& metadata) {
+  ImageSpec spec(width, height, int(names.size()), TypeDesc::FLOAT);
+  spec.channelnames = names;
+  const auto alpha = std::find(names.begin(), names.end(), "A");
+  spec.alpha_channel = alpha == names.end() ? -1 : int(alpha - names.begin());
+  spec.attribute("compression", "zip");
+  spec.attribute("Software", "peakcast " PEAKCAST_VERSION);
+  for (const auto& [k, v] : metadata) spec.attribute("peakcast:" + k, v);
+  auto out = ImageOutput::create(path);
+  if (!out) return Status::failure(path + ": cannot create an EXR writer: " + OIIO::geterror());
+  if (!out->open(path, spec) || !out->write_image(TypeDesc::FLOAT, pixels.data()) || !out->close())
+    return Status::failure(path + ": cannot write EXR: " + out->geterror());
+  return Status::ok();
+}
+
+Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata,
+                       ExrChannels* channels) {
   auto in = ImageInput::open(path);
   if (!in) return Status::badInput(path + ": cannot open image: " + OIIO::geterror());
+  if (std::string(in->format_name()) != "openexr")
+    return Status::badInput(path + ": not an OpenEXR file (it reads as " + in->format_name() + ")");
   const ImageSpec& spec = in->spec();
+  if (spec.deep) return Status::badInput(path + ": deep EXR images are not supported");
+  auto channel = [&](const char* name) { return spec.channelindex(name); };
+  const int idx[6] = {channel("R"), channel("G"), channel("B"), channel("A"), channel("Z"), channel("samples")};
+  for (int c = 0; c < 3; ++c)
+    if (idx[c] < 0)
+      return Status::badInput(path + ": the EXR has no channel " + std::string(1, "RGB"[c]) +
+                              " (it needs R, G and B; A, Z are optional)");
   std::vector<float> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, pixels.data()))
     return Status::badInput(path + ": cannot read image: " + in->geterror());
   Film film;
   film.resize(spec.width, spec.height);
-  auto channel = [&](const char* name) { return spec.channelindex(name); };
-  const int idx[6] = {channel("R"), channel("G"), channel("B"), channel("A"), channel("Z"), channel("samples")};
   const int nidx[3] = {channel("N.X"), channel("N.Y"), channel("N.Z")};
   const bool normals = nidx[0] >= 0 && nidx[1] >= 0 && nidx[2] >= 0;
   if (normals) film.normal.assign(film.pixelCount() * 3, 0.0);
   for (std::size_t i = 0; i < film.pixelCount(); ++i) {
     const float* p = &pixels[i * spec.nchannels];
-    for (int c = 0; c < 4; ++c) film.rgba[4 * i + c] = idx[c] >= 0 ? p[idx[c]] : (c == 3 ? 1.0f : 0.0f);
+    for (int c = 0; c < 4; ++c) film.rgba[4 * i + c] = idx[c] >= 0 ? p[idx[c]] : 1.0f;  // only A can be absent
     if (idx[4] >= 0) film.depth[i] = p[idx[4]];
     if (idx[5] >= 0) film.samples[i] = std::uint32_t(p[idx[5]]);
     if (normals)
       for (int c = 0; c < 3; ++c) film.normal[3 * i + c] = p[nidx[c]];
   }
+  if (channels) *channels = ExrChannels{idx[3] >= 0, idx[4] >= 0, idx[5] >= 0, normals};
   if (metadata) {
     for (const ParamValue& pv : spec.extra_attribs) {
       const std::string name = pv.name().string();

@@ -21,9 +21,24 @@ Status writeExr(const Film& film, const std::string& path,
 /// 8-bit sRGB PNG of the RGB (already composited over the scene background), opaque.
 Status writePng(const Film& film, const std::string& path);
 
-/// Reads an EXR written by writeExr (RGBA, depth, samples and normals if present) plus its
-/// peakcast metadata.
-Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr);
+/// Which optional channels readExr found.
+struct ExrChannels {
+  bool alpha = false, depth = false, samples = false, normal = false;
+};
+
+/// Reads an OpenEXR file: any EXR with at least channels R, G, B (so another renderer's output
+/// reads too); A defaults to 1, Z to +∞, `samples` to 0, and the normal AOV is read when N.X,
+/// N.Y, N.Z are all present. Fills `metadata` with the peakcast:* string attributes and
+/// `channels` with what was present, when not null. A missing file, a file that is not an EXR
+/// or lacks R, G or B is Status::badInput naming the path.
+Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata = nullptr,
+                       ExrChannels* channels = nullptr);
+
+/// Writes `path` as a width×height EXR of the named 32-bit float channels (`pixels`
+/// interleaved, channel fastest, row 0 at the top; precondition: names.size() · width · height
+/// values); a channel "A" is marked as alpha. Metadata as for writeExr.
+Status writeExrChannels(const std::string& path, int width, int height, const std::vector<std::string>& names,
+                        const std::vector<float>& pixels, const std::map<std::string, std::string>& metadata);
 
 /// A TF image: width×height texels of RGBA as stored (no colour-space conversion; 8/16-bit
 /// integers map to [0,1]). Column i ↔ texel i of axis 0; the bottom row ↔ texel 0 of axis 1

@@ -39,6 +39,33 @@ TEST(ImageIo, ExrRoundTripKeepsChannelsAndMetadata) {
   EXPECT_EQ(meta["mode"], "postclass");
 }
 
+TEST(ImageIo, ReadExrNeedsRgbAndReportsTheOptionalChannels) {
+  test::TempDir dir;
+  io::ExrChannels ch;
+  ASSERT_TRUE(io::writeExr(smallFilm(), dir.file("a.exr"), {}));
+  auto full = io::readExr(dir.file("a.exr"), nullptr, &ch);
+  ASSERT_TRUE(full) << full.status().message();
+  EXPECT_TRUE(ch.alpha && ch.depth && ch.samples);
+  EXPECT_FALSE(ch.normal);
+  // Another renderer's RGB-only EXR: A = 1, Z = +inf, samples 0.
+  ASSERT_TRUE(io::writeExrChannels(dir.file("rgb.exr"), 2, 1, {"R", "G", "B"}, {0.5f, 0.25f, 0.125f, 1, 2, 3}, {}));
+  auto rgb = io::readExr(dir.file("rgb.exr"), nullptr, &ch);
+  ASSERT_TRUE(rgb) << rgb.status().message();
+  EXPECT_FALSE(ch.alpha || ch.depth || ch.samples || ch.normal);
+  EXPECT_EQ(rgb->rgba, (std::vector<double>{0.5, 0.25, 0.125, 1.0, 1, 2, 3, 1.0}));
+  EXPECT_TRUE(std::isinf(rgb->depth[1]));
+  // No G, or not an EXR: bad input naming the file.
+  ASSERT_TRUE(io::writeExrChannels(dir.file("rb.exr"), 1, 1, {"R", "B", "A"}, {0, 0, 1}, {}));
+  auto rb = io::readExr(dir.file("rb.exr"));
+  ASSERT_FALSE(rb);
+  EXPECT_EQ(rb.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(rb.status().message().find("rb.exr: the EXR has no channel G"), std::string::npos) << rb.status().message();
+  ASSERT_TRUE(io::writePng(smallFilm(), dir.file("p.png")));
+  auto png = io::readExr(dir.file("p.png"));
+  ASSERT_FALSE(png);
+  EXPECT_NE(png.status().message().find("p.png: not an OpenEXR file"), std::string::npos) << png.status().message();
+}
+
 TEST(ImageIo, PngIsEightBitSrgb) {
   test::TempDir dir;
   Film f;
