@@ -20,6 +20,7 @@ include(PeakcastDeps)
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(src)
+add_subdirectory(data_gen)
 if(PEAKCAST_BUILD_BENCH)
   add_subdirectory(eval/bench)
 endif()

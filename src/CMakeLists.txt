@@ -30,6 +30,7 @@ add_library(peakcast_io STATIC
   io/image_io.cpp
   io/atomic_file.cpp
   io/histogram.cpp
+  io/volume_generators.cpp
   io/image_metrics.cpp
   # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
   io/convert.cpp
@@ -53,5 +54,8 @@ target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
 # The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).
 target_sources(peakcast PRIVATE cli/oracle_report.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_oracle)
+# `peakcast gen` and the data_gen generators that scenes name (data_gen/).
+target_sources(peakcast PRIVATE cli/gen_command.cpp)
+target_link_libraries(peakcast PRIVATE peakcast_datagen)
 # `peakcast compare` (image-quality metrics, heat map).
 target_sources(peakcast PRIVATE cli/compare_command.cpp)

@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "cli/compare_command.h"
 #include "cli/convert_command.h"
+#include "cli/gen_command.h"
 #include "cli/histogram_command.h"
 #include "cli/probe_command.h"
 #include "peakcast/modes.h"
@@ -77,6 +78,7 @@ int main(int argc, char** argv) {
   HistogramArgs histogram;
   CLI::App* h = addHistogramCommand(app, histogram);
   ConvertArgs convert; CLI::App* cv = addConvertCommand(app, convert);
+  GenArgs gen; CLI::App* gn = addGenCommand(app, gen);  // also registers data_gen's scene generators
 
   CompareArgs compare; CLI::App* cmp = addCompareCommand(app, compare);
 
@@ -98,6 +100,7 @@ int main(int argc, char** argv) {
     if (i->parsed()) return runInfo(info);
     if (h->parsed()) return runHistogram(histogram);
     if (cv->parsed()) return runConvert(convert);
+    if (gn->parsed()) return runGen(gen);
     if (pr->parsed()) return runProbe(probe);
     if (cmp->parsed()) return runCompare(compare);
   } catch (const std::bad_alloc&) {

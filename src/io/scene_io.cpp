@@ -13,6 +13,7 @@
 
 #include "io/image_io.h"
 #include "io/paraview_preset.h"
+#include "io/volume_generators.h"
 #include "io/volume_io.h"
 #include "render/isosurface_target.h"
 #include "tf/preint_table.h"
@@ -38,8 +39,14 @@ struct SceneParser {
     throwInput(file + ": render.isosurface.channel: '" + n + "' is not a channel of the volume");
   }
 
+  static bool builtinGenerator(const std::string& g) { return g == "marschner-lobb" || g == "ramp" || g == "sphere"; }
+
   FieldKind generatorKind(JsonObject& o, const std::string& key) {
-    const std::string g = o.choice(key, {"marschner-lobb", "ramp", "sphere"});
+    std::vector<std::string> names = {"marschner-lobb", "ramp", "sphere"};
+    for (const std::string& n : volumeGeneratorNames())
+      if (!builtinGenerator(n)) names.push_back(n);
+    const std::string g = o.choice(key, names);
+    if (!builtinGenerator(g)) o.fail(key, "'" + g + "' generates a whole volume: name it as volume.generator");
     if (g == "marschner-lobb") return FieldKind::kMarschnerLobb;
     if (g == "ramp") return FieldKind::kRamp;
     return FieldKind::kSphere;
@@ -75,10 +82,45 @@ struct SceneParser {
     return sampled ? sampleToGrid(v, c) : c;
   }
 
+  // A generator registered by data_gen (src/io/volume_generators.h): dims from "dims" or
+  // "preset" (default full), "seed", "params"; spacing 1, origin 0.
+  std::shared_ptr<Volume> registeredVolume(JsonObject& o, const VolumeGenerator& g, const std::set<std::string>& needed) {
+    o.string("generator");
+    if (o.has("dims") && o.has("preset")) o.fail("preset", "give \"dims\" or \"preset\", not both");
+    glm::ivec3 dims = g.fullDims;
+    if (o.has("dims")) {
+      const auto d = o.numbers("dims", 3, 3);
+      for (int m = 0; m < 3; ++m) {
+        if (d[m] != std::floor(d[m]) || std::abs(d[m]) > 2e9) o.fail("dims", "must be three integers");
+        dims[m] = int(d[m]);
+      }
+    } else {
+      dims = o.choice("preset", {"full", "small"}, std::string("full")) == "full" ? g.fullDims : g.smallDims;
+      o.resolve("dims", {dims.x, dims.y, dims.z});
+    }
+    const long long seed = o.integer("seed", 1, 0, LLONG_MAX);
+    const Json params = o.has("params") ? o.raw("params") : Json();
+    o.finish();
+    for (const auto& n : needed)
+      if (std::find(g.channels.begin(), g.channels.end(), n) == g.channels.end()) {
+        if (n == isoOnlyChannel) failIsoChannel(n);
+        std::string list;
+        for (const auto& c : g.channels) list += (list.empty() ? "" : ", ") + c;
+        o.fail("", "has no channel '" + n + "' (tf_space and shading name it); " + g.name + " has: " + list);
+      }
+    Expected<GeneratedVolume> r =
+        g.generate(dims, std::uint64_t(seed), params, std::vector<std::string>(needed.begin(), needed.end()), o.where());
+    if (!r) throwInput(r.status().message());
+    o.resolve("params", r->params);
+    return std::make_shared<Volume>(std::move(r->volume));
+  }
+
   std::shared_ptr<Volume> volume(JsonObject o, const std::set<std::string>& needed) {
     auto v = std::make_shared<Volume>();
     const int forms = int(o.has("generator")) + int(o.has("file")) + int(o.has("fields"));
     if (forms != 1) o.fail("", "needs exactly one of \"generator\", \"fields\" or \"file\"");
+    if (o.has("generator") && o.raw("generator").is_string() && !builtinGenerator(o.raw("generator").get<std::string>()))
+      if (auto g = findVolumeGenerator(o.raw("generator").get<std::string>())) return registeredVolume(o, *g, needed);
     if (o.has("file")) {
       const std::string path = resolvePath(baseDir, o.string("file"));
       const auto declared = o.strings("channels", std::vector<std::string>{});
@@ -128,6 +170,40 @@ struct SceneParser {
         o.fail("", "has no channel '" + n + "' (tf_space and shading name it)");
       }
     return v;
+  }
+
+  // "figure": the paper figure a scene reproduces and the frames it compares, each a mode with
+  // optional dt/ds/tf_res and a merge patch over the scene. Validated and recorded; rendering
+  // ignores it (eval/ reads it from the resolved scene).
+  void figure(JsonObject o) {
+    o.string("paper");
+    if (o.has("hypotheses")) o.strings("hypotheses");
+    if (o.has("notes")) o.string("notes");
+    const Json& frames = o.raw("frames");
+    if (!frames.is_array() || frames.empty()) o.fail("frames", "must be a non-empty array of {\"label\", \"mode\", ...}");
+    Json resolvedFrames = Json::array();
+    std::set<std::string> labels;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      Json r;
+      JsonObject f(frames[i], file, "figure.frames[" + std::to_string(i) + "]", &r);
+      const std::string label = f.string("label");
+      if (!labels.insert(label).second) f.fail("label", "'" + label + "' is used twice");
+      const std::string mode = f.string("mode");
+      if (!parseMode(mode)) f.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + modeNameList() + ")");
+      for (const char* key : {"dt", "ds", "paper_fps"})
+        if (auto x = f.optionalNumber(key); x && !(*x > 0.0)) f.fail(key, "must be > 0");
+      f.optionalInteger("tf_res", 1, 1 << 26);
+      if (f.has("note")) f.string("note");
+      if (f.has("patch")) {
+        const Json& patch = f.raw("patch");
+        if (!patch.is_object()) f.fail("patch", "must be a JSON object (a merge patch over this scene)");
+        f.resolve("patch", patch);
+      }
+      f.finish();
+      resolvedFrames.push_back(r);
+    }
+    o.resolve("frames", resolvedFrames);
+    o.finish();
   }
 
   TfFilter filter(JsonObject& o) {
@@ -676,6 +752,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     JsonObject top(doc, name, "", &res);
     top.integer("peakcast", std::nullopt, 1, 1);
     SceneParser p{name, baseDir, {}};
+    if (top.has("figure")) p.figure(top.object("figure"));
 
     // Render options first: they decide which channels and tables are needed.
     Json renderDoc = doc.contains("render") ? doc["render"] : Json::object();

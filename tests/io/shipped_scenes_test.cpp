@@ -20,7 +20,16 @@ TEST(ShippedScenes, EveryExampleRendersSomething) {
     // renders them from a fresh conversion of the packaged files.
     if (e.path().filename().string().rfind("real_", 0) == 0) continue;
     ++scenes;
-    auto loaded = io::loadScene(e.path().string(), io::Json{{"camera", {{"size", {24, 24}}}}});
+    // Scenario scenes (data_gen generators) render at their small preset: full resolution stays out of CI.
+    // A full one takes its _small twin's camera, which frames the smaller box the same way.
+    io::Json overrides{{"camera", {{"size", {24, 24}}}}};
+    if (io::Json::parse(test::readText(e.path().string()))["volume"].value("preset", "") == "full") {
+      const auto twin = e.path().parent_path() / (e.path().stem().string() + "_small.json");
+      overrides["camera"] = io::Json::parse(test::readText(twin.string()))["camera"];
+      overrides["camera"]["size"] = {24, 24};
+      overrides["volume"]["preset"] = "small";
+    }
+    auto loaded = io::loadScene(e.path().string(), overrides);
     ASSERT_TRUE(loaded) << loaded.status().message();
     // The isosurface-mesh oracle is not a DVR mode: it has its own renderer.
     const bool oracleMode = !isDvrMode(loaded->scene.render.mode);
