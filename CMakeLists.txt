@@ -21,6 +21,7 @@ add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-p
 
 add_subdirectory(src)
 add_subdirectory(data_gen)
+add_subdirectory(eval/sweep)
 if(PEAKCAST_BUILD_BENCH)
   add_subdirectory(eval/bench)
 endif()

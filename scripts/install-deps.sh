@@ -7,6 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libglm-dev libvtk9-dev
   libtbb-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libgtest-dev libosmesa6-dev
+  # Sweep plots (eval/plot_sweep.py).
+  python3 python3-matplotlib
   # Real data sets (data_gen/real/): data-only packages, no dependencies.
   mricron-data ferret-datasets
 )

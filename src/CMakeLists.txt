@@ -30,8 +30,8 @@ add_library(peakcast_io STATIC
   io/image_io.cpp
   io/atomic_file.cpp
   io/histogram.cpp
-  io/volume_generators.cpp
   io/image_metrics.cpp
+  io/volume_generators.cpp
   # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
   io/convert.cpp
   io/netcdf_convert.cpp
@@ -57,5 +57,8 @@ target_link_libraries(peakcast PRIVATE peakcast_oracle)
 # `peakcast gen` and the data_gen generators that scenes name (data_gen/).
 target_sources(peakcast PRIVATE cli/gen_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_datagen)
+# `peakcast sweep` (eval/sweep).
+target_sources(peakcast PRIVATE cli/sweep_command.cpp)
+target_link_libraries(peakcast PRIVATE peakcast_eval)
 # `peakcast compare` (image-quality metrics, heat map).
 target_sources(peakcast PRIVATE cli/compare_command.cpp)

@@ -10,6 +10,7 @@
 #include "cli/gen_command.h"
 #include "cli/histogram_command.h"
 #include "cli/probe_command.h"
+#include "cli/sweep_command.h"
 #include "peakcast/modes.h"
 
 using namespace peakcast::cli;
@@ -75,6 +76,9 @@ int main(int argc, char** argv) {
   pr->add_flag("--only-contributing", probe.onlyContributing, "List only segments with alpha > 0");
   addOverrides(pr, probe.overrides);
 
+  SweepArgs sweep;
+  CLI::App* sw = addSweepCommand(app, sweep);
+
   HistogramArgs histogram;
   CLI::App* h = addHistogramCommand(app, histogram);
   ConvertArgs convert; CLI::App* cv = addConvertCommand(app, convert);
@@ -103,6 +107,7 @@ int main(int argc, char** argv) {
     if (gn->parsed()) return runGen(gen);
     if (pr->parsed()) return runProbe(probe);
     if (cmp->parsed()) return runCompare(compare);
+    if (sw->parsed()) return runSweep(sweep);
   } catch (const std::bad_alloc&) {
     std::cerr << "peakcast: out of memory\n";
     return 1;

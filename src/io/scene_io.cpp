@@ -738,7 +738,7 @@ std::string fnvHex(const std::string& text, const Volume& v) {
 }  // namespace
 
 Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name, const std::string& baseDir,
-                                    const Json& overrides) {
+                                    const Json& overrides, VolumeCache* cache) {
   const auto start = std::chrono::steady_clock::now();
   try {
     Json doc = parseJsonText(text, name);
@@ -803,7 +803,21 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       p.isoOnlyChannel = ropt.isosurface.channel;
     }
 
-    std::shared_ptr<Volume> volume = p.volume(top.object("volume"), needed);
+    std::shared_ptr<Volume> volume;
+    std::string cacheKey;
+    if (cache != nullptr && doc.contains("volume")) {
+      cacheKey = doc["volume"].dump() + "\n" + baseDir + "\n";
+      for (const std::string& n : needed) cacheKey += n + "\n";
+      if (auto it = cache->entries.find(cacheKey); it != cache->entries.end()) {
+        top.raw("volume");  // parsed when it was cached
+        top.resolve("volume", it->second.resolved);
+        volume = it->second.volume;
+      }
+    }
+    if (!volume) {
+      volume = p.volume(top.object("volume"), needed);
+      if (cache != nullptr) cache->entries[cacheKey] = {volume, res["volume"]};
+    }
     for (std::size_t m = 0; m < space.axes.size(); ++m) {
       TfAxis& a = space.axes[m];
       a.channelIndex = volume->findChannel(a.channel);
@@ -882,12 +896,12 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
   }
 }
 
-Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides) {
+Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides, VolumeCache* cache) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::badInput(path + ": cannot open the scene file (no such file or not readable)");
   std::stringstream ss;
   ss << in.rdbuf();
-  return loadSceneText(ss.str(), path, fs::path(path).parent_path().string(), overrides);
+  return loadSceneText(ss.str(), path, fs::path(path).parent_path().string(), overrides, cache);
 }
 
 const std::string& demoSceneJson() {

@@ -1,0 +1,221 @@
+#include "eval/sweep/results_table.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/atomic_file.h"
+
+namespace peakcast::eval {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string num(double x) {
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (std::isnan(x)) return "nan";
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+/// Fields never hold commas or quotes except the key and names; quote those that do.
+std::string field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+double toDouble(const std::string& s) {
+  if (s == "inf") return HUGE_VAL;
+  if (s == "-inf") return -HUGE_VAL;
+  if (s == "nan") return std::nan("");
+  std::size_t used = 0;
+  const double v = std::stod(s, &used);
+  if (used != s.size()) throw std::invalid_argument(s);
+  return v;
+}
+
+std::string header() {
+  std::string h;
+  for (const std::string& c : resultColumns()) h += (h.empty() ? "" : ",") + c;
+  return h;
+}
+
+}  // namespace
+
+const std::vector<std::string>& resultColumns() {
+  static const std::vector<std::string> kColumns{
+      "key",         "sweep",       "scene",        "scene_hash",     "mode",          "precision",
+      "dt",          "ds",          "tf_res",       "peak_opacity",   "width",         "height",
+      "threads",     "repeats",     "time_median_s", "time_min_s",    "time_max_s",    "table_s",
+      "samples",     "segments",    "samples_per_segment", "samples_per_s", "cap_hits", "solver_iterations",
+      "rmse",        "psnr",        "max_abs",      "ssim",           "frac_above",    "threshold",
+      "feature_recall", "gt_key",   "gt_dt",        "gt_converged",   "gt_last_diff"};
+  return kColumns;
+}
+
+std::string formatRow(const ResultRow& r) {
+  std::ostringstream s;
+  s << field(r.key) << ',' << field(r.sweep) << ',' << field(r.scene) << ',' << r.sceneHash << ',' << r.mode << ','
+    << r.precision << ',' << num(r.dt) << ',' << (r.ds ? num(*r.ds) : "") << ','
+    << (r.tfRes ? std::to_string(*r.tfRes) : "") << ',' << (r.peakOpacity ? *r.peakOpacity : "") << ',' << r.width
+    << ',' << r.height << ',' << r.threads << ',' << r.repeats << ',' << num(r.timeMedian) << ',' << num(r.timeMin)
+    << ',' << num(r.timeMax) << ',' << num(r.tableSeconds) << ',' << r.samples << ',' << r.segments << ','
+    << num(r.segments ? double(r.samples) / double(r.segments) : 0.0) << ',' << num(r.samplesPerSecond) << ','
+    << r.capHits << ',' << r.solverIterations << ',' << num(r.rmse) << ',' << num(r.psnr) << ',' << num(r.maxAbs)
+    << ',' << num(r.ssim) << ',' << num(r.fracAbove) << ',' << num(r.threshold) << ',' << num(r.featureRecall)
+    << ',' << r.gtKey << ',' << num(r.gtDt) << ',' << (r.gtConverged ? "true" : "false") << ','
+    << num(r.gtLastDiff);
+  return s.str();
+}
+
+std::optional<ResultRow> parseRow(const std::string& line) {
+  const std::vector<std::string> f = splitCsv(line);
+  if (f.size() != resultColumns().size()) return std::nullopt;
+  try {
+    ResultRow r;
+    std::size_t i = 0;
+    r.key = f[i++];
+    r.sweep = f[i++];
+    r.scene = f[i++];
+    r.sceneHash = f[i++];
+    r.mode = f[i++];
+    r.precision = f[i++];
+    r.dt = toDouble(f[i++]);
+    if (!f[i].empty()) r.ds = toDouble(f[i]);
+    ++i;
+    if (!f[i].empty()) r.tfRes = std::stoi(f[i]);
+    ++i;
+    if (!f[i].empty()) r.peakOpacity = f[i];
+    ++i;
+    r.width = std::stoi(f[i++]);
+    r.height = std::stoi(f[i++]);
+    r.threads = std::stoi(f[i++]);
+    r.repeats = std::stoi(f[i++]);
+    r.timeMedian = toDouble(f[i++]);
+    r.timeMin = toDouble(f[i++]);
+    r.timeMax = toDouble(f[i++]);
+    r.tableSeconds = toDouble(f[i++]);
+    r.samples = std::stoull(f[i++]);
+    r.segments = std::stoull(f[i++]);
+    ++i;  // samples_per_segment is derived
+    r.samplesPerSecond = toDouble(f[i++]);
+    r.capHits = std::stoull(f[i++]);
+    r.solverIterations = std::stoull(f[i++]);
+    r.rmse = toDouble(f[i++]);
+    r.psnr = toDouble(f[i++]);
+    r.maxAbs = toDouble(f[i++]);
+    r.ssim = toDouble(f[i++]);
+    r.fracAbove = toDouble(f[i++]);
+    r.threshold = toDouble(f[i++]);
+    r.featureRecall = toDouble(f[i++]);
+    r.gtKey = f[i++];
+    r.gtDt = toDouble(f[i++]);
+    if (f[i] != "true" && f[i] != "false") return std::nullopt;
+    r.gtConverged = f[i++] == "true";
+    r.gtLastDiff = toDouble(f[i++]);
+    return r;
+  } catch (...) {
+    return std::nullopt;
+  }
+}
+
+Status ResultsTable::open(const std::string& path) {
+  path_ = path;
+  keys_.clear();
+  if (!fs::exists(path)) return io::writeFileAtomic(path, header() + "\n");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::failure(path + ": cannot read the results table");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  // A row cut off by a kill has no final newline: drop it (its configuration reruns).
+  bool repaired = false;
+  if (!text.empty() && text.back() != '\n') {
+    const std::size_t nl = text.rfind('\n');
+    text = nl == std::string::npos ? std::string() : text.substr(0, nl + 1);
+    repaired = true;
+  }
+  std::istringstream lines(text);
+  std::string line;
+  if (!std::getline(lines, line) || line != header())
+    return Status::badInput(path + ": line 1: not a peakcast results table of this version (expected the header '" +
+                            header() + "'); use a new output directory");
+  int lineNo = 1;
+  while (std::getline(lines, line)) {
+    ++lineNo;
+    const std::optional<ResultRow> r = parseRow(line);
+    if (!r) return Status::badInput(path + ": line " + std::to_string(lineNo) + ": not a results row");
+    keys_.insert(r->key);
+  }
+  if (repaired) return io::writeFileAtomic(path, text.empty() ? header() + "\n" : text);
+  return Status();
+}
+
+Status ResultsTable::append(const ResultRow& row) {
+  const std::string line = formatRow(row) + "\n";
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) return Status::failure(path_ + ": cannot append: " + std::strerror(errno));
+  const ssize_t n = ::write(fd, line.data(), line.size());  // one write: the row appears whole
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  if (n != ssize_t(line.size()) || !synced) return Status::failure(path_ + ": cannot append a row: " + std::strerror(errno));
+  keys_.insert(row.key);
+  return Status();
+}
+
+Expected<std::vector<ResultRow>> readResults(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::failure(path + ": cannot read the results table");
+  std::string line;
+  std::vector<ResultRow> rows;
+  if (!std::getline(in, line) || line != header()) return Status::badInput(path + ": line 1: not a results table header");
+  int lineNo = 1;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    const std::optional<ResultRow> r = parseRow(line);
+    if (!r) return Status::badInput(path + ": line " + std::to_string(lineNo) + ": not a results row");
+    rows.push_back(*r);
+  }
+  return rows;
+}
+
+}  // namespace peakcast::eval

@@ -1,0 +1,55 @@
+// peakcast — results.csv: one row per sweep configuration, fixed documented columns, rows
+// appended whole (one write of one line, then fsync), so a killed sweep loses at most the row
+// it was computing and a resumed one never duplicates a row.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "peakcast/status.h"
+
+namespace peakcast::eval {
+
+struct ResultRow {
+  std::string key, sweep, scene, sceneHash, mode, precision;
+  double dt = 0.0;
+  std::optional<double> ds;
+  std::optional<int> tfRes;
+  std::optional<std::string> peakOpacity;
+  int width = 0, height = 0, threads = 0, repeats = 0;
+  double timeMedian = 0.0, timeMin = 0.0, timeMax = 0.0, tableSeconds = 0.0;
+  std::uint64_t samples = 0, segments = 0, capHits = 0, solverIterations = 0;
+  double samplesPerSecond = 0.0;
+  double rmse = 0.0, psnr = 0.0, maxAbs = 0.0, ssim = 0.0, fracAbove = 0.0, threshold = 0.0, featureRecall = 0.0;
+  std::string gtKey;
+  double gtDt = 0.0;
+  bool gtConverged = false;
+  double gtLastDiff = 0.0;
+};
+
+/// The column names, in order (README "Sweeps" documents each).
+const std::vector<std::string>& resultColumns();
+std::string formatRow(const ResultRow& row);
+/// Parses one CSV line written by formatRow; std::nullopt if it is not one.
+std::optional<ResultRow> parseRow(const std::string& line);
+
+class ResultsTable {
+ public:
+  /// Opens (creating with a header) `path`. An existing file must have the same header; a
+  /// trailing partial line (a row cut off by a kill) is removed first, atomically.
+  Status open(const std::string& path);
+  bool has(const std::string& key) const { return keys_.count(key) > 0; }
+  Status append(const ResultRow& row);
+
+ private:
+  std::string path_;
+  std::set<std::string> keys_;
+};
+
+/// Every row of a results.csv (for the report), in file order.
+Expected<std::vector<ResultRow>> readResults(const std::string& path);
+
+}  // namespace peakcast::eval

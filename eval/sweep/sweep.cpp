@@ -1,0 +1,356 @@
+#include "eval/sweep/sweep.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "eval/sweep/ground_truth.h"
+#include "eval/sweep/report.h"
+#include "eval/sweep/results_table.h"
+#include "io/atomic_file.h"
+#include "io/scene_io.h"
+#include "peakcast/metrics.h"
+#include "peakcast/modes.h"
+#include "peakcast/renderer.h"
+
+namespace peakcast::eval {
+
+namespace fs = std::filesystem;
+using io::Json;
+using io::JsonObject;
+
+namespace {
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(17);
+  s << x;
+  return s.str();
+}
+
+/// A list key that may also be given as a single value.
+Json listOf(JsonObject& o, const std::string& key, const Json& fallback) {
+  if (!o.has(key)) {
+    o.resolve(key, fallback);
+    return fallback;
+  }
+  Json v = o.raw(key);
+  if (!v.is_array()) v = Json::array({v});
+  if (v.empty()) o.fail(key, "must not be empty");
+  o.resolve(key, v);
+  return v;
+}
+
+}  // namespace
+
+bool modeUsesDs(const std::string& mode) {
+  return mode == "chord-integrate" || mode == "preint" || mode == "peak-chord" || mode == "peak-spline";
+}
+bool modeUsesPeakOpacity(const std::string& mode) {
+  return mode == "peak1d" || mode == "peak-separable" || mode == "peak-chord" || mode == "peak-spline" ||
+         mode == "peak-dda" || mode == "peak-wu" || mode == "peak-slab";
+}
+
+std::string SweepConfig::key() const {
+  return sceneName + "|" + mode + "|" + precision + "|dt=" + num(dt) + "|ds=" + (ds ? num(*ds) : std::string("-")) +
+         "|W=" + (tfRes ? std::to_string(*tfRes) : std::string("-")) + "|opacity=" + (peakOpacity ? *peakOpacity : "-");
+}
+
+Expected<SweepSpec> loadSweepSpec(const std::string& path) {
+  try {
+    SweepSpec spec;
+    spec.path = path;
+    spec.document = io::parseJsonFile(path);
+    Json resolved;
+    JsonObject o(spec.document, path, "", &resolved);
+    o.integer("peakcast_sweep", std::nullopt, 1, 1);
+    spec.name = o.string("name", fs::path(path).stem().string());
+    const fs::path base = fs::path(path).parent_path();
+    for (const std::string& s : o.strings("scenes")) {
+      const fs::path p = fs::path(s).is_absolute() ? fs::path(s) : base / s;
+      if (!fs::exists(p)) o.fail("scenes", "'" + s + "' does not exist (relative paths are relative to the spec)");
+      spec.scenes.push_back(p.lexically_normal().string());
+      spec.sceneNames.push_back(s);
+    }
+    if (spec.scenes.empty()) o.fail("scenes", "must name at least one scene file");
+    if (o.has("size")) {
+      const std::vector<double> sz = o.numbers("size", 2, 2);
+      if (!(sz[0] >= 1 && sz[1] >= 1 && sz[0] <= 16384 && sz[1] <= 16384 && sz[0] == std::floor(sz[0]) &&
+            sz[1] == std::floor(sz[1])))
+        o.fail("size", "must be [W, H], whole numbers in [1, 16384]");
+      spec.size = std::array<int, 2>{int(sz[0]), int(sz[1])};
+    }
+    for (const std::string& m : o.strings("modes")) {
+      const std::optional<Mode> mode = parseMode(m);
+      if (!mode || !isDvrMode(*mode))
+        o.fail("modes", "'" + m + "' is not a DVR mode (implemented: " + modeNameList() + ")");
+      spec.modes.push_back(m);
+    }
+    if (spec.modes.empty()) o.fail("modes", "must name at least one mode");
+    for (const Json& v : listOf(o, "dt", Json())) {
+      if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
+        o.fail("dt", "every Δt must be a finite number > 0");
+      spec.dt.push_back(v.get<double>());
+    }
+    for (const Json& v : listOf(o, "ds", Json::array({nullptr}))) {
+      if (v.is_null()) {
+        spec.ds.push_back(std::nullopt);
+        continue;
+      }
+      if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
+        o.fail("ds", "every Δs must be a finite number > 0 (or null: the scene's)");
+      spec.ds.push_back(v.get<double>());
+    }
+    for (const Json& v : listOf(o, "tf_res", Json::array({nullptr}))) {
+      if (v.is_null()) {
+        spec.tfRes.push_back(std::nullopt);
+        continue;
+      }
+      if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 65536)
+        o.fail("tf_res", "every W must be a whole number in [1, 65536] (or null: the scene's)");
+      spec.tfRes.push_back(int(v.get<long long>()));
+    }
+    for (const Json& v : listOf(o, "precision", Json::array({"double"}))) {
+      if (!v.is_string() || (v != "double" && v != "float")) o.fail("precision", "must be \"double\" or \"float\"");
+      spec.precision.push_back(v.get<std::string>());
+    }
+    for (const Json& v : listOf(o, "peak_opacity", Json::array({"constant"}))) {
+      if (!v.is_string() || (v != "constant" && v != "corrected"))
+        o.fail("peak_opacity", "must be \"constant\" or \"corrected\"");
+      spec.peakOpacity.push_back(v.get<std::string>());
+    }
+    spec.repeats = int(o.integer("repeats", 3, 1, 1000));
+    spec.warmup = int(o.integer("warmup", 1, 0, 1000));
+    spec.threads = int(o.integer("threads", 0, 0, 4096));
+    spec.threshold = o.number("threshold", 1e-2);
+    if (!(spec.threshold > 0.0 && spec.threshold < 1.0)) o.fail("threshold", "must lie in (0, 1)");
+    if (o.has("ground_truth")) {
+      JsonObject g = o.object("ground_truth");
+      spec.groundTruth.dt0 = g.optionalNumber("dt0");
+      if (spec.groundTruth.dt0 && !(*spec.groundTruth.dt0 > 0.0)) g.fail("dt0", "must be > 0");
+      spec.groundTruth.tolerance = g.number("tolerance", 1.0 / 4096.0);
+      if (!(spec.groundTruth.tolerance > 0.0)) g.fail("tolerance", "must be > 0");
+      spec.groundTruth.minDt = g.optionalNumber("min_dt");
+      if (spec.groundTruth.minDt && !(*spec.groundTruth.minDt > 0.0)) g.fail("min_dt", "must be > 0");
+      spec.groundTruth.maxLevels = int(g.integer("max_levels", 16, 1, 40));
+      if (g.has("cache")) {
+        const fs::path c = g.string("cache");
+        spec.groundTruth.cacheDir = (c.is_absolute() ? c : base / c).lexically_normal().string();
+      }
+      g.finish();
+    }
+    o.finish();
+    return spec;
+  } catch (const InputError& e) {
+    return Status::badInput(e.message);
+  }
+}
+
+std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
+  std::vector<SweepConfig> out;
+  std::set<std::string> seen;
+  for (std::size_t si = 0; si < spec.scenes.size(); ++si)
+    for (const std::string& mode : spec.modes)
+      for (const std::string& precision : spec.precision)
+        for (const std::optional<int>& w : spec.tfRes)
+          for (double dt : spec.dt)
+            for (const std::optional<double>& ds : spec.ds)
+              for (const std::string& rule : spec.peakOpacity) {
+                SweepConfig c;
+                c.scene = spec.scenes[si];
+                c.sceneName = spec.sceneNames[si];
+                c.mode = mode;
+                c.precision = precision;
+                c.dt = dt;
+                c.tfRes = w;
+                if (modeUsesDs(mode)) c.ds = ds;
+                if (modeUsesPeakOpacity(mode)) c.peakOpacity = rule;
+                if (seen.insert(c.key()).second) out.push_back(c);
+              }
+  return out;
+}
+
+namespace {
+
+Json configPatch(const SweepSpec& spec, const SweepConfig& c) {
+  Json patch = Json::object();
+  Json& r = patch["render"];
+  r["mode"] = c.mode;
+  r["precision"] = c.precision;
+  r["dt"] = c.dt;
+  r["threads"] = spec.threads;
+  if (c.ds) r["ds"] = *c.ds;
+  if (c.tfRes) r["tf_res"] = *c.tfRes;
+  if (c.peakOpacity) r["peak_opacity"] = *c.peakOpacity;
+  if (spec.size) patch["camera"]["size"] = {(*spec.size)[0], (*spec.size)[1]};
+  return patch;
+}
+
+/// The truth's patch: only what changes the reference image (size, W).
+Json truthPatch(const SweepSpec& spec, const SweepConfig& c) {
+  Json patch = Json::object();
+  if (c.tfRes) patch["render"]["tf_res"] = *c.tfRes;
+  if (spec.size) patch["camera"]["size"] = {(*spec.size)[0], (*spec.size)[1]};
+  return patch;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir, const SweepRunOptions& options) {
+  std::error_code ec;
+  fs::create_directories(outDir, ec);
+  if (!fs::is_directory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
+  GroundTruthOptions gtOptions = spec.groundTruth;
+  if (gtOptions.cacheDir.empty()) gtOptions.cacheDir = (fs::path(outDir) / "gt_cache").string();
+  const std::string csvPath = (fs::path(outDir) / "results.csv").string();
+
+  ResultsTable table;
+  if (Status s = table.open(csvPath); !s) return s;
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "spec.json").string(), spec.document.dump(2) + "\n"); !s) return s;
+
+  const std::vector<SweepConfig> configs = expandSweep(spec);
+  SweepSummary summary;
+  summary.rowsTotal = configs.size();
+  double smallestDt = *std::min_element(spec.dt.begin(), spec.dt.end());
+
+  io::VolumeCache volumes;
+  Json notApplicable = Json::array();
+  std::map<std::string, GroundTruth> truths;  // by truth patch + scene
+  const auto start = std::chrono::steady_clock::now();
+  double workSeconds = 0.0;
+  std::size_t worked = 0;
+  SweepProgress progress;
+  progress.total = configs.size();
+  const fs::path gtDir = fs::path(outDir) / "ground_truth";
+  fs::create_directories(gtDir, ec);
+
+  for (std::size_t k = 0; k < configs.size(); ++k) {
+    const SweepConfig& c = configs[k];
+    if (table.has(c.key())) {
+      ++summary.rowsSkipped;
+      ++progress.skipped;
+      ++progress.done;
+      continue;
+    }
+    if (options.stopAfterRows >= 0 && (long long)summary.rowsWritten >= options.stopAfterRows) break;
+    const auto rowStart = std::chrono::steady_clock::now();
+    progress.what = c.key();
+    progress.elapsedSeconds = std::chrono::duration<double>(rowStart - start).count();
+    const std::size_t remaining = configs.size() - progress.done;
+    progress.etaSeconds = worked > 0 ? workSeconds / double(worked) * double(remaining) : 0.0;
+    if (options.progress) options.progress(progress);
+
+    // Ground truth, once per (scene, size, W); cached on disk by key across runs.
+    const std::string truthId = c.scene + "|" + truthPatch(spec, c).dump();
+    auto it = truths.find(truthId);
+    if (it == truths.end()) {
+      Expected<GroundTruth> gt = groundTruth(c.scene, truthPatch(spec, c), smallestDt, gtOptions, spec.threads, &volumes);
+      if (!gt) return gt.status();
+      ++summary.groundTruths;
+      summary.groundTruthsCached += gt->cached ? 1 : 0;
+      if (Status s = io::writeFileAtomic((gtDir / (gt->key + ".json")).string(), gt->record().dump(2) + "\n"); !s)
+        return s;
+      it = truths.emplace(truthId, std::move(*gt)).first;
+    }
+    const GroundTruth& truth = it->second;
+
+    Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
+    RenderStats stats;
+    Expected<Film> film = loaded ? render(loaded->scene, &stats) : Expected<Film>(loaded.status());
+    if (!film && film.status().code() == ErrorCode::kBadInput) {
+      // A mode that cannot render this scene (e.g. peak1d on a 2-D TF) is recorded, not fatal.
+      notApplicable.push_back({{"key", c.key()}, {"reason", film.status().message()}});
+      ++summary.rowsNotApplicable;
+      ++progress.done;
+      continue;
+    }
+    if (!film) return film.status();
+    std::vector<double> times;
+    for (int w = 0; w < spec.warmup; ++w)
+      if (Expected<Film> f = render(loaded->scene); !f) return f.status();
+    for (int r = 0; r < spec.repeats; ++r) {
+      RenderStats s;
+      if (Expected<Film> f = render(loaded->scene, &s); !f) return f.status();
+      times.push_back(s.wallSeconds);
+    }
+    MetricOptions mo;
+    mo.threshold = spec.threshold;
+    Expected<ImageMetrics> m = computeMetrics(*film, truth.image, mo);
+    if (!m) return m.status();
+
+    ResultRow row;
+    row.key = c.key();
+    row.sweep = spec.name;
+    row.scene = fs::path(c.scene).filename().string();
+    row.sceneHash = loaded->hash;
+    row.mode = c.mode;
+    row.precision = c.precision;
+    row.dt = c.dt;
+    row.ds = c.ds;
+    row.tfRes = c.tfRes;
+    row.peakOpacity = c.peakOpacity;
+    row.width = loaded->scene.camera.width;
+    row.height = loaded->scene.camera.height;
+    row.threads = stats.threads;
+    row.repeats = spec.repeats;
+    row.timeMedian = median(times);
+    row.timeMin = *std::min_element(times.begin(), times.end());
+    row.timeMax = *std::max_element(times.begin(), times.end());
+    row.tableSeconds = stats.tableSeconds;
+    row.samples = stats.samples;
+    row.segments = stats.segments;
+    row.capHits = stats.tfSampleCapHits;
+    row.solverIterations = stats.solverIterations;
+    row.samplesPerSecond = row.timeMedian > 0.0 ? double(stats.samples) / row.timeMedian : 0.0;
+    row.rmse = m->rmse;
+    row.psnr = m->psnr;
+    row.maxAbs = m->maxAbs;
+    row.ssim = m->ssim;
+    row.fracAbove = m->fracAbove;
+    row.threshold = spec.threshold;
+    row.featureRecall = m->featureRecall;
+    row.gtKey = truth.key;
+    row.gtDt = truth.finalDt;
+    row.gtConverged = truth.converged;
+    row.gtLastDiff = truth.lastDiff;
+    if (Status s = table.append(row); !s) return s;
+    ++summary.rowsWritten;
+    ++worked;
+    ++progress.done;
+    workSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - rowStart).count();
+  }
+  progress.what = "done";
+  progress.elapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  progress.etaSeconds = 0.0;
+  if (options.progress) options.progress(progress);
+
+  // The report covers every row in the table (this run's and earlier runs').
+  Expected<std::vector<ResultRow>> rows = readResults(csvPath);
+  if (!rows) return rows.status();
+  std::vector<Json> records;
+  for (const auto& [id, gt] : truths) records.push_back(gt.record());
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)
+    return s;
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "report.md").string(),
+                                     renderReport(spec, *rows, records, notApplicable));
+      !s)
+    return s;
+  return summary;
+}
+
+}  // namespace peakcast::eval

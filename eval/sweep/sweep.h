@@ -1,0 +1,98 @@
+// peakcast — sweeps: scenes × modes × Δt × Δs × W (× precision × peak opacity rule), each
+// timed and scored against a converged ground truth (ALGORITHMS.md §13), one row per
+// configuration in a resumable results.csv.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/json_reader.h"
+#include "peakcast/status.h"
+
+namespace peakcast::eval {
+
+/// Ground-truth options (§13 `gt`): postclass, rule `mid`, double, ε_ert = 0, Δt halved from
+/// δ0 until two consecutive images differ by ≤ `tolerance` (max-abs over RGBA) twice in a row,
+/// or δ < `minDt`.
+struct GroundTruthOptions {
+  std::optional<double> dt0;          ///< δ0; default min(dt_ref/2, smallest swept Δt / 2)
+  double tolerance = 1.0 / 4096.0;    ///< ε_gt = 2^−12 (§13)
+  std::optional<double> minDt;        ///< δ_min; default dt_ref·2^−12 (§13)
+  int maxLevels = 16;                 ///< at most this many halvings (a bound on time)
+  std::string cacheDir;               ///< where converged images are kept by key (default DIR/gt_cache)
+};
+
+struct SweepSpec {
+  std::string path;                   ///< the spec file (messages, relative scene paths)
+  std::string name;
+  std::vector<std::string> scenes;    ///< scene files, resolved against the spec's directory
+  std::vector<std::string> sceneNames;  ///< as written in the spec (row keys do not depend on the cwd)
+  std::optional<std::array<int, 2>> size;  ///< camera.size override for every scene
+  std::vector<std::string> modes;
+  std::vector<double> dt;
+  std::vector<std::optional<double>> ds;        ///< nullopt: the scene's
+  std::vector<std::optional<int>> tfRes;        ///< nullopt: the scene's
+  std::vector<std::string> precision;           ///< "double" | "float"
+  std::vector<std::string> peakOpacity;         ///< "constant" | "corrected" (peak modes)
+  int repeats = 3;                    ///< timed renders per configuration
+  int warmup = 1;                     ///< untimed renders before them
+  int threads = 0;                    ///< 0: every core
+  double threshold = 1e-2;            ///< a pixel is "above" when some RGBA value errs by more
+  GroundTruthOptions groundTruth;
+  io::Json document;                  ///< the spec as read (copied into the output folder)
+};
+
+/// Parses a sweep spec (strict: unknown keys, empty lists and impossible values are bad input
+/// naming the file and field).
+Expected<SweepSpec> loadSweepSpec(const std::string& path);
+
+/// One configuration: a point of the product, with the parameters that do not apply to its
+/// mode left out (Δs only for modes that step in TF space, the peak opacity rule only for
+/// peak modes), so no configuration is rendered twice.
+struct SweepConfig {
+  std::string scene;      ///< the file
+  std::string sceneName;  ///< as the spec names it (in the key)
+  std::string mode;
+  std::string precision;
+  double dt = 1.0;
+  std::optional<double> ds;
+  std::optional<int> tfRes;
+  std::optional<std::string> peakOpacity;
+  /// The row key: every field above, canonical (a resumed sweep skips rows with this key).
+  std::string key() const;
+};
+
+std::vector<SweepConfig> expandSweep(const SweepSpec& spec);
+
+/// Whether Δs / the peak opacity rule changes a mode's image (used by expandSweep).
+bool modeUsesDs(const std::string& mode);
+bool modeUsesPeakOpacity(const std::string& mode);
+
+struct SweepProgress {
+  std::size_t done = 0, total = 0, skipped = 0;
+  double elapsedSeconds = 0.0, etaSeconds = 0.0;
+  std::string what;
+};
+
+struct SweepRunOptions {
+  std::function<void(const SweepProgress&)> progress;  ///< called before and after each row
+  /// Stop cleanly after this many new rows (tests of resumption); < 0: no limit.
+  long long stopAfterRows = -1;
+};
+
+struct SweepSummary {
+  std::size_t rowsWritten = 0, rowsSkipped = 0, rowsTotal = 0, groundTruths = 0, groundTruthsCached = 0;
+  std::size_t rowsNotApplicable = 0;  ///< configurations the mode cannot render (bad input: listed, not fatal)
+};
+
+/// Runs (or resumes) a sweep into `outDir`: results.csv (one row per configuration, appended
+/// atomically as each finishes), ground_truth/<key>.json convergence records, report.md, and
+/// spec.json (the spec as run). A killed sweep resumes where it stopped; finished rows are
+/// never lost or duplicated.
+Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir, const SweepRunOptions& options);
+
+}  // namespace peakcast::eval

@@ -1,0 +1,60 @@
+#include "cli/sweep_command.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/report.h"
+#include "eval/sweep/sweep.h"
+
+namespace peakcast::cli {
+
+namespace {
+
+std::string clock(double s) {
+  char b[32];
+  const long t = long(s + 0.5);
+  std::snprintf(b, sizeof b, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return b;
+}
+
+}  // namespace
+
+CLI::App* addSweepCommand(CLI::App& app, SweepArgs& args) {
+  CLI::App* s = app.add_subcommand("sweep", "Render scenes × modes × Δt × Δs × W, score them against a converged "
+                                            "ground truth, and write results.csv + report.md (resumable)");
+  s->footer("Rows are appended as each configuration finishes; rerunning the same command resumes, skipping "
+            "finished rows. Ground truths are cached by key under DIR/gt_cache (or ground_truth.cache). Progress "
+            "with an ETA goes to stderr. Exit 2 on a bad spec.");
+  s->add_option("spec", args.spec, "Sweep spec (JSON, \"peakcast_sweep\": 1)")->required();
+  s->add_option("-o,--output", args.output, "Output directory (created if missing)")->required();
+  s->add_flag("-q,--quiet", args.quiet, "No progress on stderr");
+  return s;
+}
+
+int runSweep(const SweepArgs& args) {
+  Expected<eval::SweepSpec> spec = eval::loadSweepSpec(args.spec);
+  if (!spec) return fail(spec.status());
+  eval::SweepRunOptions options;
+  if (!args.quiet) {
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    options.progress = [tty](const eval::SweepProgress& p) {
+      std::cerr << (tty ? "\r\033[K" : "") << "peakcast sweep: [" << p.done << "/" << p.total << "] "
+                << (p.skipped ? std::to_string(p.skipped) + " resumed, " : std::string()) << "elapsed "
+                << clock(p.elapsedSeconds) << ", ETA " << (p.done > p.skipped || p.what == "done" ? clock(p.etaSeconds) : "?")
+                << "  " << p.what << (tty && p.what != "done" ? "" : "\n") << std::flush;
+    };
+  }
+  Expected<eval::SweepSummary> s = eval::runSweep(*spec, args.output, options);
+  if (!s) return fail(s.status());
+  if (!args.quiet)
+    std::cout << "results: " << args.output << "/results.csv (" << s->rowsWritten << " new rows, " << s->rowsSkipped
+              << " resumed, " << s->rowsTotal << " in all)\nreport: " << args.output << "/report.md\n"
+              << "ground truths: " << s->groundTruths << " (" << s->groundTruthsCached << " from the cache)\n";
+  return 0;
+}
+
+}  // namespace peakcast::cli

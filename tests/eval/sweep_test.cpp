@@ -1,0 +1,236 @@
+// Sweeps (eval/sweep): expansion, strict specs, ground-truth convergence and caching, the
+// resumable results table, equal-quality speedup, and the CLI.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "eval/sweep/ground_truth.h"
+#include "eval/sweep/report.h"
+#include "eval/sweep/results_table.h"
+#include "eval/sweep/sweep.h"
+#include "test_util.h"
+
+namespace peakcast::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using io::Json;
+
+// A small smooth scene: a sphere field with a soft 1-D TF, 10×8 pixels.
+const char* kScene = R"({"peakcast": 1,
+  "volume": {"generator": "sphere", "dims": [17, 17, 17], "centre": [8, 8, 8]},
+  "tf_space": [{"channel": "value", "range": [0, 1]}],
+  "transfer_function": {"type": "gaussian", "lobes": [{"mean": [0.4], "sigma": [0.08], "height": 0.4, "color": [1, 0.6, 0.2]}]},
+  "camera": {"eye": [40, 30, 25], "target": [8, 8, 8], "up": [0, 0, 1], "fov_deg": 30, "size": [10, 8]},
+  "render": {"mode": "postclass"}})";
+
+std::string writeSpec(const test::TempDir& dir, const Json& extra = Json::object()) {
+  test::writeText(dir.file("scene.json"), kScene);
+  Json spec{{"peakcast_sweep", 1}, {"name", "t"}, {"scenes", {"scene.json"}}, {"modes", {"postclass", "peak-chord"}},
+            {"dt", {1.0, 2.0}}, {"repeats", 1}, {"warmup", 0},
+            {"ground_truth", {{"tolerance", 1e-3}, {"max_levels", 8}}}};
+  spec.merge_patch(extra);
+  test::writeText(dir.file("spec.json"), spec.dump());
+  return dir.file("spec.json");
+}
+
+TEST(Sweep, ExpansionDropsParametersAModeDoesNotUse) {
+  test::TempDir dir;
+  auto spec = loadSweepSpec(writeSpec(dir, Json{{"modes", {"postclass", "peak-chord", "peak1d"}},
+                                                 {"ds", {0.5, 2.0}},
+                                                 {"peak_opacity", {"constant", "corrected"}}}));
+  ASSERT_TRUE(spec.hasValue()) << spec.status().message();
+  const std::vector<SweepConfig> c = expandSweep(*spec);
+  // postclass: 2 Δt; peak-chord: 2 Δt × 2 Δs × 2 rules; peak1d: 2 Δt × 2 rules (no Δs).
+  EXPECT_EQ(c.size(), 2u + 8u + 4u);
+  std::set<std::string> keys;
+  for (const SweepConfig& x : c) {
+    keys.insert(x.key());
+    EXPECT_EQ(x.ds.has_value(), x.mode == "peak-chord");
+    EXPECT_EQ(x.peakOpacity.has_value(), x.mode != "postclass");
+    EXPECT_EQ(x.key().find(dir.path().string()), std::string::npos);  // keys name the scene as the spec does
+  }
+  EXPECT_EQ(keys.size(), c.size());
+}
+
+TEST(Sweep, BadSpecsNameTheField) {
+  test::TempDir dir;
+  const std::vector<std::pair<Json, std::string>> cases{
+      {Json{{"modes", Json::array()}}, "modes"},
+      {Json{{"modes", {"postclass", "isosurface-mesh"}}}, "modes"},
+      {Json{{"dt", {1.0, -2.0}}}, "dt"},
+      {Json{{"ds", {0.0}}}, "ds"},
+      {Json{{"tf_res", {0}}}, "tf_res"},
+      {Json{{"scenes", {"missing.json"}}}, "scenes"},
+      {Json{{"size", {0, 4}}}, "size"},
+      {Json{{"colour", 1}}, "colour"},
+      {Json{{"ground_truth", {{"tolerance", -1.0}}}}, "tolerance"},
+  };
+  for (const auto& [patch, field] : cases) {
+    auto spec = loadSweepSpec(writeSpec(dir, patch));
+    ASSERT_FALSE(spec.hasValue()) << patch.dump();
+    EXPECT_EQ(spec.status().code(), ErrorCode::kBadInput);
+    EXPECT_NE(spec.status().message().find(field), std::string::npos) << spec.status().message();
+    EXPECT_NE(spec.status().message().find("spec.json"), std::string::npos) << spec.status().message();
+  }
+}
+
+TEST(Sweep, GroundTruthConvergesAndIsCached) {
+  test::TempDir dir;
+  writeSpec(dir);
+  GroundTruthOptions o;
+  o.tolerance = 1e-3;
+  o.cacheDir = dir.file("cache");
+  auto a = groundTruth(dir.file("scene.json"), Json::object(), 1.0, o, 0, nullptr);
+  ASSERT_TRUE(a.hasValue()) << a.status().message();
+  EXPECT_TRUE(a->converged);
+  EXPECT_FALSE(a->cached);
+  ASSERT_GE(a->levels.size(), 3u);
+  // Two consecutive differences within the tolerance, Δt halving from δ0 = min(dt_ref, Δt)/2.
+  const std::size_t n = a->levels.size();
+  EXPECT_LE(a->levels[n - 1].diffToPrevious, 1e-3);
+  EXPECT_LE(a->levels[n - 2].diffToPrevious, 1e-3);
+  EXPECT_EQ(a->levels[0].dt, 0.5);
+  for (std::size_t i = 1; i < n; ++i) EXPECT_EQ(a->levels[i].dt, a->levels[i - 1].dt / 2);
+  // The midpoint rule is second order on this smooth scene: the differences shrink ~4× per halving.
+  EXPECT_LT(a->levels[n - 1].diffToPrevious, 0.5 * a->levels[n - 2].diffToPrevious);
+  EXPECT_EQ(a->nonConvergedPixels, 0u);
+  auto b = groundTruth(dir.file("scene.json"), Json::object(), 1.0, o, 0, nullptr);
+  ASSERT_TRUE(b.hasValue());
+  EXPECT_TRUE(b->cached);
+  EXPECT_EQ(b->key, a->key);
+  EXPECT_EQ(b->image.rgba, a->image.rgba);  // the fresh truth is stored exactly as the cache holds it
+  // A different size is a different truth.
+  auto c = groundTruth(dir.file("scene.json"), Json{{"camera", {{"size", {6, 5}}}}}, 1.0, o, 0, nullptr);
+  ASSERT_TRUE(c.hasValue());
+  EXPECT_NE(c->key, a->key);
+  EXPECT_FALSE(c->cached);
+}
+
+std::vector<ResultRow> runAndRead(const std::string& spec, const std::string& out, long long stopAfter = -1) {
+  auto s = loadSweepSpec(spec);
+  EXPECT_TRUE(s.hasValue()) << s.status().message();
+  SweepRunOptions o;
+  o.stopAfterRows = stopAfter;
+  auto r = runSweep(*s, out, o);
+  EXPECT_TRUE(r.hasValue()) << r.status().message();
+  auto rows = readResults((fs::path(out) / "results.csv").string());
+  EXPECT_TRUE(rows.hasValue());
+  return rows.hasValue() ? *rows : std::vector<ResultRow>{};
+}
+
+TEST(Sweep, ResumesWithoutLosingOrDuplicatingRows) {
+  test::TempDir dir;
+  const std::string spec = writeSpec(dir);
+  const std::vector<ResultRow> full = runAndRead(spec, dir.file("full"));
+  ASSERT_EQ(full.size(), 4u);
+  for (const ResultRow& r : full) {
+    EXPECT_TRUE(r.gtConverged);
+    EXPECT_GT(r.rmse, 0.0);
+    EXPECT_GT(r.samples, 0u);
+    EXPECT_GE(r.ssim, -1.0);
+    EXPECT_LE(r.ssim, 1.0);
+  }
+  // Stopped after one row, then after one more, then finished; plus a row cut off mid-write.
+  runAndRead(spec, dir.file("part"), 1);
+  runAndRead(spec, dir.file("part"), 1);
+  {
+    std::ofstream f(dir.file("part/results.csv"), std::ios::app | std::ios::binary);
+    f << "scene.json|peak-chord|double|dt=2|ds=-|W=-|opacity=constant,t,scene.json,12";  // no newline
+  }
+  const std::vector<ResultRow> resumed = runAndRead(spec, dir.file("part"));
+  ASSERT_EQ(resumed.size(), full.size());
+  std::set<std::string> keys;
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    keys.insert(resumed[i].key);
+    EXPECT_EQ(resumed[i].key, full[i].key);  // same order: configurations run in spec order
+    EXPECT_EQ(resumed[i].rmse, full[i].rmse);  // deterministic quality
+    EXPECT_EQ(resumed[i].samples, full[i].samples);
+  }
+  EXPECT_EQ(keys.size(), full.size());
+  // A finished sweep rerun writes nothing new.
+  EXPECT_EQ(runAndRead(spec, dir.file("part")).size(), full.size());
+  EXPECT_TRUE(fs::exists(dir.file("part/report.md")));
+  EXPECT_NE(test::readText(dir.file("part/report.md")).find("peak-chord"), std::string::npos);
+}
+
+TEST(Sweep, ModesThatCannotRenderTheSceneAreListedNotFatal) {
+  test::TempDir dir;
+  const std::string spec = writeSpec(dir, Json{{"modes", {"postclass", "peak-dda"}}, {"dt", {2.0}}});
+  const std::vector<ResultRow> rows = runAndRead(spec, dir.file("out"));
+  ASSERT_EQ(rows.size(), 1u);  // peak-dda scans texels: the Gaussian-lobe TF is analytic
+  const Json na = Json::parse(test::readText(dir.file("out/not_applicable.json")));
+  ASSERT_EQ(na.size(), 1u);
+  EXPECT_NE(na[0]["reason"].get<std::string>().find("peak-dda"), std::string::npos);
+}
+
+TEST(Sweep, EqualQualitySpeedupInterpolatesLogLog) {
+  auto row = [](const std::string& mode, double dt, double rmse, double t) {
+    ResultRow r;
+    r.scene = "s";
+    r.mode = mode;
+    r.precision = "double";
+    r.dt = dt;
+    r.rmse = rmse;
+    r.timeMedian = t;
+    r.width = r.height = 4;
+    return r;
+  };
+  const std::vector<ResultRow> rows{row("postclass", 1.0, 0.1, 1.0), row("postclass", 0.5, 0.05, 2.0),
+                                    row("postclass", 0.25, 0.025, 4.0)};
+  const EqualQuality q = equalQualitySpeedup(row("peak-chord", 2.0, 0.07, 0.5), rows);
+  ASSERT_EQ(q.kind, EqualQuality::Kind::kInterpolated);
+  const double s = std::log(0.07 / 0.1) / std::log(0.05 / 0.1);
+  EXPECT_NEAR(q.postclassDt, std::pow(0.5, s), 1e-12);
+  EXPECT_NEAR(q.postclassTime, std::pow(2.0, s), 1e-12);
+  EXPECT_NEAR(q.speedup, std::pow(2.0, s) / 0.5, 1e-12);
+  const EqualQuality better = equalQualitySpeedup(row("peak-chord", 2.0, 0.01, 0.5), rows);
+  EXPECT_EQ(better.kind, EqualQuality::Kind::kBeyondFinest);
+  EXPECT_DOUBLE_EQ(better.speedup, 8.0);  // a lower bound: postclass at its finest Δt is still worse
+  EXPECT_EQ(equalQualitySpeedup(row("peak-chord", 2.0, 0.5, 0.5), rows).kind, EqualQuality::Kind::kBeyondCoarsest);
+}
+
+TEST(Sweep, ResultRowsRoundTrip) {
+  ResultRow r;
+  r.key = "a,b|\"q\"";
+  r.scene = "x.json";
+  r.mode = "peak-chord";
+  r.precision = "float";
+  r.dt = 0.1;
+  r.ds = 1.0 / 3.0;
+  r.tfRes = 256;
+  r.peakOpacity = "corrected";
+  r.psnr = HUGE_VAL;
+  r.rmse = 1e-300;
+  r.gtConverged = true;
+  const auto back = parseRow(formatRow(r));
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->key, r.key);
+  EXPECT_EQ(back->ds, r.ds);
+  EXPECT_EQ(back->tfRes, r.tfRes);
+  EXPECT_EQ(back->peakOpacity, r.peakOpacity);
+  EXPECT_EQ(back->psnr, HUGE_VAL);
+  EXPECT_EQ(back->rmse, 1e-300);
+  EXPECT_TRUE(back->gtConverged);
+  EXPECT_FALSE(parseRow("too,few,fields").has_value());
+}
+
+TEST(Sweep, CliRunsAndRefusesABadSpec) {
+  test::TempDir dir;
+  const std::string spec = writeSpec(dir, Json{{"dt", {2.0}}});
+  const test::CliResult ok = test::runCli("sweep " + spec + " -o " + dir.file("out"));
+  ASSERT_EQ(ok.exitCode, 0) << ok.output;
+  EXPECT_NE(ok.output.find("ETA"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("2 new rows"), std::string::npos) << ok.output;
+  test::writeText(dir.file("bad.json"), R"({"peakcast_sweep": 1, "scenes": ["scene.json"], "modes": ["nope"], "dt": [1]})");
+  const test::CliResult bad = test::runCli("sweep " + dir.file("bad.json") + " -o " + dir.file("out2"));
+  EXPECT_EQ(bad.exitCode, 2) << bad.output;
+  EXPECT_NE(bad.output.find("modes"), std::string::npos) << bad.output;
+}
+
+}  // namespace
+}  // namespace peakcast::eval
