@@ -19,6 +19,7 @@
 #include <vtkXMLImageDataWriter.h>
 
 #include "io/atomic_file.h"
+#include "io/volume_io.h"
 
 namespace peakcast::datagen {
 
@@ -47,57 +48,9 @@ Status checkIntegral(const Volume& v, StoredType t, const std::string& path) {
   return Status::ok();
 }
 
-// Little-endian bytes of one channel in the stored type.
-std::vector<unsigned char> channelBytes(const Channel& c, StoredType t) {
-  static_assert(std::endian::native == std::endian::little, "raw writer assumes a little-endian host");
-  std::vector<unsigned char> out;
-  if (t == StoredType::kFloat32) {
-    out.resize(c.data.size() * 4);
-    std::copy_n(reinterpret_cast<const unsigned char*>(c.data.data()), out.size(), out.data());
-  } else if (t == StoredType::kUint8) {
-    out.resize(c.data.size());
-    for (std::size_t i = 0; i < c.data.size(); ++i) out[i] = static_cast<unsigned char>(c.data[i]);
-  } else {
-    out.resize(c.data.size() * 2);
-    for (std::size_t i = 0; i < c.data.size(); ++i) {
-      const auto v = static_cast<std::uint16_t>(c.data[i]);
-      out[2 * i] = static_cast<unsigned char>(v & 0xff);
-      out[2 * i + 1] = static_cast<unsigned char>(v >> 8);
-    }
-  }
-  return out;
-}
-
+// Raw + JSON through the project's one raw writer (src/io/raw_reader.cpp).
 Status writeRaw(const Volume& volume, const std::string& sidecarPath, StoredType t, const io::Json& provenance) {
-  const fs::path side(sidecarPath);
-  io::Json doc;
-  doc["peakcast_raw"] = 1;
-  doc["dims"] = {volume.dims.x, volume.dims.y, volume.dims.z};
-  doc["spacing"] = {volume.spacing.x, volume.spacing.y, volume.spacing.z};
-  doc["origin"] = {volume.origin.x, volume.origin.y, volume.origin.z};
-  doc["dtype"] = storedTypeName(t);
-  doc["byte_order"] = "little";
-  doc["channels"] = io::Json::array();
-  if (!provenance.is_null()) doc["provenance"] = provenance;
-  io::AtomicOutputs outputs;
-  for (const Channel& c : volume.channels) {
-    const std::string file = side.stem().string() + "." + c.name + ".raw";
-    const std::string temp = outputs.add((side.parent_path() / file).string());
-    const std::vector<unsigned char> bytes = channelBytes(c, t);
-    std::ofstream out(temp, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) return Status::failure(temp + ": cannot write");
-    doc["channels"].push_back({{"name", c.name}, {"file", file}, {"offset", 0}});
-  }
-  const std::string temp = outputs.add(sidecarPath);
-  {
-    std::ofstream out(temp, std::ios::binary);
-    out << doc.dump(2) << "\n";
-    out.close();
-    if (!out) return Status::failure(temp + ": cannot write");
-  }
-  return outputs.commit();
+  return io::writeRawVolume(volume, sidecarPath, provenance, storedTypeName(t));
 }
 
 Status writeVti(const Volume& volume, const std::string& path, StoredType t, const io::Json& provenance) {

@@ -1,6 +1,8 @@
 // Raw volumes with a JSON sidecar, and the by-extension volume dispatch.
 #include <algorithm>
 #include <bit>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -135,7 +137,17 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
   }
 }
 
-Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance) {
+Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance,
+                      const std::string& dtype) {
+  if (dtype != "float32" && dtype != "uint8" && dtype != "uint16")
+    return Status::badInput(sidecarPath + ": dtype '" + dtype + "': the raw writer stores float32, uint8 or uint16");
+  const double maxValue = dtype == "uint8" ? 255.0 : 65535.0;
+  if (dtype != "float32")
+    for (const Channel& c : volume.channels)
+      for (float x : c.data)
+        if (!(x >= 0.0f && double(x) <= maxValue && x == std::floor(x)))
+          return Status::badInput(sidecarPath + ": channel '" + c.name + "' holds " + std::to_string(x) + ", which " +
+                                  dtype + " cannot store");
   const fs::path side(sidecarPath);
   Json doc;
   if (!provenance.is_null()) doc["provenance"] = provenance;
@@ -143,7 +155,7 @@ Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, cons
   doc["dims"] = {volume.dims.x, volume.dims.y, volume.dims.z};
   doc["spacing"] = {volume.spacing.x, volume.spacing.y, volume.spacing.z};
   doc["origin"] = {volume.origin.x, volume.origin.y, volume.origin.z};
-  doc["dtype"] = "float32";
+  doc["dtype"] = dtype;
   doc["byte_order"] = std::endian::native == std::endian::little ? "little" : "big";
   doc["channels"] = Json::array();
   AtomicOutputs outputs;
@@ -152,7 +164,15 @@ Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, cons
     const std::string file = side.stem().string() + "." + c.name + ".raw";
     const std::string temp = outputs.add((side.parent_path() / file).string());
     std::ofstream out(temp, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(c.data.data()), std::streamsize(c.data.size() * sizeof(float)));
+    if (dtype == "float32") {
+      out.write(reinterpret_cast<const char*>(c.data.data()), std::streamsize(c.data.size() * sizeof(float)));
+    } else if (dtype == "uint8") {
+      std::vector<std::uint8_t> v(c.data.begin(), c.data.end());  // exact: checked integral above
+      out.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size()));
+    } else {
+      std::vector<std::uint16_t> v(c.data.begin(), c.data.end());
+      out.write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size() * sizeof(std::uint16_t)));
+    }
     out.close();
     if (!out) return Status::failure(temp + ": cannot write");
     doc["channels"].push_back({{"name", c.name}, {"file", file}, {"offset", 0}});

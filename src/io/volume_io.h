@@ -29,10 +29,13 @@ Expected<Volume> readVolume(const std::string& path, const std::vector<std::stri
 Expected<Volume> readRawVolume(const std::string& sidecarPath,
                                const std::vector<std::string>& channels, const std::string& where);
 
-/// Writes every grid channel of `volume` as float32 little-endian raw files beside
-/// `sidecarPath` (named <stem>.<channel>.raw) plus the sidecar. Atomic per file. A non-null
-/// `provenance` object is stored under the sidecar's "provenance" key.
-Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance = Json());
+/// Writes every grid channel of `volume` as raw files beside `sidecarPath` (named
+/// <stem>.<channel>.raw, native byte order, recorded) plus the sidecar. Atomic: all files or
+/// none. A non-null `provenance` object is stored under the sidecar's "provenance" key.
+/// `dtype` "float32" (the data as is) or "uint8" / "uint16": every value must then be an
+/// integer in the type's range, else bad input naming the channel and value.
+Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance = Json(),
+                      const std::string& dtype = "float32");
 
 /// VTK-backed reader (vtk_reader.cpp): image data from .vti (XML), .vtk (legacy structured
 /// points / image data), .nrrd/.nhdr, .mha/.mhd. Point-data arrays become channels (an
