@@ -61,19 +61,7 @@ CombustionModel CombustionModel::make(std::uint64_t seed, const Params& p) {
   m.extinction = makeCosineField(seed, kExtinction, 16, 1.0, 6.0, 0.5);
   m.omegaRef = p.at("vorticity_scale");
   Draws d(seed, kModes);
-  const int nm = int(p.at("modes"));
-  const double k0 = kTwoPi / 0.4, k1 = kTwoPi / 0.05;
-  for (int n = 0; n < nm; ++n) {
-    FourierMode mode;
-    const double kk = k0 * std::pow(k1 / k0, d.uniform());
-    const double u1 = d.uniform(), u2 = d.uniform();
-    const glm::dvec3 dir = unitVector(u1, u2);
-    mode.k = kk * dir;
-    mode.b = orthogonalUnit(dir, d.uniform());
-    mode.A = 0.06 * std::pow(kk / k0, -5.0 / 6.0);
-    mode.psi = kTwoPi * d.uniform();
-    m.modes.push_back(mode);
-  }
+  m.modes = kolmogorovModes(d, int(p.at("modes")), kTwoPi / 0.4, kTwoPi / 0.05, 0.06);
   return m;
 }
 

@@ -10,6 +10,7 @@
 
 #include "core/vec.h"
 #include "data_gen/dual.h"
+#include "data_gen/rng.h"
 
 namespace peakcast::datagen {
 
@@ -185,6 +186,26 @@ inline glm::dvec3 unitVector(double u1, double u2) {
   constexpr double kTwoPi = 6.28318530717958647692;
   const double z = 2.0 * u1 - 1.0, r = std::sqrt(std::max(0.0, 1.0 - z * z)), t = kTwoPi * u2;
   return {r * std::cos(t), r * std::sin(t), z};
+}
+
+/// `count` divergence-free small-scale modes A b sin(k·x + ψ) (b ⊥ k): |k| log-uniform in
+/// [k0, k1], direction uniform, A = a0 (|k|/k0)^(−5/6) (a Kolmogorov-like spectrum), ψ uniform;
+/// drawn from `d` in this order (the generators' checksums depend on it).
+inline std::vector<FourierMode> kolmogorovModes(Draws& d, int count, double k0, double k1, double a0) {
+  constexpr double kTwoPi = 6.28318530717958647692;
+  std::vector<FourierMode> modes;
+  for (int n = 0; n < count; ++n) {
+    FourierMode mode;
+    const double kk = k0 * std::pow(k1 / k0, d.uniform());
+    const double u1 = d.uniform(), u2 = d.uniform();
+    const glm::dvec3 dir = unitVector(u1, u2);
+    mode.k = kk * dir;
+    mode.b = orthogonalUnit(dir, d.uniform());
+    mode.A = a0 * std::pow(kk / k0, -5.0 / 6.0);
+    mode.psi = kTwoPi * d.uniform();
+    modes.push_back(mode);
+  }
+  return modes;
 }
 
 /// Vorticity ω = ∇ × u from the Jacobian.

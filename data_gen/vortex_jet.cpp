@@ -89,19 +89,7 @@ VortexJetFlow VortexJetFlow::make(std::uint64_t seed, const Params& p) {
   }
   {
     Draws d(seed, kModes);
-    const int n = int(p.at("modes"));
-    const double k0 = kTwoPi / 0.6, k1 = kTwoPi / 0.12;
-    for (int m = 0; m < n; ++m) {
-      FourierMode mode;
-      const double kk = k0 * std::pow(k1 / k0, d.uniform());
-      const double u1 = d.uniform(), u2 = d.uniform();
-      const glm::dvec3 dir = unitVector(u1, u2);
-      mode.k = kk * dir;
-      mode.b = orthogonalUnit(dir, d.uniform());
-      mode.A = 0.08 * std::pow(kk / k0, -5.0 / 6.0);
-      mode.psi = kTwoPi * d.uniform();
-      f.modes.push_back(mode);
-    }
+    f.modes = kolmogorovModes(d, int(p.at("modes")), kTwoPi / 0.6, kTwoPi / 0.12, 0.08);
   }
   return f;
 }
