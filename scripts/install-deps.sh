@@ -9,6 +9,8 @@ packages=(
   libtbb-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libgtest-dev libosmesa6-dev
   # Sweep plots (eval/plot_sweep.py).
   python3 python3-matplotlib
+  # The labels of sweep mosaics (OpenImageIO draws them with DejaVu Sans).
+  fonts-dejavu-core
   # Real data sets (data_gen/real/): data-only packages, no dependencies.
   mricron-data ferret-datasets
 )

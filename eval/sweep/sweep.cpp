@@ -14,9 +14,11 @@
 #include <sstream>
 
 #include "eval/sweep/ground_truth.h"
+#include "eval/sweep/mosaic.h"
 #include "eval/sweep/report.h"
 #include "eval/sweep/results_table.h"
 #include "io/atomic_file.h"
+#include "io/image_io.h"
 #include "io/scene_io.h"
 #include "peakcast/metrics.h"
 #include "peakcast/modes.h"
@@ -203,6 +205,62 @@ Json truthPatch(const SweepSpec& spec, const SweepConfig& c) {
   return patch;
 }
 
+/// A file-name-safe id of a row key (FNV-1a 64, hex).
+std::string rowId(const std::string& key) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : key) h = (h ^ c) * 1099511628211ull;
+  std::ostringstream s;
+  s << std::hex << h;
+  return s.str();
+}
+
+std::string tileLabel(const ResultRow& r) {
+  std::ostringstream s;
+  s.precision(3);
+  s << r.mode << (r.precision == "float" ? " (float)" : "") << "\ndt " << r.dt;
+  if (r.ds) s << "  ds " << *r.ds;
+  if (r.tfRes) s << "  W " << *r.tfRes;
+  s << "  " << r.timeMedian * 1e3 << " ms";
+  return s.str();
+}
+
+/// Per scene: figures/<scene>_mosaic.png (the truth, then every row's image) and
+/// figures/<scene>_errors.png (every row's error heat map), for rows whose images exist.
+Status writeMosaics(const std::string& outDir, const std::vector<ResultRow>& rows) {
+  const fs::path images = fs::path(outDir) / "images", figures = fs::path(outDir) / "figures";
+  std::map<std::string, std::vector<const ResultRow*>> byScene;
+  for (const ResultRow& r : rows) byScene[r.scene].push_back(&r);
+  std::error_code ec;
+  fs::create_directories(figures, ec);
+  for (auto& [scene, list] : byScene) {
+    std::sort(list.begin(), list.end(), [](const ResultRow* a, const ResultRow* b) {
+      return std::tie(a->mode, a->precision, a->dt, a->ds, a->tfRes, a->peakOpacity) <
+             std::tie(b->mode, b->precision, b->dt, b->ds, b->tfRes, b->peakOpacity);
+    });
+    std::vector<MosaicTile> tiles, errors;
+    for (const ResultRow* r : list) {
+      const fs::path img = images / (rowId(r->key) + ".png"), err = images / (rowId(r->key) + "_error.png");
+      const fs::path gt = images / ("gt_" + r->gtKey + ".png");
+      if (!fs::exists(img) || !fs::exists(err)) continue;
+      if (tiles.empty() && fs::exists(gt)) {
+        std::ostringstream s;
+        s << "ground truth\npostclass dt " << r->gtDt;
+        tiles.push_back({gt.string(), s.str()});
+      }
+      tiles.push_back({img.string(), tileLabel(*r)});
+      std::ostringstream e;
+      e.precision(3);
+      e << r->mode << (r->precision == "float" ? " (float)" : "") << "\ndt " << r->dt << "  RMSE " << r->rmse;
+      errors.push_back({err.string(), e.str()});
+    }
+    if (tiles.empty()) continue;
+    const std::string stem = fs::path(scene).stem().string();
+    if (Status s = writeMosaic(tiles, 6, (figures / (stem + "_mosaic.png")).string()); !s) return s;
+    if (Status s = writeMosaic(errors, 6, (figures / (stem + "_errors.png")).string()); !s) return s;
+  }
+  return Status();
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -293,6 +351,21 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     Expected<ImageMetrics> m = computeMetrics(*film, truth.image, mo);
     if (!m) return m.status();
 
+    // The images of the mosaics: this row's preview and error heat map (viridis, full scale
+    // at 10× the threshold), and the truth's preview once.
+    {
+      const fs::path images = fs::path(outDir) / "images";
+      fs::create_directories(images, ec);
+      const std::string id = rowId(c.key());
+      if (Status s = io::writePng(*film, (images / (id + ".png")).string()); !s) return s;
+      Expected<Film> heat = errorHeatMap(*film, truth.image, 10.0 * spec.threshold, nullptr);
+      if (!heat) return heat.status();
+      if (Status s = io::writePng(*heat, (images / (id + "_error.png")).string()); !s) return s;
+      const fs::path gtPng = images / ("gt_" + truth.key + ".png");
+      if (!fs::exists(gtPng))
+        if (Status s = io::writePng(truth.image, gtPng.string()); !s) return s;
+    }
+
     ResultRow row;
     row.key = c.key();
     row.sweep = spec.name;
@@ -342,6 +415,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   // The report covers every row in the table (this run's and earlier runs').
   Expected<std::vector<ResultRow>> rows = readResults(csvPath);
   if (!rows) return rows.status();
+  if (Status s = writeMosaics(outDir, *rows); !s) return s;
   std::vector<Json> records;
   for (const auto& [id, gt] : truths) records.push_back(gt.record());
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)

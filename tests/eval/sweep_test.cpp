@@ -155,6 +155,10 @@ TEST(Sweep, ResumesWithoutLosingOrDuplicatingRows) {
   // A finished sweep rerun writes nothing new.
   EXPECT_EQ(runAndRead(spec, dir.file("part")).size(), full.size());
   EXPECT_TRUE(fs::exists(dir.file("part/report.md")));
+  // Mosaic inputs: a preview and an error heat map per row, and the truth's preview once.
+  EXPECT_EQ(test::countFiles(dir.file("part/images")), 2 * int(full.size()) + 1);
+  EXPECT_GT(fs::file_size(dir.file("part/figures/scene_mosaic.png")), 1000u);
+  EXPECT_GT(fs::file_size(dir.file("part/figures/scene_errors.png")), 1000u);
   EXPECT_NE(test::readText(dir.file("part/report.md")).find("peak-chord"), std::string::npos);
 }
 
