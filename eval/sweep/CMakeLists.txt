@@ -5,6 +5,7 @@ add_library(peakcast_eval STATIC
   results_table.cpp
   report.cpp
   mosaic.cpp
+  claims.cpp
 )
 target_include_directories(peakcast_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(peakcast_eval PUBLIC peakcast_io)

@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "eval/sweep/claims.h"
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/mosaic.h"
 #include "eval/sweep/report.h"
@@ -416,6 +417,9 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   Expected<std::vector<ResultRow>> rows = readResults(csvPath);
   if (!rows) return rows.status();
   if (Status s = writeMosaics(outDir, *rows); !s) return s;
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(), renderClaims(evaluateClaims(*rows)));
+      !s)
+    return s;
   std::vector<Json> records;
   for (const auto& [id, gt] : truths) records.push_back(gt.record());
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)

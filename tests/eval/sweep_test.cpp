@@ -238,3 +238,54 @@ TEST(Sweep, CliRunsAndRefusesABadSpec) {
 
 }  // namespace
 }  // namespace peakcast::eval
+
+#include "eval/sweep/claims.h"
+
+namespace peakcast::eval {
+namespace {
+
+// claims.md on constructed rows: H1 from the equal-Δt time ratio, H2/H3 from the
+// equal-quality interpolation, H14 from equal-Δt errors; the rest not measurable.
+TEST(Claims, VerdictsFollowTheMeasuredRatios) {
+  auto row = [](const std::string& mode, double dt, double rmse, double t) {
+    ResultRow r;
+    r.scene = "s";
+    r.mode = mode;
+    r.precision = "double";
+    r.dt = dt;
+    r.rmse = rmse;
+    r.timeMedian = t;
+    r.width = r.height = 4;
+    if (mode == "peak-chord" || mode == "chord-integrate") r.ds = 2.0;
+    return r;
+  };
+  // postclass: error ∝ Δt, time ∝ 1/Δt; peak-chord at Δt 2 costs 1.2× postclass at Δt 2 and
+  // has postclass's error at Δt 0.25 (k_eq = 8), so the speedup is 8/1.2.
+  std::vector<ResultRow> rows;
+  for (double dt : {0.125, 0.25, 0.5, 1.0, 2.0}) rows.push_back(row("postclass", dt, 0.1 * dt, 1.0 / dt));
+  rows.push_back(row("peak-chord", 2.0, 0.025, 0.6));
+  rows.push_back(row("chord-integrate", 2.0, 0.05, 0.5));
+  std::vector<ClaimResult> c = evaluateClaims(rows);
+  ASSERT_EQ(c.size(), 19u);
+  auto byId = [&](const std::string& id) {
+    for (const ClaimResult& x : c)
+      if (x.id == id) return x;
+    return ClaimResult{};
+  };
+  EXPECT_EQ(byId("H1").verdict, Verdict::kConfirmed) << byId("H1").measured;  // 0.6 / 0.5 = 1.2
+  EXPECT_EQ(byId("H2").verdict, Verdict::kConfirmed) << byId("H2").measured;  // k_eq = 8
+  EXPECT_NE(byId("H2").measured.find("median 8"), std::string::npos) << byId("H2").measured;
+  EXPECT_EQ(byId("H3").verdict, Verdict::kRefuted) << byId("H3").measured;    // 4 / 0.6 = 6.67 < 8
+  EXPECT_EQ(byId("H14").verdict, Verdict::kConfirmed) << byId("H14").measured;
+  EXPECT_EQ(byId("H5").verdict, Verdict::kNotMeasurable);
+  EXPECT_EQ(byId("H19").verdict, Verdict::kNotMeasurable);
+  // Slower peak finding refutes H1.
+  rows[5].timeMedian = 1.0;
+  EXPECT_EQ(evaluateClaims(rows)[0].verdict, Verdict::kRefuted);
+  const std::string md = renderClaims(c);
+  EXPECT_NE(md.find("| H1 |"), std::string::npos);
+  EXPECT_NE(md.find("**confirmed**"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace peakcast::eval

@@ -1,0 +1,173 @@
+#include "eval/sweep/claims.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "eval/sweep/report.h"
+
+namespace peakcast::eval {
+
+namespace {
+
+std::string fmt(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
+
+/// Rows that differ only in mode (and the parameters the mode adds) share this.
+std::string setting(const ResultRow& r) {
+  std::ostringstream s;
+  s.precision(17);
+  s << r.scene << "|" << r.precision << "|" << r.dt << "|" << (r.tfRes ? std::to_string(*r.tfRes) : "-") << "|"
+    << r.width << "x" << r.height;
+  return s.str();
+}
+
+/// A verdict over a list of measured values: every value satisfies `ok` → confirmed; some
+/// does not → refuted; none → not measurable.
+template <class Ok>
+void judge(ClaimResult& c, const std::vector<double>& values, Ok ok, const std::string& what) {
+  if (values.empty()) {
+    c.verdict = Verdict::kNotMeasurable;
+    return;
+  }
+  std::vector<double> v = values;
+  std::sort(v.begin(), v.end());
+  const std::size_t pass = std::size_t(std::count_if(values.begin(), values.end(), ok));
+  c.measured = what + ": " + std::to_string(values.size()) + " values, min " + fmt(v.front()) + ", median " +
+               fmt(v[v.size() / 2]) + ", max " + fmt(v.back()) + "; " + std::to_string(pass) + " satisfy it";
+  c.verdict = pass == values.size() ? Verdict::kConfirmed : Verdict::kRefuted;
+}
+
+}  // namespace
+
+const char* verdictName(Verdict v) {
+  switch (v) {
+    case Verdict::kConfirmed: return "confirmed";
+    case Verdict::kRefuted: return "refuted";
+    case Verdict::kNotMeasurable: return "not measurable";
+  }
+  return "?";
+}
+
+std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows) {
+  std::vector<ClaimResult> out;
+  std::map<std::string, std::vector<const ResultRow*>> bySetting;
+  for (const ResultRow& r : rows) bySetting[setting(r)].push_back(&r);
+  auto find = [&](const ResultRow& like, const std::string& mode) -> const ResultRow* {
+    for (const ResultRow* r : bySetting[setting(like)])
+      if (r->mode == mode && (!r->ds || *r->ds == 2.0)) return r;
+    return nullptr;
+  };
+  const std::vector<const ResultRow*> chord = [&] {
+    std::vector<const ResultRow*> v;
+    for (const ResultRow& r : rows)
+      if (r.mode == "peak-chord" && r.ds && *r.ds == 2.0) v.push_back(&r);
+    return v;
+  }();
+
+  {  // H1
+    ClaimResult c{"H1", "t(peak-chord, Δt) / t(postclass, Δt) ∈ [1.10, 1.43] (Δs = 2)", "", ""};
+    std::vector<double> ratios;
+    for (const ResultRow* r : chord)
+      if (const ResultRow* p = find(*r, "postclass"); p && p->timeMedian > 0.0) ratios.push_back(r->timeMedian / p->timeMedian);
+    judge(c, ratios, [](double x) { return x >= 1.10 && x <= 1.43; }, "time ratio at equal Δt");
+    c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord (Δs = 2) and postclass rows at the same Δt"
+                                                 : "median frame times of one run on this machine (CPU path; the paper's "
+                                                   "numbers are GLSL on a GTX 285)";
+    out.push_back(c);
+  }
+  std::vector<double> kEq, speedups;
+  std::size_t beyond = 0;
+  for (const ResultRow* r : chord) {
+    const EqualQuality q = equalQualitySpeedup(*r, rows);
+    if (q.kind == EqualQuality::Kind::kInterpolated) {
+      kEq.push_back(r->dt / q.postclassDt);
+      speedups.push_back(q.speedup);
+    } else if (q.kind == EqualQuality::Kind::kBeyondFinest) {
+      ++beyond;
+    }
+  }
+  {  // H2
+    ClaimResult c{"H2", "equivalent sampling factor k_eq ∈ [4, 16] (peak-chord vs postclass, RMSE vs gt)", "", ""};
+    judge(c, kEq, [](double k) { return k >= 4.0 && k <= 16.0; }, "k_eq = Δt / Δt*(postclass at equal RMSE)");
+    if (beyond) c.measured += "; " + std::to_string(beyond) + " rows beat every swept postclass Δt (k_eq above the range)";
+    c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord rows whose RMSE lies within the swept postclass range"
+                                                 : "k_eq from log-log interpolation of postclass RMSE against Δt (§13 uses "
+                                                   "k ∈ {1, 2, 4, …, 64}; the interpolation is finer)";
+    out.push_back(c);
+  }
+  {  // H3
+    ClaimResult c{"H3", "t_postclass(Δt/k_eq) / t_peak(Δt) ≥ 8", "", ""};
+    judge(c, speedups, [](double s) { return s >= 8.0; }, "equal-quality speedup");
+    c.why = c.verdict == Verdict::kNotMeasurable ? "needs H2's k_eq" : "postclass time interpolated log-log at Δt*";
+    out.push_back(c);
+  }
+  {  // H5
+    ClaimResult c{"H5", "t(W = 1024) / t(W = 256) ≤ 1.15 at fixed Δs (expected to fail on the CPU: n ∝ W)", "", ""};
+    std::vector<double> ratios;
+    for (const ResultRow& r : rows) {
+      if (!r.tfRes || *r.tfRes != 1024) continue;
+      for (const ResultRow& s : rows)
+        if (s.tfRes && *s.tfRes == 256 && s.mode == r.mode && s.scene == r.scene && s.dt == r.dt && s.ds == r.ds &&
+            s.precision == r.precision && s.width == r.width && s.timeMedian > 0.0)
+          ratios.push_back(r.timeMedian / s.timeMedian);
+    }
+    judge(c, ratios, [](double x) { return x <= 1.15; }, "time ratio W 1024 / 256");
+    c.why = c.verdict == Verdict::kNotMeasurable ? "needs rows at tf_res 256 and 1024 with the same mode, Δt and Δs"
+                                                 : "CPU path; the GLSL measurement is #7's";
+    out.push_back(c);
+  }
+  {  // H14
+    ClaimResult c{"H14", "E(peak-chord) < E(chord-integrate) and < E(preint-box) at equal Δt (RMSE vs gt)", "", ""};
+    std::vector<double> margins;  // E(other) / E(peak-chord): > 1 confirms
+    for (const ResultRow* r : chord)
+      for (const char* other : {"chord-integrate", "preint-box"})
+        if (const ResultRow* o = find(*r, other); o && r->rmse > 0.0) margins.push_back(o->rmse / r->rmse);
+    judge(c, margins, [](double m) { return m > 1.0; }, "E(other) / E(peak-chord)");
+    c.why = c.verdict == Verdict::kNotMeasurable
+                ? "needs peak-chord and chord-integrate / preint-box rows at the same Δt"
+                : "all scenes of the sweep, not only the ridge (Enzo-like) scenario the claim names";
+    out.push_back(c);
+  }
+  const std::vector<std::tuple<const char*, const char*, const char*>> others{
+      {"H4", "the recommended setting (1024², chord, Δt 2, Δs 2) is within 10% of the best of equal or lower cost",
+       "needs the H4 grid Δt ∈ {0.5,1,2,4} × Δs ∈ {0.5,1,2,4,8} × W ∈ {256,512,1024} (the paper sweep)"},
+      {"H6", "DDA is faster than chord and its peak recall is ≥ chord's (256², 512² TFs)",
+       "peak recall per segment needs probe-level statistics, not image rows"},
+      {"H7", "chord on an analytic TF is faster than texture + DDA at equal error", "needs paired analytic/texture scenes"},
+      {"H8", "Fig. 5 frame ratios; peak-chord error at Δt 4 within 10% of Δt 1", "needs the ftle_pair figure frames"},
+      {"H9", "t_sep / t_peak1d ≤ 1.1; differences where both channels cross 0.5", "needs a per-segment double-crossing mask"},
+      {"H10", "Fig. 7 frame-time ratios", "needs the cosmo_pair figure frames"},
+      {"H11", "splines less aliased on noisy data, chord better at equal time on smooth data", "needs noisy and smooth scenes"},
+      {"H12", "DDA ≈ chord; slab false peaks; Wu slower", "false-peak rate needs per-segment statistics"},
+      {"H13", "Fig. 8 paired frame-rate drops", "needs the ct_phantom figure frames"},
+      {"H15", "Fig. 9 time ratio and feature recall", "needs the combustion4 figure frames"},
+      {"H16", "feature mask IoU between Δs and Δs/2 ≥ 0.95", "needs the images of both Δs (mask comparison)"},
+      {"H17", "mean TF samples per segment ≈ 1 + W E|f'| Δt/Δs", "needs E|f'| per ray (probe statistics)"},
+      {"H18", "postclass error knee near Δt ≈ 1/(2ν)", "needs ν(ρ) of the scene's TF"},
+      {"H19", "Fig. 1 uses Δs = 4, W = 1024", "a recorded scenario setting (eval/scenes/vortex_jet.json), no number"}};
+  for (const auto& [id, h, why] : others) out.push_back({id, h, "–", why, Verdict::kNotMeasurable});
+  std::sort(out.begin(), out.end(), [](const ClaimResult& a, const ClaimResult& b) {
+    return std::stoi(a.id.substr(1)) < std::stoi(b.id.substr(1));
+  });
+  return out;
+}
+
+std::string renderClaims(const std::vector<ClaimResult>& claims) {
+  std::ostringstream md;
+  md << "# The paper's claims on this sweep\n\nALGORITHMS.md §16, evaluated on results.csv. Only ratios measured in "
+        "this run on this machine count; absolute frame rates are not comparable with the paper's GTX 285.\n\n"
+     << "| id | hypothesis | measured | verdict | why |\n| --- | --- | --- | --- | --- |\n";
+  for (const ClaimResult& c : claims)
+    md << "| " << c.id << " | " << c.hypothesis << " | " << (c.measured.empty() ? "–" : c.measured) << " | **"
+       << verdictName(c.verdict) << "** | " << c.why << " |\n";
+  return md.str();
+}
+
+}  // namespace peakcast::eval
