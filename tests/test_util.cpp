@@ -65,4 +65,10 @@ int countFiles(const std::filesystem::path& dir) {
   return n;
 }
 
+std::string num(double x) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.17g", x);
+  return b;
+}
+
 }  // namespace peakcast::test

@@ -20,6 +20,9 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// `x` in shortest-safe decimal (%.17g, round-trips), for numbers spliced into scene JSON.
+std::string num(double x);
+
 /// Writes `text` to `path` (overwriting).
 void writeText(const std::string& path, const std::string& text);
 std::string readText(const std::string& path);

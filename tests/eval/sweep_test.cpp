@@ -172,18 +172,21 @@ TEST(Sweep, ModesThatCannotRenderTheSceneAreListedNotFatal) {
   EXPECT_NE(na[0]["reason"].get<std::string>().find("peak-dda"), std::string::npos);
 }
 
+// A constructed results row: scene "s", 4×4, double; Δs = 2 for the modes that step in TF space.
+ResultRow row(const std::string& mode, double dt, double rmse, double t) {
+  ResultRow r;
+  r.scene = "s";
+  r.mode = mode;
+  r.precision = "double";
+  r.dt = dt;
+  r.rmse = rmse;
+  r.timeMedian = t;
+  r.width = r.height = 4;
+  if (modeUsesDs(mode)) r.ds = 2.0;
+  return r;
+}
+
 TEST(Sweep, EqualQualitySpeedupInterpolatesLogLog) {
-  auto row = [](const std::string& mode, double dt, double rmse, double t) {
-    ResultRow r;
-    r.scene = "s";
-    r.mode = mode;
-    r.precision = "double";
-    r.dt = dt;
-    r.rmse = rmse;
-    r.timeMedian = t;
-    r.width = r.height = 4;
-    return r;
-  };
   const std::vector<ResultRow> rows{row("postclass", 1.0, 0.1, 1.0), row("postclass", 0.5, 0.05, 2.0),
                                     row("postclass", 0.25, 0.025, 4.0)};
   const EqualQuality q = equalQualitySpeedup(row("peak-chord", 2.0, 0.07, 0.5), rows);
@@ -247,18 +250,6 @@ namespace {
 // claims.md on constructed rows: H1 from the equal-Δt time ratio, H2/H3 from the
 // equal-quality interpolation, H14 from equal-Δt errors; the rest not measurable.
 TEST(Claims, VerdictsFollowTheMeasuredRatios) {
-  auto row = [](const std::string& mode, double dt, double rmse, double t) {
-    ResultRow r;
-    r.scene = "s";
-    r.mode = mode;
-    r.precision = "double";
-    r.dt = dt;
-    r.rmse = rmse;
-    r.timeMedian = t;
-    r.width = r.height = 4;
-    if (mode == "peak-chord" || mode == "chord-integrate") r.ds = 2.0;
-    return r;
-  };
   // postclass: error ∝ Δt, time ∝ 1/Δt; peak-chord at Δt 2 costs 1.2× postclass at Δt 2 and
   // has postclass's error at Δt 0.25 (k_eq = 8), so the speedup is 8/1.2.
   std::vector<ResultRow> rows;

@@ -9,6 +9,7 @@
 
 #include "peakcast/metrics.h"
 #include "render/scene_builders.h"
+#include "test_util.h"
 #include "tf/peak_table.h"
 #include "volume/sampler.h"
 
@@ -19,11 +20,7 @@ using io::Json;
 using test::renderOrDie;
 using test::sceneFromJson;
 
-std::string num(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
+using test::num;
 
 // A ramp along +z (u = z/63 on [0, 63]) seen by a w×w orthographic camera from z = −10 (or
 // from z = 73 looking down when `down`); transparent TF unless `tf` is given.

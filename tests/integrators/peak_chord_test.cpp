@@ -7,6 +7,7 @@
 
 #include "peakcast/metrics.h"
 #include "render/scene_builders.h"
+#include "test_util.h"
 
 namespace peakcast {
 namespace {
@@ -15,11 +16,7 @@ using io::Json;
 using test::renderOrDie;
 using test::sceneFromJson;
 
-std::string num(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
+using test::num;
 
 // An affine ramp f = z/63 over a 8×8×64 box seen along +z from z = −10 (t = z + 10) by a
 // 3×3 orthographic camera; tf_space maps u = (f − lo)/(hi − lo); `tf` is the TF object.

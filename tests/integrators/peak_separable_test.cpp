@@ -8,6 +8,7 @@
 
 #include "peakcast/metrics.h"
 #include "render/scene_builders.h"
+#include "test_util.h"
 
 namespace peakcast {
 namespace {
@@ -16,11 +17,7 @@ using io::Json;
 using test::renderOrDie;
 using test::sceneFromJson;
 
-std::string num(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
+using test::num;
 
 // An affine ramp f = z/63 over an 8×8×64 box seen along +z from z = −10 (t = z + 10) by a
 // 3×3 orthographic camera; two tf_space axes of the same channel with different ranges.

@@ -29,11 +29,7 @@ using test::sceneFromJson;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string num(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.17g", x);
-  return b;
-}
+using test::num;
 std::string vec(const glm::dvec3& v) { return "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]"; }
 
 Film oracleOrDie(const Scene& scene, oracle::OracleStats* stats = nullptr) {
