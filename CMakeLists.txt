@@ -22,6 +22,7 @@ add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-p
 add_subdirectory(src)
 add_subdirectory(data_gen)
 add_subdirectory(eval/sweep)
+add_subdirectory(eval/conformance)
 if(PEAKCAST_BUILD_BENCH)
   add_subdirectory(eval/bench)
 endif()

@@ -31,6 +31,7 @@ add_library(peakcast_io STATIC
   io/atomic_file.cpp
   io/histogram.cpp
   io/image_metrics.cpp
+  io/probe_json.cpp
   io/volume_generators.cpp
   # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
   io/convert.cpp
@@ -62,3 +63,6 @@ target_sources(peakcast PRIVATE cli/sweep_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_eval)
 # `peakcast compare` (image-quality metrics, heat map).
 target_sources(peakcast PRIVATE cli/compare_command.cpp)
+target_sources(peakcast PRIVATE cli/conformance_command.cpp)
+target_link_libraries(peakcast PRIVATE peakcast_conformance)
+target_compile_definitions(peakcast PRIVATE PEAKCAST_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/eval/conformance")

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/compare_command.h"
+#include "cli/conformance_command.h"
 #include "cli/convert_command.h"
 #include "cli/gen_command.h"
 #include "cli/histogram_command.h"
@@ -85,6 +86,8 @@ int main(int argc, char** argv) {
   GenArgs gen; CLI::App* gn = addGenCommand(app, gen);  // also registers data_gen's scene generators
 
   CompareArgs compare; CLI::App* cmp = addCompareCommand(app, compare);
+  ConformanceArgs conformance; const ConformanceCommands conf = addConformanceCommand(app, conformance);
+  for (int k = 0; k < argc; ++k) conformance.commandLine += (k ? " " : "") + std::string(argv[k]);
 
   try {
     app.parse(argc, argv);
@@ -108,6 +111,10 @@ int main(int argc, char** argv) {
     if (pr->parsed()) return runProbe(probe);
     if (cmp->parsed()) return runCompare(compare);
     if (sw->parsed()) return runSweep(sweep);
+    if (conf.check->parsed()) return runConformanceCheck(conformance);
+    if (conf.render->parsed()) return runConformanceRender(conformance);
+    if (conf.list->parsed()) return runConformanceList(conformance);
+    if (conf.exportScenes->parsed()) return runConformanceExport(conformance);
   } catch (const std::bad_alloc&) {
     std::cerr << "peakcast: out of memory\n";
     return 1;
