@@ -104,6 +104,21 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
         o.fail("dt", "every Δt must be a finite number > 0");
       spec.dt.push_back(v.get<double>());
     }
+    if (o.has("dt_by_mode")) {
+      const Json& byMode = o.raw("dt_by_mode");
+      if (!byMode.is_object()) o.fail("dt_by_mode", "must be an object {\"MODE\": [Δt, ...]}");
+      for (const auto& [mode, list] : byMode.items()) {
+        if (std::find(spec.modes.begin(), spec.modes.end(), mode) == spec.modes.end())
+          o.fail("dt_by_mode", "'" + mode + "' is not one of the spec's modes");
+        const Json values = list.is_array() ? list : Json::array({list});
+        if (values.empty()) o.fail("dt_by_mode", "'" + mode + "': must list at least one Δt");
+        for (const Json& v : values) {
+          if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
+            o.fail("dt_by_mode", "'" + mode + "': every Δt must be a finite number > 0");
+          spec.dtByMode[mode].push_back(v.get<double>());
+        }
+      }
+    }
     for (const Json& v : listOf(o, "ds", Json::array({nullptr}))) {
       if (v.is_null()) {
         spec.ds.push_back(std::nullopt);
@@ -165,7 +180,7 @@ std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
     for (const std::string& mode : spec.modes)
       for (const std::string& precision : spec.precision)
         for (const std::optional<int>& w : spec.tfRes)
-          for (double dt : spec.dt)
+          for (double dt : spec.dtByMode.count(mode) ? spec.dtByMode.at(mode) : spec.dt)
             for (const std::optional<double>& ds : spec.ds)
               for (const std::string& rule : spec.peakOpacity) {
                 SweepConfig c;
@@ -286,6 +301,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   SweepSummary summary;
   summary.rowsTotal = configs.size();
   double smallestDt = *std::min_element(spec.dt.begin(), spec.dt.end());
+  for (const auto& [mode, list] : spec.dtByMode) smallestDt = std::min(smallestDt, *std::min_element(list.begin(), list.end()));
 
   io::VolumeCache volumes;
   Json notApplicable = Json::array();

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,6 +35,9 @@ struct SweepSpec {
   std::optional<std::array<int, 2>> size;  ///< camera.size override for every scene
   std::vector<std::string> modes;
   std::vector<double> dt;
+  /// Δt lists that replace `dt` for the modes named ("dt_by_mode": {"postclass": [...]}): a
+  /// dense baseline beside sparse peak modes without rendering the whole product.
+  std::map<std::string, std::vector<double>> dtByMode;
   std::vector<std::optional<double>> ds;        ///< nullopt: the scene's
   std::vector<std::optional<int>> tfRes;        ///< nullopt: the scene's
   std::vector<std::string> precision;           ///< "double" | "float"

@@ -57,6 +57,19 @@ TEST(Sweep, ExpansionDropsParametersAModeDoesNotUse) {
   EXPECT_EQ(keys.size(), c.size());
 }
 
+// dt_by_mode replaces the Δt list for the modes it names only.
+TEST(Sweep, DtByModeReplacesTheListForThoseModes) {
+  test::TempDir dir;
+  auto spec = loadSweepSpec(writeSpec(dir, Json{{"ds", {2.0, 4.0}}, {"dt_by_mode", {{"postclass", {0.125, 0.25, 0.5, 1.0}}}}}));
+  ASSERT_TRUE(spec.hasValue()) << spec.status().message();
+  const std::vector<SweepConfig> c = expandSweep(*spec);
+  std::set<double> post, peak;
+  for (const SweepConfig& x : c) (x.mode == "postclass" ? post : peak).insert(x.dt);
+  EXPECT_EQ(post, (std::set<double>{0.125, 0.25, 0.5, 1.0}));
+  EXPECT_EQ(peak, (std::set<double>{1.0, 2.0}));
+  EXPECT_EQ(c.size(), 4u + 2u * 2u);
+}
+
 TEST(Sweep, BadSpecsNameTheField) {
   test::TempDir dir;
   const std::vector<std::pair<Json, std::string>> cases{
@@ -68,6 +81,8 @@ TEST(Sweep, BadSpecsNameTheField) {
       {Json{{"scenes", {"missing.json"}}}, "scenes"},
       {Json{{"size", {0, 4}}}, "size"},
       {Json{{"colour", 1}}, "colour"},
+      {Json{{"dt_by_mode", {{"peak1d", {1.0}}}}}, "dt_by_mode"},
+      {Json{{"dt_by_mode", {{"postclass", {0.0}}}}}, "dt_by_mode"},
       {Json{{"ground_truth", {{"tolerance", -1.0}}}}, "tolerance"},
   };
   for (const auto& [patch, field] : cases) {
