@@ -6,6 +6,7 @@ add_library(peakcast_eval STATIC
   report.cpp
   mosaic.cpp
   claims.cpp
+  segment_stats.cpp
 )
 target_include_directories(peakcast_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(peakcast_eval PUBLIC peakcast_io)

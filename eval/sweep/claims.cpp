@@ -55,7 +55,7 @@ const char* verdictName(Verdict v) {
   return "?";
 }
 
-std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows) {
+std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, const std::vector<SegmentStats>& segments) {
   std::vector<ClaimResult> out;
   std::map<std::string, std::vector<const ResultRow*>> bySetting;
   for (const ResultRow& r : rows) bySetting[setting(r)].push_back(&r);
@@ -135,17 +135,94 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows) {
                 : "all scenes of the sweep, not only the ridge (Enzo-like) scenario the claim names";
     out.push_back(c);
   }
+  // The row of `mode` on `scene` at `dt` (double, Δs 2 where the mode uses it, the scene's W,
+  // peak_opacity constant where it applies).
+  auto rowAt = [&](const std::string& scene, const std::string& mode, double dt) -> const ResultRow* {
+    for (const ResultRow& r : rows)
+      if (r.scene == scene && r.mode == mode && r.dt == dt && r.precision == "double" && !r.tfRes &&
+          (!r.ds || *r.ds == 2.0) && (!r.peakOpacity || *r.peakOpacity == "constant"))
+        return &r;
+    return nullptr;
+  };
+  auto statsOf = [&](const std::string& scene, const std::string& mode) -> const SegmentStats* {
+    for (const SegmentStats& st : segments)
+      if (st.scene == scene && st.mode == mode) return &st;
+    return nullptr;
+  };
+  {  // H6
+    ClaimResult c{"H6", "DDA is faster than chord and its peak recall is ≥ chord's (256², 512² TFs; recall = share of "
+                        "segments with ρ̄ ≥ 0.9 × the dense-chord supremum)", "", ""};
+    std::size_t pass = 0, n = 0;
+    for (const SegmentStats& dda : segments) {
+      if (dda.mode != "peak-dda") continue;
+      const SegmentStats* chordStats = statsOf(dda.scene, "peak-chord");
+      const ResultRow* tD = rowAt(dda.scene, "peak-dda", dda.dt);
+      const ResultRow* tC = rowAt(dda.scene, "peak-chord", dda.dt);
+      if (!chordStats || !tD || !tC || tC->timeMedian <= 0.0) continue;
+      ++n;
+      const double ratio = tD->timeMedian / tC->timeMedian;
+      const bool ok = ratio < 1.0 && dda.recall() >= chordStats->recall();
+      pass += ok;
+      c.measured += (c.measured.empty() ? "" : "; ") + dda.scene + " (W " + std::to_string(dda.tfRes) + ", Δt " +
+                    fmt(dda.dt) + "): recall dda " + fmt(dda.recall()) + " vs chord " + fmt(chordStats->recall()) +
+                    ", t dda/chord " + fmt(ratio);
+    }
+    c.verdict = n == 0 ? Verdict::kNotMeasurable : pass == n ? Verdict::kConfirmed : Verdict::kRefuted;
+    c.why = n == 0 ? "needs peak-dda and peak-chord rows and their per-segment statistics (segment_stats.json) on a "
+                     "texture TF"
+                   : "per-segment recall over a 16×16 ray grid against peak-chord at Δs = 0.25 texel (segment_stats.json); "
+                     "times from results.csv; every scene's own W, which the paper's 256²/512² condition may not match";
+    out.push_back(c);
+  }
+  {  // H12
+    ClaimResult c{"H12", "|E_dda − E_chord| / E_chord ≤ 0.1; slab false-peak rate > 0; t_wu > t_dda and E_wu ≥ 0.95 E_dda", "",
+                  ""};
+    std::size_t checks = 0, pass = 0;
+    std::vector<std::string> parts;
+    for (const SegmentStats& slab : segments) {
+      if (slab.mode != "peak-slab") continue;
+      ++checks;
+      pass += slab.falsePeaks > 0;
+      parts.push_back(slab.scene + ": slab false-peak rate " + fmt(slab.falseRate()));
+    }
+    std::vector<double> relErr, wuTime, wuErr;
+    for (const ResultRow& d : rows) {
+      if (d.mode != "peak-dda" || d.precision != "double" || d.tfRes || (d.peakOpacity && *d.peakOpacity != "constant"))
+        continue;
+      if (const ResultRow* ch = rowAt(d.scene, "peak-chord", d.dt); ch && ch->rmse > 0.0)
+        relErr.push_back(std::abs(d.rmse - ch->rmse) / ch->rmse);
+      if (const ResultRow* wu = rowAt(d.scene, "peak-wu", d.dt); wu && d.timeMedian > 0.0 && d.rmse > 0.0) {
+        wuTime.push_back(wu->timeMedian / d.timeMedian);
+        wuErr.push_back(wu->rmse / d.rmse);
+      }
+    }
+    auto sub = [&](const std::vector<double>& v, auto ok, const std::string& what) {
+      if (v.empty()) return;
+      ClaimResult t;
+      judge(t, v, ok, what);
+      ++checks;
+      pass += t.verdict == Verdict::kConfirmed;
+      parts.push_back(t.measured);
+    };
+    sub(relErr, [](double x) { return x <= 0.1; }, "|E_dda − E_chord| / E_chord");
+    sub(wuTime, [](double x) { return x > 1.0; }, "t_wu / t_dda");
+    sub(wuErr, [](double x) { return x >= 0.95; }, "E_wu / E_dda");
+    for (const std::string& p : parts) c.measured += (c.measured.empty() ? "" : "; ") + p;
+    c.verdict = checks == 0 ? Verdict::kNotMeasurable : pass == checks ? Verdict::kConfirmed : Verdict::kRefuted;
+    c.why = checks == 0 ? "needs peak-dda, peak-chord, peak-wu and peak-slab rows and segment statistics"
+                        : std::to_string(pass) + " of " + std::to_string(checks) +
+                              " sub-claims hold (false peaks: ρ̄ above the dense-chord supremum + 1e-6 per segment; errors "
+                              "are RMSE vs gt at equal Δt)";
+    out.push_back(c);
+  }
   const std::vector<std::tuple<const char*, const char*, const char*>> others{
       {"H4", "the recommended setting (1024², chord, Δt 2, Δs 2) is within 10% of the best of equal or lower cost",
        "needs the H4 grid Δt ∈ {0.5,1,2,4} × Δs ∈ {0.5,1,2,4,8} × W ∈ {256,512,1024} (the paper sweep)"},
-      {"H6", "DDA is faster than chord and its peak recall is ≥ chord's (256², 512² TFs)",
-       "peak recall per segment needs probe-level statistics, not image rows"},
       {"H7", "chord on an analytic TF is faster than texture + DDA at equal error", "needs paired analytic/texture scenes"},
       {"H8", "Fig. 5 frame ratios; peak-chord error at Δt 4 within 10% of Δt 1", "needs the ftle_pair figure frames"},
       {"H9", "t_sep / t_peak1d ≤ 1.1; differences where both channels cross 0.5", "needs a per-segment double-crossing mask"},
       {"H10", "Fig. 7 frame-time ratios", "needs the cosmo_pair figure frames"},
       {"H11", "splines less aliased on noisy data, chord better at equal time on smooth data", "needs noisy and smooth scenes"},
-      {"H12", "DDA ≈ chord; slab false peaks; Wu slower", "false-peak rate needs per-segment statistics"},
       {"H13", "Fig. 8 paired frame-rate drops", "needs the ct_phantom figure frames"},
       {"H15", "Fig. 9 time ratio and feature recall", "needs the combustion4 figure frames"},
       {"H16", "feature mask IoU between Δs and Δs/2 ≥ 0.95", "needs the images of both Δs (mask comparison)"},

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "eval/sweep/results_table.h"
+#include "eval/sweep/segment_stats.h"
 
 namespace peakcast::eval {
 
@@ -17,9 +18,11 @@ struct ClaimResult {
   Verdict verdict = Verdict::kNotMeasurable;
 };
 
-/// Evaluates every hypothesis of §16 that results.csv rows can decide (H1, H2, H3, H5, H14);
-/// the others are listed as not measurable from a sweep table, with what they need.
-std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows);
+/// Evaluates every hypothesis of §16 that results.csv rows can decide (H1, H2, H3, H5, H14),
+/// and, with per-segment statistics (segment_stats.h), H6 and H12; the others are listed as
+/// not measurable from a sweep, with what they need.
+std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows,
+                                        const std::vector<SegmentStats>& segments = {});
 std::string renderClaims(const std::vector<ClaimResult>& claims);
 
 }  // namespace peakcast::eval

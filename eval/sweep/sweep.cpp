@@ -17,6 +17,7 @@
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/mosaic.h"
 #include "eval/sweep/report.h"
+#include "eval/sweep/segment_stats.h"
 #include "eval/sweep/results_table.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
@@ -433,7 +434,36 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   Expected<std::vector<ResultRow>> rows = readResults(csvPath);
   if (!rows) return rows.status();
   if (Status s = writeMosaics(outDir, *rows); !s) return s;
-  if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(), renderClaims(evaluateClaims(*rows)));
+  // §16 H6, H12: per-segment peak statistics at each scene's own Δt, when the spec has
+  // peak-chord and a scanline mode (segment_stats.h).
+  std::vector<SegmentStats> segStats;
+  Json segJson = Json::array();
+  const bool hasChord = std::count(spec.modes.begin(), spec.modes.end(), "peak-chord") > 0;
+  for (std::size_t si = 0; hasChord && si < spec.scenes.size(); ++si) {
+    SweepConfig like;
+    like.scene = spec.scenes[si];
+    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    if (!loaded) continue;  // already reported with the rows
+    loaded->scene.render.threads = spec.threads;
+    for (const char* mode : {"peak-chord", "peak-dda", "peak-wu", "peak-slab"}) {
+      if (std::count(spec.modes.begin(), spec.modes.end(), mode) == 0) continue;
+      if (options.progress) {
+        progress.what = std::string("segment statistics: ") + spec.sceneNames[si] + " " + mode;
+        options.progress(progress);
+      }
+      const SegmentStatsOptions so;
+      Expected<SegmentStats> st =
+          segmentPeakStats(loaded->scene, spec.sceneNames[si], mode, loaded->scene.render.dt,
+                           modeUsesDs(mode) ? std::optional<double>(2.0) : std::nullopt, so);
+      if (!st) continue;  // the mode cannot render this scene (listed in not_applicable.json)
+      segJson.push_back(segmentStatsJson(*st, so));
+      segStats.push_back(*st);
+    }
+  }
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "segment_stats.json").string(), segJson.dump(2) + "\n"); !s)
+    return s;
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(),
+                                     renderClaims(evaluateClaims(*rows, segStats)));
       !s)
     return s;
   std::vector<Json> records;

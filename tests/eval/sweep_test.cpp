@@ -8,9 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include "eval/sweep/claims.h"
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/report.h"
 #include "eval/sweep/results_table.h"
+#include "eval/sweep/segment_stats.h"
 #include "eval/sweep/sweep.h"
 #include "test_util.h"
 
@@ -252,6 +254,69 @@ TEST(Sweep, CliRunsAndRefusesABadSpec) {
   const test::CliResult bad = test::runCli("sweep " + dir.file("bad.json") + " -o " + dir.file("out2"));
   EXPECT_EQ(bad.exitCode, 2) << bad.output;
   EXPECT_NE(bad.output.find("modes"), std::string::npos) << bad.output;
+}
+
+// Per-segment statistics (H6, H12) on the conformance scene with a 64² nearest texture: the
+// dense reference against itself recalls everything with no false peak; per segment
+// ρ̄_dda ≤ ρ̄_slab ≤ ρ̄_wu (README "peak-dda"), so the recalls are ordered the same way.
+TEST(SegmentStats, DenseReferenceAndScanlineOrdering) {
+  Expected<io::LoadedScene> l =
+      io::loadScene(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/peak_dda_2d_nearest.json");
+  ASSERT_TRUE(l) << l.status().message();
+  SegmentStatsOptions o;
+  o.raysPerAxis = 8;
+  const double dt = l->scene.render.dt;
+  Expected<SegmentStats> self = segmentPeakStats(l->scene, "s", "peak-chord", dt, o.denseDs, o);
+  ASSERT_TRUE(self) << self.status().message();
+  EXPECT_GT(self->featureSegments, 50u);
+  EXPECT_EQ(self->recalled, self->featureSegments);
+  EXPECT_EQ(self->falsePeaks, 0u);
+  Expected<SegmentStats> dda = segmentPeakStats(l->scene, "s", "peak-dda", dt, std::nullopt, o);
+  Expected<SegmentStats> slab = segmentPeakStats(l->scene, "s", "peak-slab", dt, std::nullopt, o);
+  Expected<SegmentStats> wu = segmentPeakStats(l->scene, "s", "peak-wu", dt, std::nullopt, o);
+  Expected<SegmentStats> chord = segmentPeakStats(l->scene, "s", "peak-chord", dt, 4.0, o);
+  ASSERT_TRUE(dda && slab && wu && chord);
+  EXPECT_EQ(dda->featureSegments, self->featureSegments);
+  EXPECT_LE(dda->recalled, slab->recalled);
+  EXPECT_LE(slab->recalled, wu->recalled);
+  EXPECT_LE(dda->falsePeaks, slab->falsePeaks);
+  EXPECT_LE(chord->recall(), 1.0);
+  EXPECT_EQ(chord->tfRes, 64);
+  // A mode the scene cannot render is an error, not a statistic.
+  EXPECT_FALSE(segmentPeakStats(l->scene, "s", "peak1d", dt, std::nullopt, o));
+}
+
+// H6 and H12 from constructed statistics and rows.
+TEST(Claims, H6AndH12FollowSegmentStatistics) {
+  std::vector<ResultRow> rows{row("peak-chord", 2.0, 0.02, 1.0), row("peak-dda", 2.0, 0.021, 0.8),
+                              row("peak-wu", 2.0, 0.021, 1.1), row("peak-slab", 2.0, 0.03, 0.9)};
+  auto st = [](const std::string& mode, std::size_t recalled, std::size_t falsePeaks) {
+    SegmentStats s;
+    s.scene = "s";
+    s.mode = mode;
+    s.dt = 2.0;
+    s.segments = 200;
+    s.featureSegments = 100;
+    s.recalled = recalled;
+    s.falsePeaks = falsePeaks;
+    return s;
+  };
+  std::vector<SegmentStats> seg{st("peak-chord", 90, 0), st("peak-dda", 95, 0), st("peak-slab", 97, 4)};
+  auto byId = [](const std::vector<ClaimResult>& c, const std::string& id) {
+    for (const ClaimResult& x : c)
+      if (x.id == id) return x;
+    return ClaimResult{};
+  };
+  std::vector<ClaimResult> c = evaluateClaims(rows, seg);
+  EXPECT_EQ(byId(c, "H6").verdict, Verdict::kConfirmed) << byId(c, "H6").measured;
+  EXPECT_NE(byId(c, "H6").measured.find("recall dda 0.95 vs chord 0.9"), std::string::npos) << byId(c, "H6").measured;
+  EXPECT_EQ(byId(c, "H12").verdict, Verdict::kConfirmed) << byId(c, "H12").measured;
+  seg[1].recalled = 80;  // DDA misses more peaks than chord
+  seg[2].falsePeaks = 0;  // and slab finds no false peak
+  c = evaluateClaims(rows, seg);
+  EXPECT_EQ(byId(c, "H6").verdict, Verdict::kRefuted);
+  EXPECT_EQ(byId(c, "H12").verdict, Verdict::kRefuted);
+  EXPECT_EQ(byId(evaluateClaims(rows), "H6").verdict, Verdict::kNotMeasurable);
 }
 
 }  // namespace
