@@ -1,0 +1,142 @@
+// march/<mode>/<lane>: the march loop (marchRay, compositing included) over a fixed set of
+// precomputed primary rays, one thread. roofline/trilinear-gather/<lane> and
+// roofline/postclass/<lane>: the same rays, volume and Δt — the first does only the anchored
+// sample positions b_1..b_n of each ray (the breakpoints postclass' `back` tag samples) and a
+// trilinear gather at each, the second runs postclass' march on them. Items = TF samples;
+// for the roofline one gather is one sample, so the two item counts are equal and the ratio
+// of their items/s is postclass' fraction of the roofline.
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "bench_common.h"
+#include "render/march.h"
+
+namespace peakcast::bench {
+
+namespace {
+
+constexpr int kMarchRayStride = 4;     // 32×32 rays of the 128² camera
+constexpr int kRooflineRayStride = 2;  // 64×64 rays of the 128² camera
+
+/// Runs ModeT's march over `rays` once per iteration; items = samples.
+template <class ModeT, class L>
+void marchRays(benchmark::State& state, const Scene& scene, const std::vector<BenchRay>& rays) {
+  const TextureTf* tf = std::get_if<TextureTf>(&scene.tf);
+  if (!tf) return state.SkipWithError("the bench scene's TF is not a texture");
+  const auto& tables = cachedTables<ModeT>(scene, *tf);
+  if (!tables) return state.SkipWithError(tables.status().message().c_str());
+  const MarchSetup setup(scene);
+
+  using Tf = TextureTf;
+  const RenderOptions& opt = scene.render;
+  const Vec3<L> background = Vec3<L>::from(opt.background);
+  std::uint64_t samples = 0, segments = 0;
+  L sink = L(0);
+  for (auto _ : state) {
+    for (const BenchRay& ray : rays) {
+      RayContext<L, Tf> ctx{setup.sampler, *tf, setup.shader, Vec3<L>::from(ray.origin), Vec3<L>::from(ray.dir),
+                            L(setup.dtRef), opt, setup.law, L(ray.texScale)};
+      const PixelResult<L> px = marchRay<ModeT, L, Tf>(ctx, *tables, ray.tIn, ray.tOut, opt.dt, background);
+      samples += px.samples;
+      segments += px.segments;
+      sink += px.alpha + px.rgb.x;
+    }
+    benchmark::DoNotOptimize(sink);
+  }
+  state.SetItemsProcessed(std::int64_t(samples));
+  state.counters["segments"] = benchmark::Counter(double(segments), benchmark::Counter::kIsRate);
+  state.counters["rays"] = double(rays.size());
+  state.counters["samples_per_ray"] =
+      state.iterations() ? double(samples) / double(state.iterations()) / double(rays.size()) : 0.0;
+}
+
+template <class ModeT, class L>
+void marchBenchmark(benchmark::State& state, std::string_view mode) {
+  std::string error;
+  const Scene* scene = benchScene(sceneForMode(mode), mode, &error);
+  if (!scene) return state.SkipWithError(error.c_str());
+  static const std::vector<BenchRay> rays = benchRays(*scene, kMarchRayStride);  // one scene per ModeT
+  marchRays<ModeT, L>(state, *scene, rays);
+}
+
+const std::vector<BenchRay>* rooflineRays(std::string* error) {
+  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", error);
+  if (!scene) return nullptr;
+  static const std::vector<BenchRay> rays = benchRays(*scene, kRooflineRayStride);
+  return &rays;
+}
+
+template <class L>
+void rooflinePostclass(benchmark::State& state) {
+  std::string error;
+  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error);
+  const std::vector<BenchRay>* rays = scene ? rooflineRays(&error) : nullptr;
+  if (!rays) return state.SkipWithError(error.c_str());
+  marchRays<Postclass, L>(state, *scene, *rays);
+}
+
+/// The roofline: per ray the breakpoints b_1..b_n exactly as marchRay forms them (t_k = k·Δt
+/// rounded once to L, then t_out), p = o + t·d in L, and one trilinear gather of the raw
+/// channel (TrilinearCell, the renderer's own) at each; the values are summed so nothing is
+/// optimised away. No TF, no opacity, no compositing, no early termination.
+template <class L>
+void rooflineGather(benchmark::State& state) {
+  std::string error;
+  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error);
+  const std::vector<BenchRay>* rays = scene ? rooflineRays(&error) : nullptr;
+  if (!rays) return state.SkipWithError(error.c_str());
+  const Volume& vol = *scene->volume;
+  const GridView grid(vol);
+  const float* data = vol.channels.at(0).data.data();
+  const double dt = scene->render.dt;
+  std::uint64_t samples = 0;
+  L sink = L(0);
+  for (auto _ : state) {
+    for (const BenchRay& ray : *rays) {
+      const Vec3<L> o = Vec3<L>::from(ray.origin), d = Vec3<L>::from(ray.dir);
+      std::int64_t kFirst, kLast;
+      latticeRange(ray.tIn, ray.tOut, dt, kFirst, kLast);
+      const std::int64_t n = kLast >= kFirst ? kLast - kFirst + 2 : 1;
+      L acc = L(0);
+      for (std::int64_t i = 1; i <= n; ++i) {
+        const L t = i == n ? L(ray.tOut) : L(double(kFirst + i - 1) * dt);
+        acc += TrilinearCell<L>(grid, o + d * t).eval(grid, data);
+      }
+      sink += acc;
+      samples += std::uint64_t(n);
+    }
+    benchmark::DoNotOptimize(sink);
+  }
+  state.SetItemsProcessed(std::int64_t(samples));
+  state.counters["rays"] = double(rays->size());
+  state.counters["samples_per_ray"] =
+      state.iterations() ? double(samples) / double(state.iterations()) / double(rays->size()) : 0.0;
+}
+
+}  // namespace
+
+void registerMarchBenchmarks() {
+  forEachDvrMode([](auto mode, std::string_view name) {
+    using ModeT = decltype(mode);
+    forEachLane(Lanes{}, [&]<class L>() {
+      benchmark::RegisterBenchmark(benchName({"march", name, LaneTraits<L>::kName}).c_str(),
+                                   [name](benchmark::State& st) { marchBenchmark<ModeT, L>(st, name); })
+          ->Unit(benchmark::kMillisecond);
+    });
+  });
+}
+
+void registerRooflineBenchmarks() {
+  forEachLane(Lanes{}, []<class L>() {
+    benchmark::RegisterBenchmark(benchName({"roofline", "trilinear-gather", LaneTraits<L>::kName}).c_str(),
+                                 [](benchmark::State& st) { rooflineGather<L>(st); })
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(benchName({"roofline", "postclass", LaneTraits<L>::kName}).c_str(),
+                                 [](benchmark::State& st) { rooflinePostclass<L>(st); })
+        ->Unit(benchmark::kMillisecond);
+  });
+}
+
+}  // namespace peakcast::bench
