@@ -16,12 +16,7 @@
 
 #include "core/lanes.h"
 #include "core/opacity.h"
-// dispatchMode's switch has no case for kIsosurfaceMesh (not a DVR mode; forEachDvrMode never
-// passes it), which -Wswitch reports at every instantiation; silenced for this include only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wswitch"
 #include "integrators/registry.h"
-#pragma GCC diagnostic pop
 #include "io/scene_io.h"
 #include "peakcast/modes.h"
 #include "peakcast/scene.h"

@@ -48,8 +48,6 @@ Json toleranceJson(const ConformanceTolerance& t) {
   return {{"threshold", t.threshold}, {"max_fraction_above", t.maxFractionAbove}, {"max_rmse", t.maxRmse}};
 }
 
-Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(); }
-
 std::string num(double v, int precision = 3) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
@@ -229,8 +227,8 @@ Json conformanceReportJson(const ConformanceSuite& suite, const std::string& tes
     if (!o.reason.empty()) j["reason"] = o.reason;
     if (o.metrics) {
       const ImageMetrics& m = *o.metrics;
-      j["metrics"] = {{"max_abs", finiteOrNull(m.maxAbs)}, {"mean_abs", finiteOrNull(m.meanAbs)},
-                      {"rmse", finiteOrNull(m.rmse)},       {"psnr", finiteOrNull(m.psnr)},
+      j["metrics"] = {{"max_abs", io::finiteOrNull(m.maxAbs)}, {"mean_abs", io::finiteOrNull(m.meanAbs)},
+                      {"rmse", io::finiteOrNull(m.rmse)},       {"psnr", io::finiteOrNull(m.psnr)},
                       {"ssim", m.ssim},                     {"pixels_above", m.pixelsAbove},
                       {"fraction_above", m.fracAbove},      {"non_finite", m.nonFinite},
                       {"worst_pixel", {int(m.worstPixel % std::size_t(m.width)), int(m.worstPixel / std::size_t(m.width))}}};

@@ -52,7 +52,7 @@ Json GroundTruth::record() const {
   Json levelsJson = Json::array();
   for (const GtLevel& l : levels)
     levelsJson.push_back({{"dt", l.dt},
-                          {"max_abs_diff_to_previous", std::isfinite(l.diffToPrevious) ? Json(l.diffToPrevious) : Json()},
+                          {"max_abs_diff_to_previous", io::finiteOrNull(l.diffToPrevious)},
                           {"seconds", l.seconds}});
   return Json{{"key", key},
               {"method", "postclass, tag_rule mid, double, ert 0, dt halved until two consecutive max-abs "

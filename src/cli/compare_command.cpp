@@ -26,8 +26,7 @@ namespace {
 
 constexpr const char* kChannelNames[4] = {"R", "G", "B", "A"};
 
-/// JSON has no infinity or NaN: such values are written as null.
-Json number(double v) { return std::isfinite(v) ? Json(v) : Json(); }
+using io::finiteOrNull;
 
 std::string pixelText(std::size_t index, int width) {
   if (width <= 0) return "-";
@@ -164,14 +163,14 @@ int runCompare(const CompareArgs& args) {
   j["test"] = args.test;
   j["reference"] = args.reference;
   j["size"] = {m.width, m.height};
-  j["metrics"] = {{"max_abs", number(m.maxAbs)},
+  j["metrics"] = {{"max_abs", finiteOrNull(m.maxAbs)},
                   {"max_abs_pixel", {m.width ? m.worstPixel % std::size_t(m.width) : 0,
                                      m.width ? m.worstPixel / std::size_t(m.width) : 0}},
                   {"max_abs_channel", kChannelNames[m.worstChannel]},
-                  {"mean_abs", number(m.meanAbs)},
-                  {"rmse", number(m.rmse)},
-                  {"psnr", number(m.psnr)},
-                  {"ssim", number(m.ssim)},
+                  {"mean_abs", finiteOrNull(m.meanAbs)},
+                  {"rmse", finiteOrNull(m.rmse)},
+                  {"psnr", finiteOrNull(m.psnr)},
+                  {"ssim", finiteOrNull(m.ssim)},
                   {"pixels", std::size_t(m.width) * std::size_t(m.height)},
                   {"pixels_above", m.pixelsAbove},
                   {"frac_above", m.fracAbove},

@@ -57,6 +57,8 @@ decltype(auto) dispatchMode(Mode mode, F&& f) {
       return std::forward<F>(f)(PeakWu{});
     case Mode::kPeakSlab:
       return std::forward<F>(f)(PeakSlab{});
+    case Mode::kIsosurfaceMesh:
+      break;  // the oracle, not a segment integrator: callers check isDvrMode() first
   }
   return std::forward<F>(f)(Postclass{});
 }

@@ -3,6 +3,7 @@
 // and every value used — given or defaulted — is recorded into a resolved copy.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <set>
 #include <string>
@@ -69,6 +70,9 @@ class JsonObject {
   Json* resolved_;
   std::set<std::string> used_;
 };
+
+/// JSON has no infinity or NaN: a non-finite number is written as null.
+inline Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(); }
 
 /// "file: message" as InputError.
 [[noreturn]] void throwInput(const std::string& message);

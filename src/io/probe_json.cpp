@@ -8,9 +8,6 @@ namespace peakcast::io {
 
 namespace {
 
-/// JSON has no infinity: a depth of +∞ (nothing contributed) is written as null.
-Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(); }
-
 Json vec(const std::vector<double>& v) { return Json(v); }
 
 Json segmentJson(const ProbeSegment& s) {

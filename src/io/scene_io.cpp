@@ -884,7 +884,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       iso["axis"] = t->axis >= 0 ? Json(t->axis) : Json();
       iso["value"] = t->value;
       iso["value_source"] = isoValueSourceName(t->source);
-      iso["u"] = std::isfinite(t->u) ? Json(t->u) : Json();
+      iso["u"] = finiteOrNull(t->u);
       iso["color"] = {t->color.x, t->color.y, t->color.z};
       iso["color_source"] = t->colorSource;
     }
