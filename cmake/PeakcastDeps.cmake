@@ -23,12 +23,18 @@ if(PEAKCAST_BUILD_BENCH)
   peakcast_require(benchmark libbenchmark-dev)
 endif()
 
-# OSMesa is optional until the GLSL path lands (gpu/).
+# The GLSL path (gpu/) is optional: it needs the GL and EGL headers to build and opens
+# libOSMesa / libEGL at run time. Built when the headers and at least one library are found.
 find_library(PEAKCAST_OSMESA_LIB OSMesa)
-if(PEAKCAST_OSMESA_LIB)
-  message(STATUS "peakcast: OSMesa found at ${PEAKCAST_OSMESA_LIB} (GLSL path: not built yet)")
+find_library(PEAKCAST_EGL_LIB EGL)
+find_path(PEAKCAST_GLCOREARB_DIR GL/glcorearb.h)
+find_path(PEAKCAST_EGL_INCLUDE_DIR EGL/egl.h)
+set(PEAKCAST_GPU OFF)
+if(PEAKCAST_GLCOREARB_DIR AND PEAKCAST_EGL_INCLUDE_DIR AND (PEAKCAST_OSMESA_LIB OR PEAKCAST_EGL_LIB))
+  set(PEAKCAST_GPU ON)
+  message(STATUS "peakcast: GLSL path on (OSMesa: ${PEAKCAST_OSMESA_LIB}; EGL: ${PEAKCAST_EGL_LIB})")
 else()
-  message(STATUS "peakcast: OSMesa not found (optional; apt-get install libosmesa6-dev)")
+  message(STATUS "peakcast: GLSL path off (apt-get install libosmesa6-dev libegl-dev libgl-dev)")
 endif()
 
 # Debian's OpenImageIO config lists /usr/include/opencv4 among its include directories

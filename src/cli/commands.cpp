@@ -18,6 +18,9 @@
 #include "io/scene_io.h"
 #include "io/volume_io.h"
 #include "peakcast/renderer.h"
+#ifdef PEAKCAST_HAVE_GPU
+#include "gpu/host/gpu_renderer.h"
+#endif
 
 namespace peakcast::cli {
 
@@ -155,7 +158,32 @@ int runRender(const RenderArgs& args) {
     if (!f) return fail(f.status());
     oracleFilm = std::move(f.value());
   }
-  Expected<Film> film = oracleMode ? oracle::renderIsosurface(scene, &oracleStats) : peakcast::render(scene, &stats);
+  const bool gpu = args.backend == "gpu";
+  if (args.backend != "cpu" && !gpu) return badInput("--backend " + args.backend + ": must be cpu or gpu");
+  if (gpu && (oracleMode || args.compareOracle))
+    return badInput("--backend gpu: the isosurface-mesh oracle runs on the CPU only (use --backend cpu)");
+  Json gpuRecord;
+  auto renderScene = [&]() -> Expected<Film> {
+    if (oracleMode) return oracle::renderIsosurface(scene, &oracleStats);
+    if (!gpu) return peakcast::render(scene, &stats);
+#ifdef PEAKCAST_HAVE_GPU
+    gpu::GpuOptions options;
+    if (!gpu::parseGlPlatform(args.glPlatform, options.context.platform))
+      return Status::badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
+    gpu::GpuInfo info;
+    Expected<Film> f = gpu::renderGpu(scene, options, &stats, &info);
+    if (f)
+      gpuRecord = {{"platform", info.platform}, {"renderer", info.renderer}, {"version", info.version},
+                   {"vendor", info.vendor}, {"glsl_version", info.glsl}, {"precision", "float"},
+                   {"exact_trilinear", info.exactTrilinear}, {"context_seconds", info.contextSeconds},
+                   {"compile_seconds", info.compileSeconds}, {"upload_seconds", info.uploadSeconds}};
+    return f;
+#else
+    return Status::failure("--backend gpu: this peakcast was built without the GLSL path "
+                           "(configure with libosmesa6-dev or libegl-dev installed)");
+#endif
+  };
+  Expected<Film> film = renderScene();
   if (!film) return fail(film.status());
   if (stats.tfSampleCapHits > 0)
     std::cerr << "peakcast: warning: " << stats.tfSampleCapHits << " segments on " << stats.raysCapped
@@ -173,6 +201,8 @@ int runRender(const RenderArgs& args) {
   record["scene_file"] = scene.sourcePath;
   record["scene_hash"] = loaded->hash;
   record["scene"] = loaded->resolved;
+  record["backend"] = gpu ? "gpu" : "cpu";
+  if (gpu) record["gpu"] = gpuRecord;
   record["stats"] = oracleMode ? Json{{"rays", oracleStats.rays}, {"rays_hit", oracleStats.raysHit},
                                       {"triangles", oracleStats.triangles}, {"threads", oracleStats.threads}}
                               : statsJson(stats);
@@ -198,7 +228,9 @@ int runRender(const RenderArgs& args) {
                                           {"version", PEAKCAST_VERSION},
                                           {"mode", std::string(modeName(scene.render.mode))},
                                           {"stats", record["stats"].dump()},
-                                          {"timings", record["timings"].dump()}};
+                                          {"timings", record["timings"].dump()},
+                                          {"backend", record["backend"].get<std::string>()}};
+  if (gpu) meta["gpu"] = gpuRecord.dump();
   io::AtomicOutputs outputs;
   if (Status s = io::writeExr(*film, outputs.add(out), meta); !s) return fail(s);
   if (!png.empty())
@@ -236,8 +268,12 @@ int runRender(const RenderArgs& args) {
       return 0;
     }
     if (oracleFilm) printDepthComparison(std::cout, scene, compareDepth(*film, *oracleFilm), film->width);
-    std::cout << std::setprecision(4) << "time: " << stats.wallSeconds << " s (" << stats.threads
-              << " threads, " << precisionName(scene.render.precision) << ", mode "
+    if (gpu)
+      std::cout << "gpu: " << gpuRecord.value("renderer", std::string()) << " (" << gpuRecord.value("version", std::string())
+                << ", " << gpuRecord.value("platform", std::string()) << ")\n";
+    std::cout << std::setprecision(4) << "time: " << stats.wallSeconds << " s ("
+              << (gpu ? std::string("GLSL") : std::to_string(stats.threads) + " threads") << ", "
+              << (gpu ? "float" : precisionName(scene.render.precision)) << ", mode "
               << modeName(scene.render.mode) << ", dt " << scene.render.dt << ")\n";
     std::cout << "samples: " << stats.samples << " (" << std::setprecision(4) << stats.samplesPerSecond / 1e6
               << " M samples/s)\n";

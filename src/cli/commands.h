@@ -31,6 +31,10 @@ struct RenderArgs {
   /// Also render the isosurface-mesh oracle and compare the depth AOVs (cli/oracle_report.h).
   bool compareOracle = false;
   std::optional<double> oracleValue;  ///< render.isosurface.value for the oracle, channel units
+  /// `cpu` (the reference renderer) or `gpu` (the GLSL path, gpu/README.md; always float).
+  std::string backend = "cpu";
+  /// GL context of `--backend gpu`: auto, osmesa, egl-device, egl-surfaceless.
+  std::string glPlatform = "auto";
 };
 
 int runRender(const RenderArgs& args);

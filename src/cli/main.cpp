@@ -49,6 +49,14 @@ int main(int argc, char** argv) {
   r->add_flag("--compare-oracle", render.compareOracle,
               "Also render the isosurface-mesh oracle with the same camera; report the depth error of the scene's mode "
               "against it (stdout, OUT.json depth_comparison) and write its image to OUT_oracle.exr");
+  r->add_option("--backend", render.backend,
+                "cpu (the reference renderer, default) or gpu (the GLSL compute-shader path, always float; modes that "
+                "are not on the GPU yet are refused with exit 2)")
+      ->check(CLI::IsMember({"cpu", "gpu"}));
+  r->add_option("--gl-platform", render.glPlatform,
+                "GL context of --backend gpu: auto (an EGL GPU device, else OSMesa, else EGL surfaceless; default), "
+                "osmesa, egl-device or egl-surfaceless")
+      ->check(CLI::IsMember({"auto", "osmesa", "egl-device", "egl-surfaceless"}));
   r->add_option("--oracle-value", render.oracleValue,
                 "Iso value of the oracle, channel units (default: render.isosurface.value, else the Dirac-like TF's)");
 

@@ -1,0 +1,32 @@
+# peakcast_gpu: the GLSL ray caster (compute shaders) and its host. Needs only headers at
+# build time (GL/glcorearb.h, EGL/egl.h); libOSMesa and libEGL are opened at run time, so
+# the binary runs, and explains, on machines without them. Built when the headers and at
+# least one of the libraries are found (cmake/PeakcastDeps.cmake sets PEAKCAST_GPU).
+set(PEAKCAST_GPU_SHADERS
+  ${CMAKE_CURRENT_SOURCE_DIR}/shared/pc_shared.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raycast.comp.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/sampling.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/tf.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shading.glsl
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/modes.glsl)
+set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/shaders_embedded.cpp)
+string(REPLACE ";" "|" _files "${PEAKCAST_GPU_SHADERS}")
+add_custom_command(OUTPUT ${_embedded}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${_embedded} -DFILES=${_files}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  VERBATIM
+  DEPENDS ${PEAKCAST_GPU_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding the GLSL shaders")
+
+add_library(peakcast_gpu STATIC
+  host/gl_context.cpp
+  host/shader_program.cpp
+  host/tf_codegen.cpp
+  host/gpu_renderer.cpp
+  ${_embedded})
+target_include_directories(peakcast_gpu PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(peakcast_gpu PUBLIC PEAKCAST_HAVE_GPU=1)
+
+# `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU).
+target_link_libraries(peakcast PRIVATE peakcast_gpu)

@@ -1,0 +1,555 @@
+#include "gpu/host/gpu_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <variant>
+
+#include "gpu/host/pc_layout.h"
+#include "gpu/host/shader_program.h"
+#include "gpu/host/tf_codegen.h"
+#include "integrators/preclass.h"
+#include "integrators/preint.h"
+#include "volume/analytic.h"
+
+namespace peakcast::gpu {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// ALGORITHMS.md §14.1 (as the CPU renderer): a ray with more than 2^31 segments is refused.
+constexpr double kMaxSegmentsPerRay = 2147483648.0;
+
+int pcMode(Mode m, const RenderOptions& o) {
+  switch (m) {
+    case Mode::kPostclass: return PC_MODE_POSTCLASS;
+    case Mode::kPreclass: return PC_MODE_PRECLASS;
+    // preint `exact` is chord-integrate's computation with M = 1 (I3), as on the CPU.
+    case Mode::kPreint: return o.preint.variant == PreintVariant::kExact ? PC_MODE_CHORD_INTEGRATE : PC_MODE_PREINT;
+    case Mode::kChordIntegrate: return PC_MODE_CHORD_INTEGRATE;
+    case Mode::kPeakChord: return PC_MODE_PEAK_CHORD;
+    case Mode::kPeakSpline: return PC_MODE_PEAK_SPLINE;
+    default: return -1;
+  }
+}
+
+int pcLaw(OpacityLawKind k) {
+  switch (k) {
+    case OpacityLawKind::kNative: return PC_LAW_NATIVE;
+    case OpacityLawKind::kVtk: return PC_LAW_VTK;
+    case OpacityLawKind::kOspray: return PC_LAW_OSPRAY;
+    case OpacityLawKind::kVoreen: return PC_LAW_VOREEN;
+    case OpacityLawKind::kInviwo: return PC_LAW_INVIWO;
+  }
+  return PC_LAW_NATIVE;
+}
+
+int pcCorrection(OpacityCorrection c) {
+  switch (c) {
+    case OpacityCorrection::kExact: return PC_CORR_EXACT;
+    case OpacityCorrection::kPow: return PC_CORR_POW;
+    case OpacityCorrection::kNone: return PC_CORR_NONE;
+  }
+  return PC_CORR_EXACT;
+}
+
+dvec4 d4(const glm::dvec3& v) { return dvec4(v.x, v.y, v.z, 0.0); }
+vec4 f4(const glm::dvec3& v) { return vec4(float(v.x), float(v.y), float(v.z), 0.0f); }
+float invRangeOf(double lo, double hi) { return float(hi > lo ? 1.0 / (hi - lo) : 0.0); }
+
+/// Owns GL objects of one render; deletes them on scope exit.
+struct GlObjects {
+  const GlApi& gl;
+  std::vector<GLuint> textures, buffers;
+  explicit GlObjects(const GlApi& g) : gl(g) {}
+  ~GlObjects() {
+    if (!textures.empty()) gl.DeleteTextures(GLsizei(textures.size()), textures.data());
+    if (!buffers.empty()) gl.DeleteBuffers(GLsizei(buffers.size()), buffers.data());
+  }
+  GLuint texture(GLenum unit, GLenum target) {
+    GLuint t = 0;
+    gl.GenTextures(1, &t);
+    textures.push_back(t);
+    gl.ActiveTexture(GL_TEXTURE0 + unit);
+    gl.BindTexture(target, t);
+    return t;
+  }
+  GLuint buffer(GLuint binding, const void* data, std::size_t bytes, GLenum usage) {
+    GLuint b = 0;
+    gl.GenBuffers(1, &b);
+    buffers.push_back(b);
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, b);
+    gl.BufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(bytes), data, usage);
+    gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, binding, b);
+    return b;
+  }
+};
+
+/// Filtering and clamp-to-edge of the bound texture (§1.2/§1.3 conventions, gpu/README.md).
+void setSampling(const GlApi& gl, GLenum target, bool linear) {
+  const GLint f = linear ? GL_LINEAR : GL_NEAREST;
+  gl.TexParameteri(target, GL_TEXTURE_MIN_FILTER, f);
+  gl.TexParameteri(target, GL_TEXTURE_MAG_FILTER, f);
+  gl.TexParameteri(target, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(target, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(target, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(target, GL_TEXTURE_BASE_LEVEL, 0);
+  gl.TexParameteri(target, GL_TEXTURE_MAX_LEVEL, 0);
+}
+
+Status glStatus(const GlApi& gl, const std::string& what) {
+  const GLenum e = gl.GetError();
+  if (e == GL_NO_ERROR) return Status::ok();
+  std::ostringstream s;
+  s << "OpenGL error 0x" << std::hex << e << std::dec << " while " << what;
+  return Status::failure(s.str());
+}
+
+/// Shader::Shader's choice of normal rule and channels (src/render/shading.h), as indices.
+struct ShadeSetup {
+  int rule = PC_NORMAL_CHANNEL;
+  struct Ch {
+    int channel;
+    double lo, hi, delta;
+  };
+  std::vector<Ch> channels;
+};
+
+ShadeSetup shadeSetup(const Scene& scene) {
+  ShadeSetup s;
+  const ShadingOptions& o = scene.render.shading;
+  if (!o.enabled) return s;
+  const Volume& v = *scene.volume;
+  const TfSpace& space = scene.tfSpace;
+  if (o.normal == ShadingNormal::kTfGradient) {
+    s.rule = PC_NORMAL_TF_GRADIENT;
+    return s;
+  }
+  if (o.normal == ShadingNormal::kAverage) {
+    s.rule = PC_NORMAL_AVERAGE;
+    for (const TfAxis& a : space.axes) s.channels.push_back({a.channelIndex, a.valueLo(), a.valueHi(), 0.0});
+    return s;
+  }
+  if (!o.gradientChannel.empty() || space.dims() == 1) {
+    const int idx = o.gradientChannel.empty() ? space.axes[0].channelIndex : v.findChannel(o.gradientChannel);
+    double lo = v.channels[std::size_t(idx)].lo, hi = v.channels[std::size_t(idx)].hi;
+    for (const TfAxis& a : space.axes)
+      if (a.channelIndex == idx) lo = a.valueLo(), hi = a.valueHi();
+    s.channels.push_back({idx, lo, hi, 0.0});
+    return s;
+  }
+  s.rule = PC_NORMAL_SELECT;
+  for (int m = 0; m < space.dims(); ++m) {
+    const TfAxis& a = space.axes[std::size_t(m)];
+    s.channels.push_back({a.channelIndex, a.valueLo(), a.valueHi(), 1.0 / tfAxisResolution(scene.tf, m)});
+  }
+  return s;
+}
+
+/// The scene's reconstruction as GLSL with constant slots (so each texture() has one sampler
+/// and only the fields present are compiled): pcChannelValue over the slots, pcPoint over the
+/// axes (TfSpaceSampler::eval).
+std::string sceneCode(const PcParams& P, int M, int slots) {
+  std::ostringstream c;
+  c << "// Generated for this scene's channels and TF-space axes (gpu/host/gpu_renderer.cpp).\n";
+  c << "float pcChannelValue(int slot, vec3 p) {\n";
+  for (int s = 0; s < slots; ++s) {
+    c << "  if (slot == " << s << ") return ";
+    switch (P.channels[s].info.x) {
+      case PC_FIELD_GRID: c << "pcGridValue(" << s << ", uChannel[" << s << "], p)"; break;
+      case PC_FIELD_MARSCHNER_LOBB: c << "pcMarschnerLobb(" << s << ", p)"; break;
+      case PC_FIELD_RAMP: c << "pcRamp(" << s << ", p)"; break;
+      default: c << "pcSphere(" << s << ", p)"; break;
+    }
+    c << ";\n";
+  }
+  c << "  return 0.0f;\n}\n\n";
+  c << "vec4 pcPoint(vec3 p) {\n  vec4 u = vec4(0.0f);\n  float g = 0.0f;\n";
+  for (int m = 0; m < M; ++m) {
+    const ivec4 info = P.axes[m].info;
+    const std::string norm = "P.axes[" + std::to_string(m) + "].norm";
+    if (info.y == PC_AXIS_CHANNEL) {
+      c << "  u[" << m << "] = pcNormalise(" << norm << ".x, " << norm << ".y, pcChannelValue(" << info.x << ", p));\n";
+      continue;
+    }
+    if (info.z == 0) c << "  g = pcGradientMagnitudePerVoxel(" << info.x << ", " << norm << ".z, p);\n";
+    c << "  u[" << m << "] = " << (info.y == PC_AXIS_INVERSE_GRADIENT ? "1.0f - " : "") << "pcNormalise(" << norm
+      << ".x, " << norm << ".y, g);\n";
+  }
+  c << "  return u;\n}\n\n";
+  return c.str();
+}
+
+}  // namespace
+
+const std::vector<Mode>& gpuModes() {
+  static const std::vector<Mode> modes{Mode::kPostclass, Mode::kPreclass, Mode::kPreint,
+                                       Mode::kChordIntegrate, Mode::kPeakChord, Mode::kPeakSpline};
+  return modes;
+}
+
+bool gpuSupportsMode(Mode mode) {
+  return std::find(gpuModes().begin(), gpuModes().end(), mode) != gpuModes().end();
+}
+
+std::string gpuModeList() {
+  std::string s;
+  for (Mode m : gpuModes()) s += (s.empty() ? "" : ", ") + std::string(modeName(m));
+  return s;
+}
+
+struct GpuRenderer::Impl {
+  GpuOptions options;
+  std::unique_ptr<GlContext> context;
+  std::map<std::string, GLuint> programs;  // by expanded source text
+  ~Impl() {
+    if (context)
+      for (auto& [text, program] : programs) context->gl().DeleteProgram(program);
+  }
+};
+
+GpuRenderer::~GpuRenderer() = default;
+
+const GlContext& GpuRenderer::context() const { return *impl_->context; }
+
+Expected<std::unique_ptr<GpuRenderer>> GpuRenderer::create(const GpuOptions& options) {
+  Expected<std::unique_ptr<GlContext>> c = GlContext::create(options.context);
+  if (!c) return c.status();
+  std::unique_ptr<GpuRenderer> r(new GpuRenderer());
+  r->impl_ = std::make_unique<Impl>();
+  r->impl_->options = options;
+  r->impl_->context = std::move(*c);
+  return r;
+}
+
+Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuInfo* info) {
+  const auto tStart = Clock::now();
+  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
+  if (Status st = validateScene(scene, where); !st) return st;
+  const RenderOptions& opt = scene.render;
+  const int mode = pcMode(opt.mode, opt);
+  if (mode < 0)
+    return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
+                            ": not implemented on the GPU backend (GLSL modes: " + gpuModeList() +
+                            "); render it with --backend cpu");
+  const Volume& vol = *scene.volume;
+  const glm::dvec3 diag = vol.boxHi() - vol.boxLo();
+  if (std::sqrt(diag.x * diag.x + diag.y * diag.y + diag.z * diag.z) / opt.dt + 2.0 > kMaxSegmentsPerRay)
+    return Status::badInput(where + ": render.dt: a ray through the box would have more than 2^31 segments (ALGORITHMS.md §14.1)");
+  const GlApi& gl = impl_->context->gl();
+  const int M = scene.tfSpace.dims();
+
+  // ---- tables the mode needs, built by the CPU modes' own code --------------------------
+  const auto tTables = Clock::now();
+  std::vector<float> preclassNodes, preintEntries;
+  int preintW = 0;
+  double preintDt = 0.0;
+  Status tableStatus;
+  std::visit(
+      [&](const auto& tf) {
+        if (mode == PC_MODE_PRECLASS) {
+          Expected<Preclass::Tables> t = Preclass::buildTables(scene, tf);
+          if (!t) return void(tableStatus = t.status());
+          preclassNodes.assign(t->nodes.begin(), t->nodes.end());
+        } else if (mode == PC_MODE_PREINT) {
+          Expected<Preint::Tables> t = Preint::buildTables(scene, tf);
+          if (!t) return void(tableStatus = t.status());
+          const PreintTable& pt = t->table;
+          preintW = pt.resolution;
+          preintDt = pt.dt;
+          preintEntries.resize(std::size_t(preintW) * preintW * 4);
+          for (std::size_t k = 0; k < pt.entries.size(); ++k) {
+            const PreintEntry& e = pt.entries[k];
+            preintEntries[4 * k + 0] = float(e.color[0]);
+            preintEntries[4 * k + 1] = float(e.color[1]);
+            preintEntries[4 * k + 2] = float(e.color[2]);
+            preintEntries[4 * k + 3] = float(e.alpha);
+          }
+        } else if (opt.mode == Mode::kPreint) {
+          // preint `exact`: the CPU's table builder also checks M = 1; so must we.
+          if (scene.tfSpace.dims() != 1)
+            tableStatus = Status::badInput(where + ": render.mode = preint: 1-D preintegration needs M = 1");
+        }
+      },
+      scene.tf);
+  if (!tableStatus) return tableStatus;
+  const double tableSeconds = since(tTables);
+
+  // ---- the TF as code and parameters ----------------------------------------------------
+  Expected<TfProgram> tfProgram = generateTf(scene.tf, where + ": transfer_function");
+  if (!tfProgram) return tfProgram.status();
+
+  // ---- parameters ----------------------------------------------------------------------
+  PcParams P{};
+  const Camera& cam = scene.camera;
+  const Camera::Basis b = cam.basis();
+  P.camera.eye = d4(cam.eye);
+  P.camera.right = d4(b.right);
+  P.camera.up = d4(b.up);
+  P.camera.forward = d4(b.forward);
+  const bool ortho = cam.projection == Projection::kOrthographic;
+  P.camera.frame = dvec4(ortho ? cam.orthoHalfHeight : std::tan(cam.fovDeg * M_PI / 360.0),
+                         double(cam.width) / double(cam.height), ortho ? 1.0 : 0.0, 0.0);
+  P.camera.size = ivec4(cam.width, cam.height, 0, 0);
+  P.boxLo = d4(vol.boxLo());
+  P.boxHi = d4(vol.boxHi());
+  P.march = dvec4(opt.dt, scene.dtRef(), opt.ds, opt.ert);
+  P.texExtent = d4(glm::dvec3(vol.dims) * vol.spacing);
+  P.gridOrigin = f4(vol.origin);
+  P.gridInvSpacing = f4(1.0 / vol.spacing);
+  P.gridSpacing = f4(vol.spacing);
+  P.gridBoxLo = f4(vol.boxLo());
+  P.gridBoxHi = f4(vol.boxHi());
+  P.gridDims = vec4(float(vol.dims.x), float(vol.dims.y), float(vol.dims.z), 0.0f);
+  P.dims = ivec4(vol.dims.x, vol.dims.y, vol.dims.z, 0);
+  for (int m = 0; m < M; ++m) P.tfRes[m] = float(tfAxisResolution(scene.tf, m));
+  P.background = vec4(f4(opt.background));
+  P.law = vec4(float(scene.dtRef()), float(opt.vtkUnitDistance), float(opt.osprayDensityScale), float(opt.ds));
+  P.shading = vec4(float(opt.shading.ka), float(opt.shading.kd), float(opt.shading.ks), float(opt.shading.shininess));
+  P.preint = vec4(float(preintW), float(preintDt), 0.0f, 0.0f);
+  P.misc = vec4(float(opt.ert), 0.0f, 0.0f, 0.0f);
+  P.image = ivec4(cam.width, cam.height, 0, 0);
+  P.rules = ivec4(pcLaw(opt.opacityLaw), pcCorrection(opt.correction), opt.tagRule == TagRule::kMid ? 1 : 0,
+                  opt.peakOpacity == PeakOpacity::kCorrected ? 1 : 0);
+  P.rules2 = ivec4(opt.chordStepping == ChordStepping::kLiteral ? 1 : 0,
+                   opt.splineTangents == SplineTangents::kPaperLiteral ? 1 : 0,
+                   opt.splineLength == SplineLength::kPolygon ? 1 : 0,
+                   int(std::min<std::int64_t>(opt.maxTfSamples, INT_MAX)));
+
+  // Channel slots: every channel an axis, a derived axis or the shading reads, once.
+  std::map<int, int> slotOf;
+  std::vector<int> slotChannel;
+  auto slot = [&](int channel) {
+    auto it = slotOf.find(channel);
+    if (it != slotOf.end()) return it->second;
+    const int s = int(slotChannel.size());
+    slotOf[channel] = s;
+    slotChannel.push_back(channel);
+    return s;
+  };
+  const TfAxis* previousDerived = nullptr;
+  for (int m = 0; m < M; ++m) {
+    const TfAxis& a = scene.tfSpace.axes[std::size_t(m)];
+    PcAxis& pa = P.axes[m];
+    pa.info = ivec4(slot(a.channelIndex),
+                    a.kind == TfAxisKind::kChannel ? PC_AXIS_CHANNEL
+                    : a.kind == TfAxisKind::kGradientMagnitude ? PC_AXIS_GRADIENT
+                                                                : PC_AXIS_INVERSE_GRADIENT,
+                    0, 0);
+    pa.norm = vec4(float(a.lo), invRangeOf(a.lo, a.hi), 0.0f, 0.0f);
+    if (a.derived()) {
+      pa.norm.z = invRangeOf(a.baseLo, a.baseHi);
+      // ĝ and 1 − ĝ of one base channel share one gradient (TfSpaceSampler).
+      pa.info.z = previousDerived && previousDerived->channelIndex == a.channelIndex &&
+                          previousDerived->baseLo == a.baseLo && previousDerived->baseHi == a.baseHi
+                      ? 1
+                      : 0;
+      previousDerived = &a;
+    }
+  }
+  const ShadeSetup shade = shadeSetup(scene);
+  P.rules3 = ivec4(opt.shading.enabled ? 1 : 0, shade.rule, int(shade.channels.size()),
+                   opt.preint.lookup == PreintLookup::kNearest ? 1 : 0);
+  for (std::size_t k = 0; k < shade.channels.size() && k < PC_MAX_DIMS; ++k) {
+    P.shadeChannels[k].info = ivec4(slot(shade.channels[k].channel), 0, 0, 0);
+    P.shadeChannels[k].norm = vec4(invRangeOf(shade.channels[k].lo, shade.channels[k].hi),
+                                   float(shade.channels[k].delta), 0.0f, 0.0f);
+  }
+  if (slotChannel.size() > PC_MAX_CHANNELS)
+    return Status::badInput(where + ": the GLSL path binds at most " + std::to_string(PC_MAX_CHANNELS) + " channels");
+  for (std::size_t s = 0; s < slotChannel.size(); ++s) {
+    const Channel& ch = vol.channels[std::size_t(slotChannel[s])];
+    PcChannel& pc = P.channels[s];
+    if (ch.kind == FieldKind::kGrid) {
+      pc.info = ivec4(PC_FIELD_GRID, int(s), 0, 0);
+      continue;
+    }
+    const AnalyticField f(vol, ch);
+    pc.lo = f4(f.lo);
+    pc.invExtent = f4(f.invExtent);
+    pc.ramp = vec4(float(f.rampGradient.x), float(f.rampGradient.y), float(f.rampGradient.z), float(f.rampMin));
+    pc.sphere = vec4(float(f.centre.x), float(f.centre.y), float(f.centre.z), float(f.invRmax));
+    pc.ml = vec4(float(2 * kPi * f.fM), float(kPi / 2), float(f.alpha), float(2 * (1 + f.alpha)));
+    pc.misc = vec4(float(f.rampInvRange), 0.0f, 0.0f, 0.0f);
+    const int kind = f.kind == FieldKind::kMarschnerLobb ? PC_FIELD_MARSCHNER_LOBB
+                     : f.kind == FieldKind::kRamp        ? PC_FIELD_RAMP
+                                                         : PC_FIELD_SPHERE;
+    pc.info = ivec4(kind, int(s), f.permute ? 1 : 0, 0);
+  }
+
+  // ---- program ---------------------------------------------------------------------------
+  const auto tCompile = Clock::now();
+  std::ostringstream defines;
+  defines << "#define PC_MODE " << mode << "\n#define PC_M " << M << "\n#define PC_SHADING "
+          << (opt.shading.enabled ? 1 : 0) << "\n#define PC_NORMAL " << shade.rule << "\n#define PC_NUM_SHADE "
+          << shade.channels.size() << "\n";
+  for (std::size_t k = 0; k < shade.channels.size(); ++k)
+    defines << "#define PC_SHADE_SLOT" << k << " " << slotOf.at(shade.channels[k].channel) << "\n";
+  if (impl_->options.exactTrilinear) defines << "#define PC_EXACT_TRILINEAR 1\n";
+  std::map<std::string, std::string> files = embeddedShaderFiles();
+  files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size())) + tfProgram->glsl;
+  Expected<ExpandedSource> src = expandShader("raycast.comp.glsl", files, defines.str());
+  if (!src) return src.status();
+  GLuint program = 0;
+  if (auto it = impl_->programs.find(src->text); it != impl_->programs.end()) {
+    program = it->second;
+  } else {
+    Expected<GLuint> p = buildComputeProgram(gl, *src, files);
+    if (!p) return p.status();
+    program = *p;
+    impl_->programs[src->text] = program;
+  }
+  const double compileSeconds = since(tCompile);
+
+  // ---- uploads ---------------------------------------------------------------------------
+  const auto tUpload = Clock::now();
+  GlObjects objects(gl);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  GLint max3d = 0, max2d = 0;
+  gl.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max2d);
+  auto tooBig = [&](const std::string& what, int size, int limit) {
+    return Status::badInput(where + ": " + what + " has " + std::to_string(size) + " texels on an axis; this GL (" +
+                            impl_->context->renderer() + ") allows " + std::to_string(limit));
+  };
+  const bool needsGrid = std::any_of(slotChannel.begin(), slotChannel.end(), [&](int c) {
+    return vol.channels[std::size_t(c)].kind == FieldKind::kGrid;
+  });
+  if ((needsGrid || mode == PC_MODE_PRECLASS) && std::max({vol.dims.x, vol.dims.y, vol.dims.z}) > max3d)
+    return tooBig("the volume", std::max({vol.dims.x, vol.dims.y, vol.dims.z}), max3d);
+  for (std::size_t s = 0; s < slotChannel.size(); ++s) {
+    const Channel& ch = vol.channels[std::size_t(slotChannel[s])];
+    if (ch.kind != FieldKind::kGrid) continue;
+    objects.texture(PC_UNIT_CHANNEL0 + GLenum(s), GL_TEXTURE_3D);
+    // R32F node values; GL_LINEAR with the node-centred coordinates of pcNodeTexcoord.
+    gl.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, vol.dims.x, vol.dims.y, vol.dims.z, 0, GL_RED, GL_FLOAT, ch.data.data());
+    setSampling(gl, GL_TEXTURE_3D, true);
+  }
+  for (const TfTextureUpload& t : tfProgram->textures) {
+    const TextureTf& tex = *t.texture;
+    const bool linear = tex.filter == TfFilter::kLinear;
+    for (int m = 0; m < t.dims; ++m)
+      if (tex.res[std::size_t(m)] > (t.dims == 3 ? max3d : max2d))
+        return tooBig("a TF texture", tex.res[std::size_t(m)], t.dims == 3 ? max3d : max2d);
+    if (t.dims == 1) {
+      objects.texture(PC_UNIT_TF1D0 + GLenum(t.slot), GL_TEXTURE_1D);
+      gl.TexImage1D(GL_TEXTURE_1D, 0, GL_RGBA32F, tex.res[0], 0, GL_RGBA, GL_FLOAT, tex.texels.data());
+      setSampling(gl, GL_TEXTURE_1D, linear);
+    } else if (t.dims == 2) {
+      objects.texture(PC_UNIT_TF2D0 + GLenum(t.slot), GL_TEXTURE_2D);
+      gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, tex.res[0], tex.res[1], 0, GL_RGBA, GL_FLOAT, tex.texels.data());
+      setSampling(gl, GL_TEXTURE_2D, linear);
+    } else {
+      objects.texture(PC_UNIT_TF3D0 + GLenum(t.slot), GL_TEXTURE_3D);
+      gl.TexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, tex.res[0], tex.res[1], tex.res[2], 0, GL_RGBA, GL_FLOAT,
+                    tex.texels.data());
+      setSampling(gl, GL_TEXTURE_3D, linear);
+    }
+  }
+  if (mode == PC_MODE_PRECLASS) {
+    objects.texture(PC_UNIT_PRECLASS, GL_TEXTURE_3D);
+    gl.TexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, vol.dims.x, vol.dims.y, vol.dims.z, 0, GL_RGBA, GL_FLOAT,
+                  preclassNodes.data());
+    setSampling(gl, GL_TEXTURE_3D, true);
+  }
+  if (mode == PC_MODE_PREINT) {
+    if (preintW > max2d) return tooBig("the preintegration table", preintW, max2d);
+    objects.texture(PC_UNIT_PREINT, GL_TEXTURE_2D);
+    // Entry (front i, back j) at texel (x = j, y = i); node-centred lookups (pcTableTexcoord).
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, preintW, preintW, 0, GL_RGBA, GL_FLOAT, preintEntries.data());
+    setSampling(gl, GL_TEXTURE_2D, true);
+  }
+  const int tile = std::max(8, impl_->options.tileSize);
+  const int tileW = std::min(tile, cam.width), tileH = std::min(tile, cam.height);
+  P.tile = ivec4(tileW, tileH, 0, 0);
+  const GLuint paramsBuffer = objects.buffer(PC_BINDING_PARAMS, &P, sizeof(P), GL_DYNAMIC_DRAW);
+  const GLuint pixelBuffer =
+      objects.buffer(PC_BINDING_PIXELS, nullptr, sizeof(PcPixel) * std::size_t(tileW) * tileH, GL_STREAM_READ);
+  objects.buffer(PC_BINDING_LOBES, tfProgram->records.data(), sizeof(PcLobe) * tfProgram->records.size(),
+                 GL_STATIC_DRAW);
+  if (Status s = glStatus(gl, "uploading the volume, TF and tables"); !s) return s;
+  const double uploadSeconds = since(tUpload);
+
+  // ---- dispatch, tile by tile, and read back ----------------------------------------------
+  const auto tRender = Clock::now();
+  Film film;
+  film.resize(cam.width, cam.height);
+  RenderStats st;
+  std::uint64_t firstCapped = ~std::uint64_t(0);
+  std::vector<PcPixel> pixels(std::size_t(tileW) * tileH);
+  gl.UseProgram(program);
+  for (int y0 = 0; y0 < cam.height; y0 += tileH) {
+    for (int x0 = 0; x0 < cam.width; x0 += tileW) {
+      const ivec4 image(cam.width, cam.height, x0, y0);
+      gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, paramsBuffer);
+      gl.BufferSubData(GL_SHADER_STORAGE_BUFFER, offsetof(PcParams, image), sizeof(image), &image);
+      gl.DispatchCompute(GLuint((tileW + 7) / 8), GLuint((tileH + 7) / 8), 1);
+      gl.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+      gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, pixelBuffer);
+      gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(PcPixel) * pixels.size()), pixels.data());
+      if (Status s = glStatus(gl, "running the ray caster"); !s) return s;
+      for (int y = y0; y < std::min(y0 + tileH, cam.height); ++y)
+        for (int x = x0; x < std::min(x0 + tileW, cam.width); ++x) {
+          const PcPixel& px = pixels[std::size_t(y - y0) * tileW + (x - x0)];
+          const std::size_t idx = std::size_t(y) * cam.width + x;
+          for (int c = 0; c < 4; ++c) film.rgba[4 * idx + c] = double(px.rgba[c]);
+          film.depth[idx] = double(px.depth);
+          film.samples[idx] = px.samples;
+          ++st.rays;
+          if (px.flags & PC_PIXEL_HIT) {
+            ++st.raysHit;
+            st.segments += px.segments;
+            st.samples += px.samples;
+            st.terminatedEarly += (px.flags & PC_PIXEL_TERMINATED_EARLY) ? 1 : 0;
+            st.tfSampleCapHits += px.capHits;
+            if (px.capHits) {
+              ++st.raysCapped;
+              firstCapped = std::min<std::uint64_t>(firstCapped, idx);
+            }
+          }
+        }
+    }
+  }
+  gl.UseProgram(0);
+  const double renderSeconds = since(tRender);
+  if (st.raysCapped > 0) {
+    st.firstCappedX = int(firstCapped % std::uint64_t(cam.width));
+    st.firstCappedY = int(firstCapped / std::uint64_t(cam.width));
+  }
+  st.tableSeconds = tableSeconds;
+  st.wallSeconds = renderSeconds;
+  st.samplesPerSecond = renderSeconds > 0.0 ? double(st.samples) / renderSeconds : 0.0;
+  st.threads = 0;  // not a CPU thread count: the GL implementation schedules the invocations
+  if (stats) *stats = st;
+  if (info) {
+    const GlContext& c = *impl_->context;
+    info->platform = c.platform();
+    info->renderer = c.renderer();
+    info->version = c.version();
+    info->vendor = c.vendor();
+    info->glsl = c.glslVersion();
+    info->compileSeconds = compileSeconds;
+    info->uploadSeconds = uploadSeconds;
+    info->renderSeconds = renderSeconds;
+    info->exactTrilinear = impl_->options.exactTrilinear;
+  }
+  (void)tStart;
+  return film;
+}
+
+Expected<Film> renderGpu(const Scene& scene, const GpuOptions& options, RenderStats* stats, GpuInfo* info) {
+  const auto t0 = Clock::now();
+  Expected<std::unique_ptr<GpuRenderer>> r = GpuRenderer::create(options);
+  if (!r) return r.status();
+  const double contextSeconds = since(t0);
+  Expected<Film> film = (*r)->render(scene, stats, info);
+  if (film && info) info->contextSeconds = contextSeconds;
+  return film;
+}
+
+}  // namespace peakcast::gpu

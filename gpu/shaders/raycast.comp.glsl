@@ -1,0 +1,143 @@
+// peakcast GLSL — the ray caster: one compute invocation per pixel, the march loop of
+// ALGORITHMS.md §1.4–§1.6 written once (src/render/march.h), the mode's segment integrator
+// chosen at compile time (PC_MODE). The host prepends #version, the defines (PC_MODE, PC_M, PC_SHADING,
+// PC_NORMAL, PC_EXACT_TRILINEAR, …) and expands the includes itself (gpu/host/shader_program.cpp).
+
+#include "pc_shared.h"
+#include "sampling.glsl"
+#include "tf.glsl"
+#include "generated_scene.glsl"
+#if PC_SHADING
+#include "shading.glsl"
+#else
+vec3 pcShade(float t, vec4 u, vec3 color) { return color; }
+#endif
+#include "modes.glsl"
+
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+layout(std430, binding = PC_BINDING_PIXELS) writeonly buffer PcPixelBuffer { PcPixel pixels[]; };
+
+#if PC_MODE == PC_MODE_PEAK_SPLINE
+#define PC_STENCIL 1
+#endif
+#if PC_MODE == PC_MODE_PREINT || PC_MODE == PC_MODE_CHORD_INTEGRATE || PC_MODE == PC_MODE_PEAK_CHORD || defined(PC_STENCIL)
+#define PC_NEEDS_F0 1
+#endif
+
+void main() {
+  ivec2 pix = ivec2(gl_GlobalInvocationID.xy) + P.image.zw;
+  if (pix.x >= P.image.x || pix.y >= P.image.y || pix.x - P.image.z >= P.tile.x || pix.y - P.image.w >= P.tile.y) return;
+  PcPixel px;
+  px.rgba = vec4(P.background.rgb, 0.0f);
+  px.depth = pcInf();
+  px.samples = 0u;
+  px.segments = 0u;
+  px.capHits = 0u;
+  px.flags = 0u;
+  px.pad0 = 0u;
+  px.pad1 = 0u;
+  px.pad2 = 0u;
+
+  dvec3 o, d;
+  pcPixelRay(P.camera, pix.x, pix.y, o, d);
+  double tIn, tOut;
+  if (pcClipRay(o, d, P.boxLo.xyz, P.boxHi.xyz, tIn, tOut)) {
+    gOrigin = vec3(o);
+    gDir = vec3(d);
+    gTexScale = (P.rules.x == PC_LAW_VOREEN || P.rules.x == PC_LAW_INVIWO) ? float(length(d / P.texExtent.xyz)) : 1.0f;
+    gSamples = 0u;
+    gCapHits = 0u;
+    double dt = P.march.x;
+    double kFirst, kLast;
+    pcLatticeRange(tIn, tOut, dt, kFirst, kLast);
+    int n = kLast >= kFirst ? int(kLast - kFirst) + 2 : 1;
+    vec3 C = vec3(0.0f);
+    float T = 1.0f;
+    float ert = P.misc.x;
+    bool terminated = false;
+    uint segments = 0u;
+
+    Segment s;
+    s.t0 = pcBreakpoint(0, n, tIn, tOut, kFirst, dt);
+    s.t1 = s.t0;
+    s.ell = 0.0f;
+    s.last = false;
+    s.f0 = vec4(0.0f);
+    s.f1 = vec4(0.0f);
+    s.fm1 = vec4(0.0f);
+    s.f2 = vec4(0.0f);
+    s.tm1 = 0.0f;
+    s.t2 = 0.0f;
+#ifdef PC_NEEDS_F0
+    s.f0 = pcPoint(pcPosition(s.t0));
+#endif
+#ifdef PC_STENCIL
+    // The four breakpoints b_{i−1}, b_i, b_{i+1}, b_{i+2} a spline segment reads, each
+    // evaluated once (§1.6); linear ghosts replace b_{i−1} and b_{i+2} at the ray's ends (§9).
+    float tA = 0.0f, tC = pcBreakpoint(1, n, tIn, tOut, kFirst, dt), tD = 0.0f;
+    vec4 fA = vec4(0.0f), fC = pcPoint(pcPosition(tC)), fD = vec4(0.0f);
+    if (2 <= n) {
+      tD = pcBreakpoint(2, n, tIn, tOut, kFirst, dt);
+      fD = pcPoint(pcPosition(tD));
+    }
+#endif
+    for (int i = 0; i < n; ++i) {
+      s.last = i + 1 == n;
+#ifdef PC_STENCIL
+      s.t1 = tC;
+      s.f1 = fC;
+      precise float ell = s.t1 - s.t0;
+      s.ell = ell;
+      precise float tGhostPrev = s.t0 - s.ell;
+      precise float tGhostNext = s.t1 + s.ell;
+      precise vec4 fGhostPrev = 2.0f * s.f0 - s.f1;
+      precise vec4 fGhostNext = 2.0f * s.f1 - s.f0;
+      s.tm1 = i > 0 ? tA : tGhostPrev;
+      s.fm1 = i > 0 ? fA : fGhostPrev;
+      s.t2 = i + 2 <= n ? tD : tGhostNext;
+      s.f2 = i + 2 <= n ? fD : fGhostNext;
+#else
+      s.t1 = pcBreakpoint(i + 1, n, tIn, tOut, kFirst, dt);
+#if PC_MODE == PC_MODE_POSTCLASS
+      if (P.rules.z == 0) s.f1 = pcPoint(pcPosition(s.t1));
+#elif defined(PC_NEEDS_F0)
+      s.f1 = pcPoint(pcPosition(s.t1));
+#endif
+      precise float ell = s.t1 - s.t0;
+      s.ell = ell;
+#endif
+      SegmentResult r = pcIntegrate(s);
+      segments += 1u;
+      if (r.alpha != 0.0f) {  // α_seg = 0 is an exact no-op (§1.5)
+        if (isinf(px.depth)) px.depth = r.tShade;
+        precise vec3 Cn = C + r.color * T;
+        C = Cn;
+        precise float Tn = T * (1.0f - r.alpha);
+        T = Tn;
+      }
+      if (r.alpha != 0.0f && T <= ert) {
+        terminated = !s.last;
+        break;
+      }
+#ifdef PC_STENCIL
+      tA = s.t0;
+      fA = s.f0;
+      tC = tD;
+      fC = fD;
+      if (i + 3 <= n) {
+        tD = pcBreakpoint(i + 3, n, tIn, tOut, kFirst, dt);
+        fD = pcPoint(pcPosition(tD));
+      }
+#endif
+      s.t0 = s.t1;
+      s.f0 = s.f1;
+    }
+    precise vec3 rgb = C + P.background.rgb * T;
+    px.rgba = vec4(rgb, 1.0f - T);
+    px.samples = gSamples;
+    px.segments = segments;
+    px.capHits = gCapHits;
+    px.flags = PC_PIXEL_HIT | (terminated ? PC_PIXEL_TERMINATED_EARLY : 0u);
+  }
+  pixels[(pix.y - P.image.w) * P.tile.x + (pix.x - P.image.z)] = px;
+}
