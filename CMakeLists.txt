@@ -29,6 +29,8 @@ add_subdirectory(eval/conformance)
 if(PEAKCAST_BUILD_BENCH)
   add_subdirectory(eval/bench)
 endif()
+# VTK 9 peers beside peakcast (eval/peers); left out when VTK's rendering modules are missing.
+add_subdirectory(eval/peers)
 if(PEAKCAST_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

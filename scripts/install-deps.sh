@@ -11,6 +11,8 @@ packages=(
   python3 python3-matplotlib
   # The labels of sweep mosaics (OpenImageIO draws them with DejaVu Sans).
   fonts-dejavu-core
+  # An X server for VTK's render windows (eval/peers runs under xvfb-run).
+  xvfb xauth
   # Real data sets (data_gen/real/): data-only packages, no dependencies.
   mricron-data ferret-datasets
 )
