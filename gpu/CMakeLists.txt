@@ -26,7 +26,10 @@ add_library(peakcast_gpu STATIC
   ${_embedded})
 target_include_directories(peakcast_gpu PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS})
-target_compile_definitions(peakcast_gpu PUBLIC PEAKCAST_HAVE_GPU=1)
+# PEAKCAST_HAVE_GPU is set only on the sources that call the GLSL path, so turning the path
+# on or off does not rebuild everything that links it.
 
 # `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU).
 target_link_libraries(peakcast PRIVATE peakcast_gpu)
+set_source_files_properties(${PROJECT_SOURCE_DIR}/src/cli/commands.cpp DIRECTORY ${PROJECT_SOURCE_DIR}/src
+  PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)

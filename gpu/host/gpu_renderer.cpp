@@ -11,8 +11,7 @@
 #include "gpu/host/pc_layout.h"
 #include "gpu/host/shader_program.h"
 #include "gpu/host/tf_codegen.h"
-#include "integrators/preclass.h"
-#include "integrators/preint.h"
+#include "integrators/registry.h"
 #include "volume/analytic.h"
 
 namespace peakcast::gpu {
@@ -34,6 +33,12 @@ int pcMode(Mode m, const RenderOptions& o) {
     case Mode::kChordIntegrate: return PC_MODE_CHORD_INTEGRATE;
     case Mode::kPeakChord: return PC_MODE_PEAK_CHORD;
     case Mode::kPeakSpline: return PC_MODE_PEAK_SPLINE;
+    case Mode::kPeakDda: return PC_MODE_PEAK_DDA;
+    case Mode::kPeakWu: return PC_MODE_PEAK_WU;
+    case Mode::kPeakSlab: return PC_MODE_PEAK_SLAB;
+    case Mode::kPreintBox: return PC_MODE_PREINT_BOX;
+    case Mode::kPeak1d: return PC_MODE_PEAK1D;
+    case Mode::kPeakSeparable: return PC_MODE_PEAK_SEPARABLE;
     default: return -1;
   }
 }
@@ -189,7 +194,8 @@ std::string sceneCode(const PcParams& P, int M, int slots) {
 
 const std::vector<Mode>& gpuModes() {
   static const std::vector<Mode> modes{Mode::kPostclass, Mode::kPreclass, Mode::kPreint,
-                                       Mode::kChordIntegrate, Mode::kPeakChord, Mode::kPeakSpline};
+                                       Mode::kChordIntegrate, Mode::kPreintBox, Mode::kPeak1d, Mode::kPeakSeparable, Mode::kPeakChord, Mode::kPeakSpline,
+                                       Mode::kPeakDda, Mode::kPeakWu, Mode::kPeakSlab};
   return modes;
 }
 
@@ -233,6 +239,10 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
   const int mode = pcMode(opt.mode, opt);
+  if (!isDvrMode(opt.mode))
+    return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
+                            ": not a DVR mode: the isosurface-mesh oracle runs on the CPU only (GLSL modes: " +
+                            gpuModeList() + ")");
   if (mode < 0)
     return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
                             ": not implemented on the GPU backend (GLSL modes: " + gpuModeList() +
@@ -247,36 +257,49 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   // ---- tables the mode needs, built by the CPU modes' own code --------------------------
   const auto tTables = Clock::now();
   std::vector<float> preclassNodes, preintEntries;
+  std::vector<double> boxData;  // preint-box: sat, rows, cols, texel (pcBox*Base in modes.glsl)
+  int boxW0 = 0, boxW1 = 0;
+  PeakTable peakTable;  // peak1d
+  std::vector<PeakTable> separablePeaks;  // peak-separable, per axis
   int preintW = 0;
   double preintDt = 0.0;
   Status tableStatus;
-  std::visit(
-      [&](const auto& tf) {
-        if (mode == PC_MODE_PRECLASS) {
-          Expected<Preclass::Tables> t = Preclass::buildTables(scene, tf);
+  // Every mode's own buildTables (src/integrators): the same validation as the CPU renderer
+  // (M = 1 for preint, a texture TF for the scanline modes, …) and the same tables.
+  dispatchMode(opt.mode, [&](auto modeTag) {
+    using ModeT = decltype(modeTag);
+    std::visit(
+        [&](const auto& tf) {
+          Expected<typename ModeT::Tables> t = ModeT::buildTables(scene, tf);
           if (!t) return void(tableStatus = t.status());
-          preclassNodes.assign(t->nodes.begin(), t->nodes.end());
-        } else if (mode == PC_MODE_PREINT) {
-          Expected<Preint::Tables> t = Preint::buildTables(scene, tf);
-          if (!t) return void(tableStatus = t.status());
-          const PreintTable& pt = t->table;
-          preintW = pt.resolution;
-          preintDt = pt.dt;
-          preintEntries.resize(std::size_t(preintW) * preintW * 4);
-          for (std::size_t k = 0; k < pt.entries.size(); ++k) {
-            const PreintEntry& e = pt.entries[k];
-            preintEntries[4 * k + 0] = float(e.color[0]);
-            preintEntries[4 * k + 1] = float(e.color[1]);
-            preintEntries[4 * k + 2] = float(e.color[2]);
-            preintEntries[4 * k + 3] = float(e.alpha);
+          if constexpr (std::is_same_v<ModeT, Peak1d>) {
+            peakTable = t->peaks;
+          } else if constexpr (std::is_same_v<ModeT, PeakSeparable>) {
+            separablePeaks = t->channels;
+          } else if constexpr (std::is_same_v<ModeT, PreintBox>) {
+            boxW0 = t->w0;
+            boxW1 = t->w1;
+            for (const auto* part : {&t->sat, &t->rows, &t->cols, &t->texel})
+              for (int c = 0; c < 4; ++c) boxData.insert(boxData.end(), (*part)[c].begin(), (*part)[c].end());
+          } else if constexpr (std::is_same_v<ModeT, Preclass>) {
+            preclassNodes.assign(t->nodes.begin(), t->nodes.end());
+          } else if constexpr (std::is_same_v<ModeT, Preint>) {
+            if (mode != PC_MODE_PREINT) return;  // variant exact: no table
+            const PreintTable& pt = t->table;
+            preintW = pt.resolution;
+            preintDt = pt.dt;
+            preintEntries.resize(std::size_t(preintW) * preintW * 4);
+            for (std::size_t k = 0; k < pt.entries.size(); ++k) {
+              const PreintEntry& e = pt.entries[k];
+              preintEntries[4 * k + 0] = float(e.color[0]);
+              preintEntries[4 * k + 1] = float(e.color[1]);
+              preintEntries[4 * k + 2] = float(e.color[2]);
+              preintEntries[4 * k + 3] = float(e.alpha);
+            }
           }
-        } else if (opt.mode == Mode::kPreint) {
-          // preint `exact`: the CPU's table builder also checks M = 1; so must we.
-          if (scene.tfSpace.dims() != 1)
-            tableStatus = Status::badInput(where + ": render.mode = preint: 1-D preintegration needs M = 1");
-        }
-      },
-      scene.tf);
+        },
+        scene.tf);
+  });
   if (!tableStatus) return tableStatus;
   const double tableSeconds = since(tTables);
 
@@ -391,6 +414,42 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   for (std::size_t k = 0; k < shade.channels.size(); ++k)
     defines << "#define PC_SHADE_SLOT" << k << " " << slotOf.at(shade.channels[k].channel) << "\n";
   if (impl_->options.exactTrilinear) defines << "#define PC_EXACT_TRILINEAR 1\n";
+  if (mode == PC_MODE_PEAK1D) {
+    const Peak1dOptions& po = opt.peak1d;
+    defines << "#define PC_PEAK_FIRST " << tfProgram->records.size() << "\n#define PC_PEAK_COUNT "
+            << peakTable.peaks.size() << "\n#define PC_PEAK_MAX " << peakTable.maxPeaks << "\n#define PC_PEAK_TABLE "
+            << (po.detection == PeakDetection::kTable ? 1 : 0) << "\n#define PC_PEAK_TABLE_RES "
+            << std::max(1, peakTable.resolution) << "\n#define PC_PEAK_REFERENCE "
+            << (po.solver == PeakSolver::kReference ? 1 : 0) << "\n#define PC_PEAK_ITERATIONS " << po.iterations
+            << "\n#define PC_PEAK_REPLACES " << (po.peakReplacesRegular ? 1 : 0) << "\n";
+    for (const Peak& p : peakTable.peaks) {
+      PcLobe r;
+      r.mean = vec4(float(p.value), p.dirac ? 1.0f : 0.0f, float(p.alpha), 0.0f);
+      r.sigma = vec4(0.0f);
+      r.colorHeight = vec4(float(p.color.x), float(p.color.y), float(p.color.z), 0.0f);
+      tfProgram->records.push_back(r);
+    }
+  }
+  if (mode == PC_MODE_PEAK_SEPARABLE) {
+    defines << "#define PC_BISECT_REFERENCE " << (opt.bisectionSolver == PeakSolver::kReference ? 1 : 0)
+            << "\n#define PC_BISECT_STEPS " << std::clamp(opt.bisectionSteps, 1, kBisectionMaxIter) << "\n";
+    for (int m = 0; m < PC_MAX_DIMS; ++m) {
+      const std::size_t first = tfProgram->records.size();
+      std::size_t count = 0;
+      if (m < int(separablePeaks.size()))
+        for (const Peak& p : separablePeaks[std::size_t(m)].peaks) {
+          PcLobe r;
+          r.mean = vec4(float(p.value), 0.0f, 0.0f, 0.0f);
+          r.sigma = r.colorHeight = vec4(0.0f);
+          tfProgram->records.push_back(r);
+          ++count;
+        }
+      defines << "#define PC_SEP_FIRST_" << m << " " << first << "\n#define PC_SEP_COUNT_" << m << " " << count << "\n";
+    }
+  }
+  if (const TextureTf* t = std::get_if<TextureTf>(&scene.tf))  // the scanline modes' texture
+    defines << "#define PC_TF_TEXDIMS " << t->dims << "\n#define PC_TF_EXTINCTION "
+            << (t->alpha == AlphaMeaning::kExtinction ? 1 : 0) << "\n";
   std::map<std::string, std::string> files = embeddedShaderFiles();
   files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size())) + tfProgram->glsl;
   Expected<ExpandedSource> src = expandShader("raycast.comp.glsl", files, defines.str());
@@ -466,12 +525,17 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   }
   const int tile = std::max(8, impl_->options.tileSize);
   const int tileW = std::min(tile, cam.width), tileH = std::min(tile, cam.height);
-  P.tile = ivec4(tileW, tileH, 0, 0);
+  P.tile = ivec4(tileW, tileH, boxW0, boxW1);
   const GLuint paramsBuffer = objects.buffer(PC_BINDING_PARAMS, &P, sizeof(P), GL_DYNAMIC_DRAW);
   const GLuint pixelBuffer =
       objects.buffer(PC_BINDING_PIXELS, nullptr, sizeof(PcPixel) * std::size_t(tileW) * tileH, GL_STREAM_READ);
   objects.buffer(PC_BINDING_LOBES, tfProgram->records.data(), sizeof(PcLobe) * tfProgram->records.size(),
                  GL_STATIC_DRAW);
+  std::vector<std::int32_t> ints(peakTable.entries.begin(), peakTable.entries.end());
+  if (ints.empty()) ints.push_back(-1);
+  objects.buffer(PC_BINDING_INTS, ints.data(), sizeof(std::int32_t) * ints.size(), GL_STATIC_DRAW);
+  if (boxData.empty()) boxData.push_back(0.0);  // a zero-size SSBO cannot be bound
+  objects.buffer(PC_BINDING_DOUBLES, boxData.data(), sizeof(double) * boxData.size(), GL_STATIC_DRAW);
   if (Status s = glStatus(gl, "uploading the volume, TF and tables"); !s) return s;
   const double uploadSeconds = since(tUpload);
 
@@ -507,6 +571,7 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
             st.samples += px.samples;
             st.terminatedEarly += (px.flags & PC_PIXEL_TERMINATED_EARLY) ? 1 : 0;
             st.tfSampleCapHits += px.capHits;
+            st.solverIterations += px.solverIterations;
             if (px.capHits) {
               ++st.raysCapped;
               firstCapped = std::min<std::uint64_t>(firstCapped, idx);

@@ -48,7 +48,7 @@ class GpuRenderer {
   /// Renders `scene` in float (whatever render.precision says). Fails with kBadInput for a
   /// scene the CPU renderer refuses, and for a mode or TF the GLSL path does not implement
   /// (the message lists the GPU's modes); kFailure for GL errors (shader log with file:line).
-  /// Fills `stats` like render() (solver_iterations 0: no GPU mode has a solver yet).
+  /// Fills `stats` like render().
   Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr, GpuInfo* info = nullptr);
 
   const GlContext& context() const;

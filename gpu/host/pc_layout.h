@@ -73,6 +73,7 @@ static_assert(offsetof(PcPixel, samples) == 20);
 static_assert(offsetof(PcPixel, segments) == 24);
 static_assert(offsetof(PcPixel, capHits) == 28);
 static_assert(offsetof(PcPixel, flags) == 32);
+static_assert(offsetof(PcPixel, solverIterations) == 36);
 static_assert(sizeof(PcPixel) == 48);  // the array stride of pixels[]
 
 static_assert(offsetof(PcLobe, mean) == 0);

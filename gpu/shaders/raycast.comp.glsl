@@ -20,7 +20,7 @@ layout(std430, binding = PC_BINDING_PIXELS) writeonly buffer PcPixelBuffer { PcP
 #if PC_MODE == PC_MODE_PEAK_SPLINE
 #define PC_STENCIL 1
 #endif
-#if PC_MODE == PC_MODE_PREINT || PC_MODE == PC_MODE_CHORD_INTEGRATE || PC_MODE == PC_MODE_PEAK_CHORD || defined(PC_STENCIL)
+#if PC_MODE == PC_MODE_PREINT || PC_MODE == PC_MODE_CHORD_INTEGRATE || PC_MODE >= PC_MODE_PEAK_CHORD
 #define PC_NEEDS_F0 1
 #endif
 
@@ -34,7 +34,7 @@ void main() {
   px.segments = 0u;
   px.capHits = 0u;
   px.flags = 0u;
-  px.pad0 = 0u;
+  px.solverIterations = 0u;
   px.pad1 = 0u;
   px.pad2 = 0u;
 
@@ -47,6 +47,7 @@ void main() {
     gTexScale = (P.rules.x == PC_LAW_VOREEN || P.rules.x == PC_LAW_INVIWO) ? float(length(d / P.texExtent.xyz)) : 1.0f;
     gSamples = 0u;
     gCapHits = 0u;
+    gSolverIterations = 0u;
     double dt = P.march.x;
     double kFirst, kLast;
     pcLatticeRange(tIn, tOut, dt, kFirst, kLast);
@@ -137,6 +138,7 @@ void main() {
     px.samples = gSamples;
     px.segments = segments;
     px.capHits = gCapHits;
+    px.solverIterations = gSolverIterations;
     px.flags = PC_PIXEL_HIT | (terminated ? PC_PIXEL_TERMINATED_EARLY : 0u);
   }
   pixels[(pix.y - P.image.w) * P.tile.x + (pix.x - P.image.z)] = px;

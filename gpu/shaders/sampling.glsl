@@ -10,6 +10,7 @@ vec3 gDir;
 float gTexScale;   // ℓ_tex/ℓ (voreen, inviwo laws)
 uint gSamples;     // TF classifications on this ray
 uint gCapHits;     // segments whose TF-space sample count hit max_tf_samples
+uint gSolverIterations;  // root-solver iterations (peak1d)
 
 float pcInf() { return uintBitsToFloat(0x7f800000u); }
 

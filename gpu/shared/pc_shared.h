@@ -32,6 +32,12 @@ PC_NAMESPACE_BEGIN
 #define PC_MODE_CHORD_INTEGRATE 3
 #define PC_MODE_PEAK_CHORD 4
 #define PC_MODE_PEAK_SPLINE 5
+#define PC_MODE_PEAK_DDA 6
+#define PC_MODE_PEAK_WU 7
+#define PC_MODE_PEAK_SLAB 8
+#define PC_MODE_PREINT_BOX 9
+#define PC_MODE_PEAK1D 10
+#define PC_MODE_PEAK_SEPARABLE 11
 
 // Opacity laws (render.opacity_law, src/core/opacity.h) and corrections (§1.5).
 #define PC_LAW_NATIVE 0
@@ -82,6 +88,8 @@ PC_NAMESPACE_BEGIN
 #define PC_BINDING_PARAMS 0
 #define PC_BINDING_PIXELS 1
 #define PC_BINDING_LOBES 2
+#define PC_BINDING_DOUBLES 3  // preint-box's summed-area tables, in double as on the CPU
+#define PC_BINDING_INTS 4     // peak1d's Knoll table (peak indices, −1 for none)
 
 // ---- std430 structs -------------------------------------------------------------------------
 
@@ -148,7 +156,7 @@ struct PcParams {
   PcAxis axes[PC_MAX_DIMS];
   PcShadeChannel shadeChannels[PC_MAX_DIMS];
   PcChannel channels[PC_MAX_CHANNELS];
-  ivec4 tile;           ///< x, y: this dispatch's tile size (the pixel buffer holds one tile)
+  ivec4 tile;           ///< x, y: this dispatch's tile size (the pixel buffer holds one tile); z, w: preint-box W0, W1
 };
 
 /// What one pixel's invocation writes back (read into a peakcast::Film).
@@ -159,7 +167,7 @@ struct PcPixel {
   uint segments;
   uint capHits;  ///< segments that hit max_tf_samples
   uint flags;    ///< PC_PIXEL_*
-  uint pad0;
+  uint solverIterations;  ///< root-solver iterations (peak1d's regula falsi)
   uint pad1;
   uint pad2;
 };
@@ -327,6 +335,15 @@ PC_FN vec3 pcNodeTexcoord(vec3 nodeIndex, vec3 dims) {
 /// s_i = i/(W − 1) → texture coordinate (s(W − 1) + ½)/W.
 PC_FN float pcTableTexcoord(float s, float W) {
   return (s * (W - 1.0f) + 0.5f) / W;
+}
+
+/// §6.2's half-open peak rule (peakOnSegment in src/tf/peak_table.h): ascending
+/// s_f ≤ v < s_b, descending s_b < v ≤ s_f, never on a constant segment; the ray's last segment
+/// also accepts v = s_b (C5).
+PC_FN bool pcPeakOnSegment(float v, float sf, float sb, bool last) {
+  if (sf < sb) return (sf <= v && v < sb) || (last && v == sb);
+  if (sf > sb) return (sb < v && v <= sf) || (last && v == sb);
+  return false;
 }
 
 PC_NAMESPACE_END
