@@ -8,5 +8,10 @@ target_compile_definitions(peakcast_tests PRIVATE
   PEAKCAST_BIN="$<TARGET_FILE:peakcast>"
   PEAKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(peakcast_tests peakcast)
+# tests/gpu: the GLSL path against the CPU reference (compiled to a skip without it).
+if(TARGET peakcast_gpu)
+  target_link_libraries(peakcast_tests PRIVATE peakcast_gpu)
+  set_source_files_properties(gpu/gpu_test.cpp PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)
+endif()
 include(GoogleTest)
 gtest_discover_tests(peakcast_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -64,6 +64,7 @@ struct GlContext::Impl {
   // OSMesa
   OSMesaContext osmesa = nullptr;
   PfnOsmesaDestroyContext osmesaDestroy = nullptr;
+  PfnOsmesaMakeCurrent osmesaMakeCurrent = nullptr;
   std::vector<unsigned char> osmesaBuffer;
   // EGL
   EGLDisplay display = EGL_NO_DISPLAY;
@@ -130,6 +131,7 @@ struct ContextFactory {
       return Status::failure(s.str());
     }
     c->impl_->osmesaDestroy = destroy;
+    c->impl_->osmesaMakeCurrent = makeCurrent;
     c->impl_->osmesaBuffer.assign(4 * 4 * 4, 0);  // a 4×4 RGBA8 buffer: the caster renders into buffers, not here
     if (!makeCurrent(c->impl_->osmesa, c->impl_->osmesaBuffer.data(), GL_UNSIGNED_BYTE, 4, 4))
       return Status::failure("OSMesa: OSMesaMakeCurrent failed");
@@ -224,6 +226,15 @@ struct ContextFactory {
 };
 
 GlContext::~GlContext() = default;
+
+bool GlContext::makeCurrent() const {
+  if (!impl_) return false;
+  if (impl_->osmesa)
+    return impl_->osmesaMakeCurrent(impl_->osmesa, impl_->osmesaBuffer.data(), GL_UNSIGNED_BYTE, 4, 4) != 0;
+  if (impl_->context != EGL_NO_CONTEXT)
+    return impl_->eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl_->context) != 0;
+  return false;
+}
 
 Expected<std::unique_ptr<GlContext>> GlContext::create(const GlContextOptions& options) {
   if (options.major * 10 + options.minor < 43)

@@ -37,6 +37,9 @@ class GlContext {
   GlContext& operator=(const GlContext&) = delete;
 
   const GlApi& gl() const { return gl_; }
+  /// Makes this context current on the calling thread again (another context may have been
+  /// made current since). False if the platform refuses.
+  bool makeCurrent() const;
   const std::string& platform() const { return platform_; }  ///< "osmesa", "egl-device", "egl-surfaceless"
   const std::string& renderer() const { return renderer_; }  ///< GL_RENDERER
   const std::string& version() const { return version_; }    ///< GL_VERSION

@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "gpu/host/pc_layout.h"
+#include "gpu/shared/pc_camera.h"
 #include "gpu/host/shader_program.h"
 #include "gpu/host/tf_codegen.h"
 #include "integrators/registry.h"
@@ -214,7 +215,7 @@ struct GpuRenderer::Impl {
   std::unique_ptr<GlContext> context;
   std::map<std::string, GLuint> programs;  // by expanded source text
   ~Impl() {
-    if (context)
+    if (context && context->makeCurrent())
       for (auto& [text, program] : programs) context->gl().DeleteProgram(program);
   }
 };
@@ -251,7 +252,21 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   const glm::dvec3 diag = vol.boxHi() - vol.boxLo();
   if (std::sqrt(diag.x * diag.x + diag.y * diag.y + diag.z * diag.z) / opt.dt + 2.0 > kMaxSegmentsPerRay)
     return Status::badInput(where + ": render.dt: a ray through the box would have more than 2^31 segments (ALGORITHMS.md §14.1)");
+  {
+    // pcLatticeRange holds k in a double: exact while |t/Δt| < 2^52. t never exceeds the
+    // distance from the eye (or the image plane) to the farthest box corner.
+    double tMax = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      const glm::dvec3 corner((c & 1) ? vol.boxHi().x : vol.boxLo().x, (c & 2) ? vol.boxHi().y : vol.boxLo().y,
+                              (c & 4) ? vol.boxHi().z : vol.boxLo().z);
+      tMax = std::max(tMax, glm::length(corner - scene.camera.eye));
+    }
+    if (!(tMax / opt.dt < 4503599627370496.0))
+      return Status::badInput(where + ": render.dt: the box lies more than 2^52·Δt from the eye; the GLSL path's "
+                                      "lattice index (a double) would not be exact there");
+  }
   const GlApi& gl = impl_->context->gl();
+  if (!impl_->context->makeCurrent()) return Status::failure("the GL context could not be made current again");
   const int M = scene.tfSpace.dims();
 
   // ---- tables the mode needs, built by the CPU modes' own code --------------------------
@@ -310,15 +325,7 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   // ---- parameters ----------------------------------------------------------------------
   PcParams P{};
   const Camera& cam = scene.camera;
-  const Camera::Basis b = cam.basis();
-  P.camera.eye = d4(cam.eye);
-  P.camera.right = d4(b.right);
-  P.camera.up = d4(b.up);
-  P.camera.forward = d4(b.forward);
-  const bool ortho = cam.projection == Projection::kOrthographic;
-  P.camera.frame = dvec4(ortho ? cam.orthoHalfHeight : std::tan(cam.fovDeg * M_PI / 360.0),
-                         double(cam.width) / double(cam.height), ortho ? 1.0 : 0.0, 0.0);
-  P.camera.size = ivec4(cam.width, cam.height, 0, 0);
+  P.camera = pcCameraOf(cam);
   P.boxLo = d4(vol.boxLo());
   P.boxHi = d4(vol.boxHi());
   P.march = dvec4(opt.dt, scene.dtRef(), opt.ds, opt.ert);

@@ -5,6 +5,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "../../gpu/shared/pc_camera.h"
+
 namespace peakcast {
 
 namespace {
@@ -51,20 +53,8 @@ Camera::Basis Camera::basis() const {
 }
 
 void Camera::ray(int p, int q, glm::dvec3& origin, glm::dvec3& direction) const {
-  const Basis b = basis();
-  const double aspect = double(width) / double(height);
-  const double s = projection == Projection::kPerspective ? std::tan(fovDeg * M_PI / 360.0)
-                                                          : orthoHalfHeight;
-  // §1.4: pixel centres, q counted from the top.
-  const double x = (2.0 * (p + 0.5) / width - 1.0) * s * aspect;
-  const double y = (1.0 - 2.0 * (q + 0.5) / height) * s;
-  if (projection == Projection::kPerspective) {
-    origin = eye;
-    direction = glm::normalize(b.forward + x * b.right + y * b.up);
-  } else {
-    origin = eye + x * b.right + y * b.up;
-    direction = b.forward;
-  }
+  // §1.4 / C1: pixel centres, q counted from the top; the function the GLSL path runs too.
+  gpu::pcPixelRay(gpu::pcCameraOf(*this), p, q, origin, direction);
 }
 
 }  // namespace peakcast

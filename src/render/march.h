@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "../../gpu/shared/pc_shared.h"
 #include "integrators/segment.h"
 #include "peakcast/probe.h"
 #include "peakcast/render_options.h"
@@ -14,27 +15,18 @@ namespace peakcast {
 
 /// Slab test in double (§1.4): an axis with d_m = 0 is unconstrained if the origin lies within
 /// [lo_m, hi_m] and a miss otherwise (no 0·∞). t_in = max(0, max near), t_out = min far.
-/// Returns false for a miss (t_out ≤ t_in, including rays that only touch an edge).
+/// Returns false for a miss (t_out ≤ t_in, including rays that only touch an edge) and for a
+/// zero direction. The GLSL path runs the same function (gpu/shared/pc_shared.h).
 inline bool clipRay(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo,
                     const glm::dvec3& hi, double& tIn, double& tOut) {
-  tIn = 0.0;
-  tOut = std::numeric_limits<double>::infinity();
-  for (int m = 0; m < 3; ++m) {
-    if (d[m] == 0.0) {
-      if (o[m] < lo[m] || o[m] > hi[m]) return false;
-      continue;
-    }
-    double a = (lo[m] - o[m]) / d[m];
-    double b = (hi[m] - o[m]) / d[m];
-    if (a > b) std::swap(a, b);
-    tIn = std::max(tIn, a);
-    tOut = std::min(tOut, b);
-  }
-  return tOut > tIn;
+  return gpu::pcClipRay(o, d, lo, hi, tIn, tOut);
 }
 
 /// The lattice points strictly inside (t_in, t_out): k_first..k_last with t_k = k·Δt (64-bit
 /// k, a product, never an accumulation). Adjusted both ways (C2) to absorb division rounding.
+/// gpu/shared/pc_shared.h's pcLatticeRange is the same computation with k in a double (GLSL
+/// has no portable 64-bit integer); equal below |t/Δt| = 2^52 (tested), this one stays exact
+/// beyond.
 /// k_last < k_first when there is none (one segment [t_in, t_out]).
 inline void latticeRange(double tIn, double tOut, double dt, std::int64_t& kFirst,
                          std::int64_t& kLast) {
