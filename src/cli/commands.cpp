@@ -170,6 +170,7 @@ int runRender(const RenderArgs& args) {
     gpu::GpuOptions options;
     if (!gpu::parseGlPlatform(args.glPlatform, options.context.platform))
       return Status::badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
+    options.exactTrilinear = args.gpuExactTrilinear;
     gpu::GpuInfo info;
     Expected<Film> f = gpu::renderGpu(scene, options, &stats, &info);
     if (f)

@@ -35,6 +35,8 @@ struct RenderArgs {
   std::string backend = "cpu";
   /// GL context of `--backend gpu`: auto, osmesa, egl-device, egl-surfaceless.
   std::string glPlatform = "auto";
+  /// `--backend gpu`: reconstruct with texelFetch and the CPU's lerp order instead of GL_LINEAR.
+  bool gpuExactTrilinear = false;
 };
 
 int runRender(const RenderArgs& args);

@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
                 "GL context of --backend gpu: auto (an EGL GPU device, else OSMesa, else EGL surfaceless; default), "
                 "osmesa, egl-device or egl-surfaceless")
       ->check(CLI::IsMember({"auto", "osmesa", "egl-device", "egl-surfaceless"}));
+  r->add_flag("--gpu-exact-trilinear", render.gpuExactTrilinear,
+              "With --backend gpu: reconstruct the volume with texelFetch and the CPU's lerp order instead of the "
+              "texture unit's GL_LINEAR (whose weights are 8-bit fractions on NVIDIA); default off");
   r->add_option("--oracle-value", render.oracleValue,
                 "Iso value of the oracle, channel units (default: render.isosurface.value, else the Dirac-like TF's)");
 

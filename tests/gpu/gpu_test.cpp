@@ -165,6 +165,80 @@ TEST(GpuConformance, EveryGpuModeMatchesTheCpuFloatPath) {
   for (Mode mode : gpu::gpuModes()) EXPECT_GT(covered[mode], 0) << "no conformance scene for GPU mode " << modeName(mode);
 }
 
+// What the conformance scenes leave out: the other shading normal rules, derived TF axes,
+// analytic fields, the peer opacity laws and corrections, early termination over a background,
+// a 4-D product of two 2-D textures, boxes, sup-of-Gaussians in postclass, the spline and
+// chord-stepping options, preint's nearest lookup and approximate colours, and peak1d's and
+// peak-separable's options. Each variant is a conformance scene with a JSON merge patch; the
+// tolerance is the mode's, as above.
+TEST(GpuConformance, OptionVariantsMatchTheCpuFloatPath) {
+  REQUIRE_GL(gpu);
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  struct Variant {
+    const char* name;
+    const char* scene;
+    const char* patch;
+  };
+  const Variant variants[] = {
+      {"shading, TF-sensitivity normal (M = 2)", "postclass_2d_lobes", R"({"render": {"shading": {"model": "blinn-phong"}}})"},
+      {"shading, tf-gradient normal", "postclass_2d_lobes", R"({"render": {"shading": {"model": "blinn-phong", "normal": "tf-gradient"}}})"},
+      {"shading, average normal", "postclass_2d_lobes", R"({"render": {"shading": {"model": "blinn-phong", "normal": "average", "ks": 0.5, "shininess": 8}}})"},
+      {"gradient-magnitude axis", "postclass_2d_lobes", R"({"tf_space": [{"channel": "ml", "range": [0, 1]}, {"gradient_magnitude_of": "ml"}]})"},
+      {"inverse gradient-magnitude axis, shaded", "chord_integrate_3d_lobes",
+       R"({"tf_space": [{"channel": "mixture_fraction", "range": [0, 1]}, {"gradient_magnitude_of": "entropy"}, {"inverse_gradient_magnitude_of": "entropy"}], "render": {"shading": {"model": "blinn-phong", "gradient": "vorticity"}}})"},
+      {"analytic Marschner-Lobb fields", "postclass_1d_pwl_shaded", R"({"volume": {"sampled": false}})"},
+      {"analytic sphere, peak1d Diracs", "peak1d_dirac_sphere_ortho", R"({"volume": {"sampled": false}})"},
+      {"ospray law", "postclass_1d_pwl_shaded", R"({"render": {"opacity_law": "ospray", "ospray_density_scale": 0.7}})"},
+      {"voreen law", "postclass_2d_lobes", R"({"render": {"opacity_law": "voreen"}})"},
+      {"inviwo law", "postclass_2d_lobes", R"({"render": {"opacity_law": "inviwo"}})"},
+      {"pow correction", "chord_integrate_3d_lobes", R"({"render": {"opacity_correction": "pow"}})"},
+      {"no correction", "preclass_2d_lobes", R"({"render": {"opacity_correction": "none"}})"},
+      {"ERT 0.05 over a background", "postclass_1d_pwl_shaded", R"({"render": {"ert": 0.05, "background": [0.2, 0.3, 0.4]}})"},
+      {"preint nearest lookup", "preint_1d_table", R"({"render": {"preint": {"lookup": "nearest"}}})"},
+      {"preint engel colour", "preint_1d_table", R"({"render": {"preint": {"color": "engel"}, "shading": {"model": "blinn-phong"}}})"},
+      {"spline paper-literal, polygon length, literal stepping", "peak_spline_2d_texture",
+       R"({"render": {"spline_tangents": "paper-literal", "spline_length": "polygon-length", "chord_stepping": "literal"}})"},
+      {"peak-chord shaded, TF-sensitivity normal", "peak_chord_2d_lobes_corrected", R"({"render": {"shading": {"model": "blinn-phong"}}})"},
+      {"peak1d replaces regular, corrected opacity", "peak1d_pwl", R"({"render": {"peak_opacity": "corrected", "peak1d": {"peak_replaces_regular": true, "max_peaks": 3}}})"},
+      {"peak-separable reference bisection, shaded", "peak_separable_supgauss", R"({"render": {"bisection_solver": "reference", "shading": {"model": "blinn-phong"}}})"},
+      {"peak-slab shaded over a background", "peak_slab_2d_texture", R"({"render": {"background": [0.1, 0.1, 0.1]}})"},
+      {"postclass sup-of-Gaussians", "peak_separable_supgauss", R"({"render": {"mode": "postclass", "dt": 0.5}})"},
+      {"postclass boxes", "postclass_2d_lobes",
+       R"({"transfer_function": {"type": "box", "alpha": "extinction", "lobes": null, "boxes": [{"lo": [0.6, 0.3], "hi": [0.7, 0.7], "height": 0.8, "color": [1, 0.5, 0.2]}, {"lo": [0.3, 0.2], "hi": [0.4, 0.4], "height": 0.3, "color": [0.2, 0.5, 1]}]}})"},
+      {"4-D product of two 2-D textures", "postclass_3d_lobes",
+       R"({"tf_space": [{"channel": "mixture_fraction", "range": [0, 1]}, {"channel": "entropy", "range": [0, 1]}, {"channel": "vorticity", "range": [0, 1]}, {"channel": "mixture_fraction_2", "range": [0, 1]}],
+           "transfer_function": {"type": "product", "alpha": null, "effective_resolution": null, "lobes": null, "factors": [
+             {"axes": [0, 1], "type": "gaussian", "alpha": "extinction", "rasterize": 64, "filter": "linear", "lobes": [{"mean": [0.5, 0.5], "sigma": [0.05, 0.3], "height": 1.2, "color": [1, 0.7, 0.2]}]},
+             {"axes": [2, 3], "type": "gaussian", "alpha": "extinction", "rasterize": 32, "filter": "linear", "lobes": [{"mean": [0.6, 0.5], "sigma": [0.4, 0.4], "height": 3, "color": [0.2, 0.5, 1]}]}]}})"},
+  };
+  for (const Variant& v : variants) {
+    SCOPED_TRACE(v.name);
+    const Scene scene = loadFile(dir + v.scene + ".json", Json::parse(v.patch));
+    RenderStats gpuStats, cpuStats;
+    Expected<Film> g = gpu->render(scene, &gpuStats);
+    ASSERT_TRUE(g) << g.status().message();
+    Scene cpuScene = scene;
+    cpuScene.render.precision = Precision::kFloat;
+    Expected<Film> cpu = render(cpuScene, &cpuStats);
+    ASSERT_TRUE(cpu) << cpu.status().message();
+    MetricOptions mo;
+    mo.threshold = kFlipThreshold;
+    Expected<ImageMetrics> m = computeMetrics(*g, *cpu, mo);
+    ASSERT_TRUE(m) << m.status().message();
+    const Tolerance tol = toleranceFor(scene.render.mode, hasNearestTexture(scene.tf));
+    double maxAlpha = 0.0;
+    for (std::size_t i = 3; i < cpu->rgba.size(); i += 4) maxAlpha = std::max(maxAlpha, cpu->rgba[i]);
+    EXPECT_GT(maxAlpha, 0.05) << "the variant renders (almost) nothing: it would pass vacuously";
+    std::printf("[gpu-variant] %-56s max %.2e  rmse %.2e  above %.4f  (max alpha %.2f)\n", v.name, m->maxAbs, m->rmse,
+                m->fracAbove, maxAlpha);
+    if (tol.fractionAbove == 0.0) EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
+    EXPECT_LE(m->rmse, tol.rmse) << tol.why;
+    EXPECT_LE(m->fracAbove, tol.fractionAbove) << tol.why;
+    EXPECT_EQ(gpuStats.segments, cpuStats.segments);
+    EXPECT_EQ(gpuStats.terminatedEarly, cpuStats.terminatedEarly);
+  }
+}
+
 // texelFetch with the CPU's lerp order (GpuOptions::exactTrilinear) removes the texture unit's
 // rounding: continuous scenes then agree to a few ulp of their values.
 TEST(GpuConformance, ExactTrilinearAgreesAtRoundingLevel) {
@@ -299,7 +373,12 @@ TEST(GpuCli, RenderBackendGpuWritesTheSameOutputsWithTheGlStrings) {
   EXPECT_FALSE(j.at("gpu").at("renderer").get<std::string>().empty());
   EXPECT_FALSE(j.at("gpu").at("version").get<std::string>().empty());
   EXPECT_EQ(j.at("gpu").at("precision"), "float");
+  EXPECT_EQ(j.at("gpu").at("exact_trilinear"), false);
   EXPECT_TRUE(std::filesystem::exists(dir.file("out.png")));
+  const test::CliResult exact =
+      test::runCli("render " + scene + " -o " + dir.file("exact.exr") + " --backend gpu --gpu-exact-trilinear -q");
+  ASSERT_EQ(exact.exitCode, 0) << exact.output;
+  EXPECT_EQ(Json::parse(test::readText(dir.file("exact.json"))).at("gpu").at("exact_trilinear"), true);
   // The oracle is not a GPU mode: exit 2 (bad input) before anything is rendered.
   const std::string sphere = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/peak1d_dirac_sphere_ortho.json";
   const test::CliResult bad =
