@@ -155,11 +155,13 @@ TEST(GpuConformance, EveryGpuModeMatchesTheCpuFloatPath) {
     if (tol.fractionAbove == 0.0) EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
     EXPECT_LE(m->rmse, tol.rmse) << tol.why;
     EXPECT_LE(m->fracAbove, tol.fractionAbove) << tol.why;
-    // The same rays, lattice and segments: the counts agree exactly.
+    // The same rays, lattice and segments (the ray setup is shared, in double): the counts
+    // agree exactly. TF samples per segment come from ⌈chord length/Δs⌉ in float, which a
+    // last-ulp difference can move by one (equal on llvmpipe at 64²; 7 of 7.7e7 at 512²).
     EXPECT_EQ(gpuStats.rays, cpuStats.rays);
     EXPECT_EQ(gpuStats.raysHit, cpuStats.raysHit);
     EXPECT_EQ(gpuStats.segments, cpuStats.segments);
-    EXPECT_EQ(gpuStats.samples, cpuStats.samples);
+    EXPECT_NEAR(double(gpuStats.samples), double(cpuStats.samples), 1e-4 * double(cpuStats.samples));
     ++covered[scene.render.mode];
   }
   for (Mode mode : gpu::gpuModes()) EXPECT_GT(covered[mode], 0) << "no conformance scene for GPU mode " << modeName(mode);
