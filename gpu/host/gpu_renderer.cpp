@@ -235,7 +235,6 @@ Expected<std::unique_ptr<GpuRenderer>> GpuRenderer::create(const GpuOptions& opt
 }
 
 Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuInfo* info) {
-  const auto tStart = Clock::now();
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
@@ -610,7 +609,6 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
     info->renderSeconds = renderSeconds;
     info->exactTrilinear = impl_->options.exactTrilinear;
   }
-  (void)tStart;
   return film;
 }
 

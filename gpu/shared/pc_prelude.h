@@ -27,6 +27,6 @@ using uint = std::uint32_t;
 /// Output parameters: a reference in C++, `out`/`inout` in GLSL.
 #define PC_OUT(T) T&
 #define PC_INOUT(T) T&
-/// Literals: a float literal of the same value on both sides (GLSL 4.50 accepts the f suffix).
+/// The shared code lives in peakcast::gpu on the C++ side (GLSL has no namespaces).
 #define PC_NAMESPACE_BEGIN namespace peakcast::gpu {
 #define PC_NAMESPACE_END }
