@@ -152,7 +152,9 @@ TEST(GpuConformance, EveryGpuModeMatchesTheCpuFloatPath) {
     const Tolerance tol = toleranceFor(scene.render.mode, hasNearestTexture(scene.tf));
     std::printf("[gpu-vs-cpu-float] %-34s max %.2e  rmse %.2e  above %.4f  (%s)\n", c.name.c_str(), m->maxAbs,
                 m->rmse, m->fracAbove, tol.why);
-    if (tol.fractionAbove == 0.0) EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
+    if (tol.fractionAbove == 0.0) {
+      EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
+    }
     EXPECT_LE(m->rmse, tol.rmse) << tol.why;
     EXPECT_LE(m->fracAbove, tol.fractionAbove) << tol.why;
     // The same rays, lattice and segments (the ray setup is shared, in double): the counts
@@ -233,7 +235,9 @@ TEST(GpuConformance, OptionVariantsMatchTheCpuFloatPath) {
     EXPECT_GT(maxAlpha, 0.05) << "the variant renders (almost) nothing: it would pass vacuously";
     std::printf("[gpu-variant] %-56s max %.2e  rmse %.2e  above %.4f  (max alpha %.2f)\n", v.name, m->maxAbs, m->rmse,
                 m->fracAbove, maxAlpha);
-    if (tol.fractionAbove == 0.0) EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
+    if (tol.fractionAbove == 0.0) {
+      EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
+    }
     EXPECT_LE(m->rmse, tol.rmse) << tol.why;
     EXPECT_LE(m->fracAbove, tol.fractionAbove) << tol.why;
     EXPECT_EQ(gpuStats.segments, cpuStats.segments);
