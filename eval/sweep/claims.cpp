@@ -64,50 +64,78 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
       if (r->mode == mode && (!r->ds || *r->ds == 2.0)) return r;
     return nullptr;
   };
-  const std::vector<const ResultRow*> chord = [&] {
+  // H1, H2, H3 and H14 are judged per peak-opacity rule: the verdict is the default rule's
+  // (`constant`, or the only rule swept), and every rule's numbers are listed.
+  std::vector<std::string> rules;
+  for (const ResultRow& r : rows)
+    if (r.mode == "peak-chord" && r.peakOpacity && std::find(rules.begin(), rules.end(), *r.peakOpacity) == rules.end())
+      rules.push_back(*r.peakOpacity);
+  std::sort(rules.begin(), rules.end());  // "constant" < "corrected": the default first
+  if (rules.empty()) rules.push_back("constant");
+  auto chordRows = [&](const std::string& rule) {
     std::vector<const ResultRow*> v;
     for (const ResultRow& r : rows)
-      if (r.mode == "peak-chord" && r.ds && *r.ds == 2.0) v.push_back(&r);
+      if (r.mode == "peak-chord" && r.ds && *r.ds == 2.0 && r.peakOpacity.value_or("constant") == rule) v.push_back(&r);
     return v;
-  }();
-
-  {  // H1
-    ClaimResult c{"H1", "t(peak-chord, Δt) / t(postclass, Δt) ∈ [1.10, 1.43] (Δs = 2)", "", ""};
-    std::vector<double> ratios;
-    for (const ResultRow* r : chord)
-      if (const ResultRow* p = find(*r, "postclass"); p && p->timeMedian > 0.0) ratios.push_back(r->timeMedian / p->timeMedian);
-    judge(c, ratios, [](double x) { return x >= 1.10 && x <= 1.43; }, "time ratio at equal Δt");
-    c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord (Δs = 2) and postclass rows at the same Δt"
-                                                 : "median frame times of one run on this machine (CPU path; the paper's "
-                                                   "numbers are GLSL on a GTX 285)";
-    out.push_back(c);
-  }
-  std::vector<double> kEq, speedups;
-  std::size_t beyond = 0;
-  for (const ResultRow* r : chord) {
-    const EqualQuality q = equalQualitySpeedup(*r, rows);
-    if (q.kind == EqualQuality::Kind::kInterpolated) {
-      kEq.push_back(r->dt / q.postclassDt);
-      speedups.push_back(q.speedup);
-    } else if (q.kind == EqualQuality::Kind::kBeyondFinest) {
-      ++beyond;
+  };
+  // One claim over every rule: judge(rule) fills a ClaimResult; the first rule's verdict counts.
+  auto perRule = [&](ClaimResult c, auto judgeRule) {
+    for (std::size_t k = 0; k < rules.size(); ++k) {
+      ClaimResult one = c;
+      judgeRule(one, chordRows(rules[k]));
+      if (k == 0) c.verdict = one.verdict;
+      if (!one.measured.empty())
+        c.measured += (c.measured.empty() ? "" : "; ") + ("peak_opacity " + rules[k] + ": ") + one.measured;
+      if (k == 0) c.why = one.why;
     }
-  }
-  {  // H2
-    ClaimResult c{"H2", "equivalent sampling factor k_eq ∈ [4, 16] (peak-chord vs postclass, RMSE vs gt)", "", ""};
-    judge(c, kEq, [](double k) { return k >= 4.0 && k <= 16.0; }, "k_eq = Δt / Δt*(postclass at equal RMSE)");
-    if (beyond) c.measured += "; " + std::to_string(beyond) + " rows beat every swept postclass Δt (k_eq above the range)";
-    c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord rows whose RMSE lies within the swept postclass range"
-                                                 : "k_eq from log-log interpolation of postclass RMSE against Δt (§13 uses "
-                                                   "k ∈ {1, 2, 4, …, 64}; the interpolation is finer)";
-    out.push_back(c);
-  }
-  {  // H3
-    ClaimResult c{"H3", "t_postclass(Δt/k_eq) / t_peak(Δt) ≥ 8", "", ""};
-    judge(c, speedups, [](double s) { return s >= 8.0; }, "equal-quality speedup");
-    c.why = c.verdict == Verdict::kNotMeasurable ? "needs H2's k_eq" : "postclass time interpolated log-log at Δt*";
-    out.push_back(c);
-  }
+    if (rules.size() > 1) c.why += " (verdict under peak_opacity " + rules[0] + ")";
+    return c;
+  };
+
+  out.push_back(perRule(
+      ClaimResult{"H1", "t(peak-chord, Δt) / t(postclass, Δt) ∈ [1.10, 1.43] (Δs = 2)", "", ""},
+      [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
+        std::vector<double> ratios;
+        for (const ResultRow* r : chord)
+          if (const ResultRow* p = find(*r, "postclass"); p && p->timeMedian > 0.0) ratios.push_back(r->timeMedian / p->timeMedian);
+        judge(c, ratios, [](double x) { return x >= 1.10 && x <= 1.43; }, "time ratio at equal Δt");
+        c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord (Δs = 2) and postclass rows at the same Δt"
+                                                     : "median frame times of one run on this machine (CPU path; the "
+                                                       "paper's numbers are GLSL on a GTX 285)";
+      }));
+  struct Equal {
+    std::vector<double> kEq, speedups;
+    std::size_t beyond = 0;
+  };
+  auto equalOf = [&](const std::vector<const ResultRow*>& chord) {
+    Equal e;
+    for (const ResultRow* r : chord) {
+      const EqualQuality q = equalQualitySpeedup(*r, rows);
+      if (q.kind == EqualQuality::Kind::kInterpolated) {
+        e.kEq.push_back(r->dt / q.postclassDt);
+        e.speedups.push_back(q.speedup);
+      } else if (q.kind == EqualQuality::Kind::kBeyondFinest) {
+        ++e.beyond;
+      }
+    }
+    return e;
+  };
+  out.push_back(perRule(
+      ClaimResult{"H2", "equivalent sampling factor k_eq ∈ [4, 16] (peak-chord vs postclass, RMSE vs gt)", "", ""},
+      [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
+        const Equal e = equalOf(chord);
+        judge(c, e.kEq, [](double k) { return k >= 4.0 && k <= 16.0; }, "k_eq = Δt / Δt*(postclass at equal RMSE)");
+        if (e.beyond) c.measured += ", " + std::to_string(e.beyond) + " rows beat every swept postclass Δt (k_eq above the range)";
+        c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord rows whose RMSE lies within the swept postclass range"
+                                                     : "k_eq from log-log interpolation of postclass RMSE against Δt (§13 "
+                                                       "uses k ∈ {1, 2, 4, …, 64}; the interpolation is finer)";
+      }));
+  out.push_back(perRule(ClaimResult{"H3", "t_postclass(Δt/k_eq) / t_peak(Δt) ≥ 8", "", ""},
+                        [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
+                          judge(c, equalOf(chord).speedups, [](double s) { return s >= 8.0; }, "equal-quality speedup");
+                          c.why = c.verdict == Verdict::kNotMeasurable ? "needs H2's k_eq"
+                                                                       : "postclass time interpolated log-log at Δt*";
+                        }));
   {  // H5
     ClaimResult c{"H5", "t(W = 1024) / t(W = 256) ≤ 1.15 at fixed Δs (expected to fail on the CPU: n ∝ W)", "", ""};
     std::vector<double> ratios;
@@ -123,18 +151,18 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                                                  : "CPU path; the GLSL measurement is #7's";
     out.push_back(c);
   }
-  {  // H14
-    ClaimResult c{"H14", "E(peak-chord) < E(chord-integrate) and < E(preint-box) at equal Δt (RMSE vs gt)", "", ""};
-    std::vector<double> margins;  // E(other) / E(peak-chord): > 1 confirms
-    for (const ResultRow* r : chord)
-      for (const char* other : {"chord-integrate", "preint-box"})
-        if (const ResultRow* o = find(*r, other); o && r->rmse > 0.0) margins.push_back(o->rmse / r->rmse);
-    judge(c, margins, [](double m) { return m > 1.0; }, "E(other) / E(peak-chord)");
-    c.why = c.verdict == Verdict::kNotMeasurable
-                ? "needs peak-chord and chord-integrate / preint-box rows at the same Δt"
-                : "all scenes of the sweep, not only the ridge (Enzo-like) scenario the claim names";
-    out.push_back(c);
-  }
+  out.push_back(perRule(
+      ClaimResult{"H14", "E(peak-chord) < E(chord-integrate) and < E(preint-box) at equal Δt (RMSE vs gt)", "", ""},
+      [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
+        std::vector<double> margins;  // E(other) / E(peak-chord): > 1 confirms
+        for (const ResultRow* r : chord)
+          for (const char* other : {"chord-integrate", "preint-box"})
+            if (const ResultRow* o = find(*r, other); o && r->rmse > 0.0) margins.push_back(o->rmse / r->rmse);
+        judge(c, margins, [](double m) { return m > 1.0; }, "E(other) / E(peak-chord)");
+        c.why = c.verdict == Verdict::kNotMeasurable
+                    ? "needs peak-chord and chord-integrate / preint-box rows at the same Δt"
+                    : "all scenes of the sweep, not only the ridge (Enzo-like) scenario the claim names";
+      }));
   // The row of `mode` on `scene` at `dt` (double, Δs 2 where the mode uses it, the scene's W,
   // peak_opacity constant where it applies).
   auto rowAt = [&](const std::string& scene, const std::string& mode, double dt) -> const ResultRow* {

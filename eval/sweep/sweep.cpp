@@ -453,7 +453,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       }
       const SegmentStatsOptions so;
       Expected<SegmentStats> st =
-          segmentPeakStats(loaded->scene, spec.sceneNames[si], mode, loaded->scene.render.dt,
+          segmentPeakStats(loaded->scene, fs::path(spec.scenes[si]).filename().string(), mode, loaded->scene.render.dt,
                            modeUsesDs(mode) ? std::optional<double>(2.0) : std::nullopt, so);
       if (!st) continue;  // the mode cannot render this scene (listed in not_applicable.json)
       segJson.push_back(segmentStatsJson(*st, so));

@@ -286,6 +286,25 @@ TEST(SegmentStats, DenseReferenceAndScanlineOrdering) {
   EXPECT_FALSE(segmentPeakStats(l->scene, "s", "peak1d", dt, std::nullopt, o));
 }
 
+// With both peak-opacity rules swept, H1–H3 and H14 list both; the verdict is the default's.
+TEST(Claims, EveryPeakOpacityRuleIsListedAndTheDefaultDecides) {
+  std::vector<ResultRow> rows;
+  for (double dt : {0.125, 0.25, 0.5, 1.0, 2.0}) rows.push_back(row("postclass", dt, 0.1 * dt, 1.0 / dt));
+  ResultRow constant = row("peak-chord", 2.0, 0.1, 0.6), corrected = row("peak-chord", 2.0, 0.025, 0.6);
+  constant.peakOpacity = "constant";    // error of postclass at Δt 1: k_eq = 2
+  corrected.peakOpacity = "corrected";  // error of postclass at Δt 0.25: k_eq = 8
+  rows.push_back(constant);
+  rows.push_back(corrected);
+  const std::vector<ClaimResult> c = evaluateClaims(rows);
+  const ClaimResult& h2 = c[1];
+  ASSERT_EQ(h2.id, "H2");
+  EXPECT_EQ(h2.verdict, Verdict::kRefuted) << h2.measured;
+  EXPECT_NE(h2.measured.find("peak_opacity constant: "), std::string::npos) << h2.measured;
+  EXPECT_NE(h2.measured.find("peak_opacity corrected: "), std::string::npos) << h2.measured;
+  EXPECT_NE(h2.measured.find("median 8"), std::string::npos) << h2.measured;
+  EXPECT_NE(h2.why.find("verdict under peak_opacity constant"), std::string::npos) << h2.why;
+}
+
 // H6 and H12 from constructed statistics and rows.
 TEST(Claims, H6AndH12FollowSegmentStatistics) {
   std::vector<ResultRow> rows{row("peak-chord", 2.0, 0.02, 1.0), row("peak-dda", 2.0, 0.021, 0.8),
