@@ -29,7 +29,7 @@ template <class... Ts>
 struct TypeList {};
 
 /// The lanes every <Mode, Lane> benchmark runs over; benchmark names use LaneTraits<L>::kName.
-/// Adding a lane (the SIMD packet of issue #8) is one entry here.
+/// Adding a lane (the SIMD packet lane) is one entry here.
 using Lanes = TypeList<double, float>;
 
 /// Calls f.template operator()<L>() for every lane L of `Lanes`.

@@ -5,7 +5,7 @@
 
 Every ratio is between rows of the same run (items = TF samples in every row):
   * postclass / roofline: roofline/postclass items/s over roofline/trilinear-gather items/s,
-    per lane (same volume, rays and Δt; issue #8's target is >= 50%);
+    per lane (same volume, rays and Δt; the target is >= 50%);
   * mode / postclass at equal Δt, march rows: samples/s ratio and time ratio (time per pass
     over the same rays: how much longer the mode takes);
   * float / double per mode: items/s of the float row over the double row (segment, march,
