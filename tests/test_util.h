@@ -1,8 +1,12 @@
 // Shared helpers for the peakcast test suite.
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <string>
+
+#include <glm/vec3.hpp>
 
 namespace peakcast::test {
 
@@ -34,6 +38,25 @@ struct CliResult {
 };
 /// Runs `peakcast <args>` through the shell (args are passed verbatim) and captures output.
 CliResult runCli(const std::string& args);
+
+/// The slab test of ALGORITHMS.md §1.4, the tests' own (double, independent of the renderer's
+/// clipRay): false when the ray o + t·d, t ≥ 0, misses the box [lo, hi]; else its extent.
+inline bool referenceSlab(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi,
+                          double& tIn, double& tOut) {
+  tIn = 0.0;
+  tOut = std::numeric_limits<double>::infinity();
+  for (int m = 0; m < 3; ++m) {
+    if (d[m] == 0.0) {
+      if (o[m] < lo[m] || o[m] > hi[m]) return false;
+      continue;
+    }
+    double a = (lo[m] - o[m]) / d[m], b = (hi[m] - o[m]) / d[m];
+    if (a > b) std::swap(a, b);
+    tIn = std::max(tIn, a);
+    tOut = std::min(tOut, b);
+  }
+  return tOut > tIn;
+}
 
 /// Number of regular files in `dir` (to check that a failed command left nothing behind).
 int countFiles(const std::filesystem::path& dir);

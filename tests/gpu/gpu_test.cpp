@@ -129,6 +129,40 @@ bool hasNearestTexture(const TransferFunction& tf) {
   return false;
 }
 
+/// One scene on the GPU and on the CPU float path, compared (RGBA, threshold kFlipThreshold)
+/// with the mode's tolerance.
+struct GpuCpuPair {
+  Film gpu, cpu;
+  RenderStats gpuStats, cpuStats;
+  ImageMetrics metrics;
+  Tolerance tol{};
+};
+
+void renderBoth(gpu::GpuRenderer& renderer, const Scene& scene, GpuCpuPair& out) {
+  Expected<Film> g = renderer.render(scene, &out.gpuStats);
+  ASSERT_TRUE(g) << g.status().message();
+  out.gpu = *g;
+  Scene cpuScene = scene;
+  cpuScene.render.precision = Precision::kFloat;
+  Expected<Film> cpu = render(cpuScene, &out.cpuStats);
+  ASSERT_TRUE(cpu) << cpu.status().message();
+  out.cpu = *cpu;
+  MetricOptions mo;
+  mo.threshold = kFlipThreshold;
+  Expected<ImageMetrics> m = computeMetrics(out.gpu, out.cpu, mo);
+  ASSERT_TRUE(m) << m.status().message();
+  out.metrics = *m;
+  out.tol = toleranceFor(scene.render.mode, hasNearestTexture(scene.tf));
+}
+
+void expectWithinTolerance(const GpuCpuPair& p) {
+  if (p.tol.fractionAbove == 0.0) {
+    EXPECT_LE(p.metrics.maxAbs, p.tol.maxAbs) << p.tol.why;
+  }
+  EXPECT_LE(p.metrics.rmse, p.tol.rmse) << p.tol.why;
+  EXPECT_LE(p.metrics.fracAbove, p.tol.fractionAbove) << p.tol.why;
+}
+
 TEST(GpuConformance, EveryGpuModeMatchesTheCpuFloatPath) {
   REQUIRE_GL(gpu);
   Expected<eval::ConformanceSuite> suite = eval::loadConformanceSuite(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance");
@@ -138,25 +172,15 @@ TEST(GpuConformance, EveryGpuModeMatchesTheCpuFloatPath) {
     const Scene scene = loadFile(c.sceneFile);
     if (!gpu::gpuSupportsMode(scene.render.mode)) continue;
     SCOPED_TRACE(c.name);
-    RenderStats gpuStats, cpuStats;
-    Expected<Film> g = gpu->render(scene, &gpuStats);
-    ASSERT_TRUE(g) << g.status().message();
-    Scene cpuScene = scene;
-    cpuScene.render.precision = Precision::kFloat;
-    Expected<Film> cpu = render(cpuScene, &cpuStats);
-    ASSERT_TRUE(cpu) << cpu.status().message();
-    MetricOptions mo;
-    mo.threshold = kFlipThreshold;
-    Expected<ImageMetrics> m = computeMetrics(*g, *cpu, mo);
-    ASSERT_TRUE(m) << m.status().message();
-    const Tolerance tol = toleranceFor(scene.render.mode, hasNearestTexture(scene.tf));
+    GpuCpuPair p;
+    renderBoth(*gpu, scene, p);
+    if (HasFatalFailure()) return;
+    const ImageMetrics* m = &p.metrics;
+    const Tolerance& tol = p.tol;
+    const RenderStats &gpuStats = p.gpuStats, &cpuStats = p.cpuStats;
     std::printf("[gpu-vs-cpu-float] %-34s max %.2e  rmse %.2e  above %.4f  (%s)\n", c.name.c_str(), m->maxAbs,
                 m->rmse, m->fracAbove, tol.why);
-    if (tol.fractionAbove == 0.0) {
-      EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
-    }
-    EXPECT_LE(m->rmse, tol.rmse) << tol.why;
-    EXPECT_LE(m->fracAbove, tol.fractionAbove) << tol.why;
+    expectWithinTolerance(p);
     // The same rays, lattice and segments (the ray setup is shared, in double): the counts
     // agree exactly. TF samples per segment come from ⌈chord length/Δs⌉ in float, which a
     // last-ulp difference can move by one (equal on llvmpipe at 64²; 7 of 7.7e7 at 512²).
@@ -218,30 +242,18 @@ TEST(GpuConformance, OptionVariantsMatchTheCpuFloatPath) {
   for (const Variant& v : variants) {
     SCOPED_TRACE(v.name);
     const Scene scene = loadFile(dir + v.scene + ".json", Json::parse(v.patch));
-    RenderStats gpuStats, cpuStats;
-    Expected<Film> g = gpu->render(scene, &gpuStats);
-    ASSERT_TRUE(g) << g.status().message();
-    Scene cpuScene = scene;
-    cpuScene.render.precision = Precision::kFloat;
-    Expected<Film> cpu = render(cpuScene, &cpuStats);
-    ASSERT_TRUE(cpu) << cpu.status().message();
-    MetricOptions mo;
-    mo.threshold = kFlipThreshold;
-    Expected<ImageMetrics> m = computeMetrics(*g, *cpu, mo);
-    ASSERT_TRUE(m) << m.status().message();
-    const Tolerance tol = toleranceFor(scene.render.mode, hasNearestTexture(scene.tf));
+    GpuCpuPair p;
+    renderBoth(*gpu, scene, p);
+    if (HasFatalFailure()) return;
+    const ImageMetrics* m = &p.metrics;
     double maxAlpha = 0.0;
-    for (std::size_t i = 3; i < cpu->rgba.size(); i += 4) maxAlpha = std::max(maxAlpha, cpu->rgba[i]);
+    for (std::size_t i = 3; i < p.cpu.rgba.size(); i += 4) maxAlpha = std::max(maxAlpha, p.cpu.rgba[i]);
     EXPECT_GT(maxAlpha, 0.05) << "the variant renders (almost) nothing: it would pass vacuously";
     std::printf("[gpu-variant] %-56s max %.2e  rmse %.2e  above %.4f  (max alpha %.2f)\n", v.name, m->maxAbs, m->rmse,
                 m->fracAbove, maxAlpha);
-    if (tol.fractionAbove == 0.0) {
-      EXPECT_LE(m->maxAbs, tol.maxAbs) << tol.why;
-    }
-    EXPECT_LE(m->rmse, tol.rmse) << tol.why;
-    EXPECT_LE(m->fracAbove, tol.fractionAbove) << tol.why;
-    EXPECT_EQ(gpuStats.segments, cpuStats.segments);
-    EXPECT_EQ(gpuStats.terminatedEarly, cpuStats.terminatedEarly);
+    expectWithinTolerance(p);
+    EXPECT_EQ(p.gpuStats.segments, p.cpuStats.segments);
+    EXPECT_EQ(p.gpuStats.terminatedEarly, p.cpuStats.terminatedEarly);
   }
 }
 
@@ -459,22 +471,7 @@ TEST(GpuShared, RayClipAndLatticeMatchTheCpuExactly) {
       direction = b.forward;
     }
   };
-  auto referenceClip = [](const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi,
-                          double& tIn, double& tOut) {
-    tIn = 0.0;
-    tOut = std::numeric_limits<double>::infinity();
-    for (int m = 0; m < 3; ++m) {
-      if (d[m] == 0.0) {
-        if (o[m] < lo[m] || o[m] > hi[m]) return false;
-        continue;
-      }
-      double a = (lo[m] - o[m]) / d[m], b = (hi[m] - o[m]) / d[m];
-      if (a > b) std::swap(a, b);
-      tIn = std::max(tIn, a);
-      tOut = std::min(tOut, b);
-    }
-    return tOut > tIn;
-  };
+  const auto referenceClip = test::referenceSlab;
   std::mt19937_64 rng(20120301);
   std::uniform_real_distribution<double> U(-50.0, 90.0);
   int rays = 0;

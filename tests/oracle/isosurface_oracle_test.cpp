@@ -38,21 +38,9 @@ Film oracleOrDie(const Scene& scene, oracle::OracleStats* stats = nullptr) {
   return f ? f.value() : Film();
 }
 
-// Slab test of §1.4 (the test's own, in double): false when the ray misses the box.
+// Slab test of §1.4 (the tests' own, in double): false when the ray misses the box.
 bool clip(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi, double& tIn, double& tOut) {
-  tIn = 0.0;
-  tOut = kInf;
-  for (int m = 0; m < 3; ++m) {
-    if (d[m] == 0.0) {
-      if (o[m] < lo[m] || o[m] > hi[m]) return false;
-      continue;
-    }
-    double a = (lo[m] - o[m]) / d[m], b = (hi[m] - o[m]) / d[m];
-    if (a > b) std::swap(a, b);
-    tIn = std::max(tIn, a);
-    tOut = std::min(tOut, b);
-  }
-  return tOut > tIn;
+  return test::referenceSlab(o, d, lo, hi, tIn, tOut);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -488,18 +488,8 @@ Json caseScene(const Profile& p, Case c, const std::string& rawSidecar) {
 
 /// §1.4's slab test, recomputed: the rays the renderer must treat as misses.
 bool rayHitsBox(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi) {
-  double tIn = 0.0, tOut = std::numeric_limits<double>::infinity();
-  for (int m = 0; m < 3; ++m) {
-    if (d[m] == 0.0) {
-      if (o[m] < lo[m] || o[m] > hi[m]) return false;
-      continue;
-    }
-    double a = (lo[m] - o[m]) / d[m], b = (hi[m] - o[m]) / d[m];
-    if (a > b) std::swap(a, b);
-    tIn = std::max(tIn, a);
-    tOut = std::min(tOut, b);
-  }
-  return tOut > tIn;
+  double tIn = 0.0, tOut = 0.0;
+  return test::referenceSlab(o, d, lo, hi, tIn, tOut);
 }
 
 std::vector<bool> hitMask(const Scene& s) {
