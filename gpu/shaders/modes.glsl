@@ -197,23 +197,41 @@ SegmentResult pcIntegrate(Segment s) {
 #if PC_MODE >= PC_MODE_PEAK_CHORD
 // peakStepping (§8, S10): n from the chord; s_j = j/n (`corrected`) or j·d_s with
 // d_s = Δs/‖W ⊙ Δf‖ (`literal`, unless the cap widened it).
-void pcPeakStepping(vec4 f0, vec4 f1, out int n, out float denom) {
+void pcStepsForLength(float x, out int n, out float denom) {
   uint capsBefore = gCapHits;
-  float x = pcChordTexels(f0, f1);
   n = pcTfSampleCount(x);
   denom = float(n);
   if (P.rules2.x != 0 && gCapHits == capsBefore && x > 0.0f) denom = x;
 }
 
+void pcPeakStepping(vec4 f0, vec4 f1, out int n, out float denom) { pcStepsForLength(pcChordTexels(f0, f1), n, denom); }
+
+// The running first maximum of the reference opacity a over a segment's TF-space samples.
+struct PeakBest {
+  float rho, s, kappa;
+  vec4 u;
+  vec3 color;
+};
+
+PeakBest pcNoPeak() { return PeakBest(-1.0f, 0.0f, 0.0f, vec4(0.0f), vec3(0.0f)); }
+
+// Classifies F (at s along the segment) and keeps it if its a beats the best so far (strict
+// '>': the first maximum wins, as peakChordIntegrate does).
+void pcKeepFirstMax(inout PeakBest b, float sj, vec4 F) {
+  TfSample smp = pcClassify(F);
+  float a = -pcExpm1(-smp.kappa);
+  if (a > b.rho) b = PeakBest(a, sj, smp.kappa, F, smp.color);
+}
+
 // peakComposite: ρ̄ = 0 → an exact no-op; otherwise t_ρ̄ = t0 + s_ρ̄·ℓ (S9), α = ρ̄ (`constant`)
 // or corr(a, ℓ) (`corrected`), colour shaded at R(t_ρ̄).
-SegmentResult pcPeakComposite(Segment s, float best, float kappaBest, float sBest, vec4 uBest, vec3 colorBest) {
+SegmentResult pcPeakComposite(Segment s, PeakBest b) {
   SegmentResult r = pcNoContribution();
-  if (!(best > 0.0f)) return r;
-  precise float tPeak = s.t0 + sBest * s.ell;
-  r.alpha = P.rules.w == 0 ? best : pcSegmentAlpha(kappaBest, s.ell);
+  if (!(b.rho > 0.0f)) return r;
+  precise float tPeak = s.t0 + b.s * s.ell;
+  r.alpha = P.rules.w == 0 ? b.rho : pcSegmentAlpha(b.kappa, s.ell);
   if (r.alpha == 0.0f) return r;
-  r.color = pcShade(tPeak, uBest, colorBest) * r.alpha;
+  r.color = pcShade(tPeak, b.u, b.color) * r.alpha;
   r.tShade = tPeak;
   return r;
 }
@@ -227,24 +245,14 @@ SegmentResult pcIntegrate(Segment s) {
   float denom;
   pcPeakStepping(s.f0, s.f1, n, denom);
   int jmax = s.last ? n : n - 1;
-  float best = -1.0f, sBest = 0.0f, kappaBest = 0.0f;
-  vec4 uBest = vec4(0.0f);
-  vec3 colorBest = vec3(0.0f);
+  PeakBest best = pcNoPeak();
   for (int j = 0; j <= jmax; ++j) {
     precise float sj = j == n ? 1.0f : float(j) / denom;
     precise vec4 F = s.f0 + sj * (s.f1 - s.f0);
     if (j == n) F = s.f1;
-    TfSample smp = pcClassify(F);
-    float a = -pcExpm1(-smp.kappa);
-    if (a > best) {
-      best = a;
-      sBest = sj;
-      kappaBest = smp.kappa;
-      colorBest = smp.color;
-      uBest = F;
-    }
+    pcKeepFirstMax(best, sj, F);
   }
-  return pcPeakComposite(s, best, kappaBest, sBest, uBest, colorBest);
+  return pcPeakComposite(s, best);
 }
 #endif
 
@@ -280,15 +288,10 @@ SegmentResult pcIntegrate(Segment s) {
       length = length + sqrt(sq);
     }
     precise float x = length / P.law.w;
-    uint capsBefore = gCapHits;
-    n = pcTfSampleCount(x);
-    denom = float(n);
-    if (P.rules2.x != 0 && gCapHits == capsBefore && x > 0.0f) denom = x;
+    pcStepsForLength(x, n, denom);
   }
   int jmax = s.last ? n : n - 1;
-  float best = -1.0f, sBest = 0.0f, kappaBest = 0.0f;
-  vec4 uBest = vec4(0.0f);
-  vec3 colorBest = vec3(0.0f);
+  PeakBest best = pcNoPeak();
   for (int j = 0; j <= jmax; ++j) {
     precise float sj = j == n ? 1.0f : float(j) / denom;
     precise float s2 = sj * sj;
@@ -300,17 +303,9 @@ SegmentResult pcIntegrate(Segment s) {
     precise vec4 v = h00 * s.f0 + h10 * m0 + h01 * s.f1 + h11 * m1;
     vec4 F = vec4(0.0f);
     for (int m = 0; m < PC_M; ++m) F[m] = clamp(v[m], 0.0f, 1.0f);  // the curve can overshoot
-    TfSample smp = pcClassify(F);
-    float a = -pcExpm1(-smp.kappa);
-    if (a > best) {
-      best = a;
-      sBest = sj;
-      kappaBest = smp.kappa;
-      colorBest = smp.color;
-      uBest = F;
-    }
+    pcKeepFirstMax(best, sj, F);
   }
-  return pcPeakComposite(s, best, kappaBest, sBest, uBest, colorBest);
+  return pcPeakComposite(s, best);
 }
 #endif
 
@@ -396,7 +391,7 @@ SegmentResult pcIntegrate(Segment s) {
   vec4 u = vec4(0.0f);
   for (int m = 0; m < PC_M; ++m) u[m] = (float(texelBest[m]) + 0.5f) / float(W[m]);
   float sBest = N == 0 ? 0.0f : float(jBest) / float(N);
-  return pcPeakComposite(s, best, kappaBest, sBest, u, colorBest);
+  return pcPeakComposite(s, PeakBest(best, sBest, kappaBest, u, colorBest));
 }
 #endif
 
