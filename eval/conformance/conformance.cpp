@@ -324,13 +324,14 @@ Status renderConformance(const ConformanceSuite& suite, const std::string& outDi
     Expected<io::LoadedScene> loaded = loadSuiteScene(*c, options.precision, options.threads);
     if (!loaded) return loaded.status();
     RenderStats stats;
-    Expected<Film> film = render(loaded->scene, &stats);
+    Expected<Film> film = options.render ? options.render(loaded->scene, &stats) : render(loaded->scene, &stats);
     if (!film) return film.status();
     const std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
                                                   {"scene_hash", loaded->hash},
                                                   {"version", PEAKCAST_VERSION},
                                                   {"mode", std::string(modeName(loaded->scene.render.mode))},
-                                                  {"conformance_scene", c->name}};
+                                                  {"conformance_scene", c->name},
+                                                  {"backend", options.backend}};
     const std::string path = (fs::path(outDir) / (c->name + ".exr")).string();
     io::AtomicOutputs outputs;
     if (Status s = io::writeExr(*film, outputs.add(path), meta); !s) return s;
@@ -345,7 +346,8 @@ Status renderConformance(const ConformanceSuite& suite, const std::string& outDi
   const Json manifest{{"peakcast_conformance_references", 1},
                       {"command", options.command},
                       {"peakcast_version", PEAKCAST_VERSION},
-                      {"precision", std::string(precisionName(options.precision))},
+                      {"precision", options.backend == "cpu" ? std::string(precisionName(options.precision)) : "float"},
+                      {"backend", options.backend},
                       {"note", "NAME.exr: R G B A (linear, composited over the scene background), Z, samples; "
                                "metadata peakcast:scene is the resolved scene"},
                       {"scenes", manifestScenes}};

@@ -12,6 +12,7 @@
 
 #include "io/json_reader.h"
 #include "peakcast/metrics.h"
+#include "peakcast/renderer.h"
 #include "peakcast/scene.h"
 #include "peakcast/status.h"
 
@@ -100,6 +101,10 @@ struct ConformanceRenderOptions {
   int threads = 0;  ///< 0: all cores (the images do not depend on it, I8)
   std::string command;  ///< the command line recorded in MANIFEST.json
   std::function<void(const std::string&)> progress;
+  /// Renders one scene; empty: peakcast::render (the CPU path). The CLI's `--backend gpu`
+  /// passes the GLSL path here; `backend` names it in MANIFEST.json.
+  std::function<Expected<Film>(const Scene&, RenderStats*)> render;
+  std::string backend = "cpu";
 };
 /// SHA-256 of a film's RGBA as the EXR stores it: 32-bit floats, row-major, R G B A per pixel,
 /// in the machine's (little-endian) byte order. It identifies the pixels whatever the EXR's

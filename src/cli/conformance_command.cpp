@@ -9,6 +9,9 @@
 #include "eval/conformance/conformance.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
+#ifdef PEAKCAST_HAVE_GPU
+#include "gpu/host/gpu_renderer.h"
+#endif
 
 namespace peakcast::cli {
 
@@ -82,6 +85,9 @@ ConformanceCommands addConformanceCommand(CLI::App& app, ConformanceArgs& args) 
   cmds.render->add_option("--precision", args.precision, "double (the references) or float")
       ->check(CLI::IsMember({"double", "float"}));
   cmds.render->add_option("--threads", args.threads, "Threads (0: all cores); the images do not depend on it");
+  cmds.render->add_option("--backend", args.backend, "cpu (default) or gpu: the GLSL path, always float (gpu/README.md)")
+      ->check(CLI::IsMember({"cpu", "gpu"}));
+  cmds.render->add_option("--gl-platform", args.glPlatform, "--backend gpu: auto, osmesa, egl-device or egl-surfaceless");
   addSuiteOptions(cmds.render, args);
   cmds.exportScenes = c->add_subcommand("export", "Write each scene as DIR/NAME.json with its volume as raw+JSON files "
                                                     "(DIR/NAME.volume.json + .raw), for renderers that read files");
@@ -121,10 +127,27 @@ int runConformanceRender(const ConformanceArgs& args) {
   options.precision = args.precision == "float" ? Precision::kFloat : Precision::kDouble;
   options.threads = args.threads;
   options.command = args.commandLine;
+  options.backend = args.backend;
+#ifdef PEAKCAST_HAVE_GPU
+  std::unique_ptr<gpu::GpuRenderer> gpuRenderer;  // one context for every scene
+  if (args.backend == "gpu") {
+    gpu::GpuOptions go;
+    if (!gpu::parseGlPlatform(args.glPlatform, go.context.platform))
+      return badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
+    Expected<std::unique_ptr<gpu::GpuRenderer>> r = gpu::GpuRenderer::create(go);
+    if (!r) return fail(r.status());
+    gpuRenderer = std::move(*r);
+    options.render = [&gpuRenderer](const Scene& scene, RenderStats* stats) { return gpuRenderer->render(scene, stats); };
+  }
+#else
+  if (args.backend == "gpu")
+    return fail(Status::failure("--backend gpu: this peakcast was built without the GLSL path "
+                                "(configure with libosmesa6-dev or libegl-dev installed)"));
+#endif
   if (!args.quiet) options.progress = [](const std::string& name) { std::cerr << "peakcast conformance: " << name << "\n"; };
   if (Status s = eval::renderConformance(*suite, args.dir, options); !s) return fail(s);
   if (!args.quiet) std::cout << "wrote " << args.dir << "/NAME.exr for " << (args.only.empty() ? suite->scenes.size() : args.only.size())
-                             << " scenes (" << args.precision << ")\n";
+                             << " scenes (" << (args.backend == "gpu" ? std::string("gpu, float") : args.precision) << ")\n";
   return 0;
 }
 

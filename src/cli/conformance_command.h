@@ -19,6 +19,8 @@ struct ConformanceArgs {
   bool noProbe = false;
   std::string precision = "double";  ///< render
   int threads = 0;                   ///< render
+  std::string backend = "cpu";       ///< render: cpu | gpu (the GLSL path, float)
+  std::string glPlatform = "auto";   ///< render --backend gpu
   bool quiet = false;
   std::string commandLine;  ///< argv as typed, recorded by render in MANIFEST.json
 };

@@ -380,6 +380,20 @@ TEST(GpuRenderer, EveryDvrModeIsOnTheGpuAndTheOracleIsRefused) {
   EXPECT_NE(f.status().message().find(gpu::gpuModeList()), std::string::npos) << f.status().message();
 }
 
+// The whole conformance suite on the GLSL path through the command line passes `check`.
+TEST(GpuCli, ConformanceRenderBackendGpuPassesTheSuite) {
+  REQUIRE_GL(gpu);
+  test::TempDir dir;
+  test::CliResult r = test::runCli("conformance render " + dir.file("impl") + " --backend gpu -q");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(Json::parse(test::readText(dir.file("impl/MANIFEST.json"))).at("backend"), "gpu");
+  r = test::runCli("conformance check " + dir.file("impl") + " -o " + dir.file("report"));
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("24 of 24 scenes pass"), std::string::npos) << r.output;
+  r = test::runCli("conformance render " + dir.file("x") + " --backend gpu --gl-platform nonsense -q");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+}
+
 TEST(GpuCli, RenderBackendGpuWritesTheSameOutputsWithTheGlStrings) {
   REQUIRE_GL(gpu);
   test::TempDir dir;
