@@ -32,4 +32,5 @@ target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS}
 # `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU).
 target_link_libraries(peakcast PRIVATE peakcast_gpu)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/cli/commands.cpp ${PROJECT_SOURCE_DIR}/src/cli/conformance_command.cpp
+  ${PROJECT_SOURCE_DIR}/src/cli/sweep_command.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/src PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)

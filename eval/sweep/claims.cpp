@@ -23,7 +23,7 @@ std::string fmt(double x) {
 std::string setting(const ResultRow& r) {
   std::ostringstream s;
   s.precision(17);
-  s << r.scene << "|" << r.precision << "|" << r.dt << "|" << (r.tfRes ? std::to_string(*r.tfRes) : "-") << "|"
+  s << r.scene << "|" << r.backend << "|" << r.precision << "|" << r.dt << "|" << (r.tfRes ? std::to_string(*r.tfRes) : "-") << "|"
     << r.width << "x" << r.height;
   return s.str();
 }
@@ -95,13 +95,23 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
   out.push_back(perRule(
       ClaimResult{"H1", "t(peak-chord, Δt) / t(postclass, Δt) ∈ [1.10, 1.43] (Δs = 2)", "", ""},
       [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
-        std::vector<double> ratios;
+        // §16: on the GLSL path first (closest to the paper), the CPU path as a separate result.
+        std::map<std::string, std::vector<double>> ratios;
         for (const ResultRow* r : chord)
-          if (const ResultRow* p = find(*r, "postclass"); p && p->timeMedian > 0.0) ratios.push_back(r->timeMedian / p->timeMedian);
-        judge(c, ratios, [](double x) { return x >= 1.10 && x <= 1.43; }, "time ratio at equal Δt");
+          if (const ResultRow* p = find(*r, "postclass"); p && p->timeMedian > 0.0)
+            ratios[r->backend].push_back(r->timeMedian / p->timeMedian);
+        const std::string decides = ratios.count("gpu") ? "gpu" : "cpu";
+        judge(c, ratios[decides], [](double x) { return x >= 1.10 && x <= 1.43; }, decides + " time ratio at equal Δt");
+        if (decides == "gpu" && !ratios["cpu"].empty()) {
+          ClaimResult cpu;
+          judge(cpu, ratios["cpu"], [](double x) { return x >= 1.10 && x <= 1.43; }, "cpu time ratio");
+          c.measured += "; " + cpu.measured;
+        }
         c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord (Δs = 2) and postclass rows at the same Δt"
-                                                     : "median frame times of one run on this machine (CPU path; the "
-                                                       "paper's numbers are GLSL on a GTX 285)";
+                : decides == "gpu" ? "median frame times of one run on this machine, verdict on the GLSL path (here "
+                                     "whatever GL renderer the sweep ran on; the paper's is a GTX 285)"
+                                   : "median frame times of one run on this machine (CPU path; the paper's numbers are "
+                                     "GLSL on a GTX 285)";
       }));
   struct Equal {
     std::vector<double> kEq, speedups;
@@ -138,17 +148,24 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                         }));
   {  // H5
     ClaimResult c{"H5", "t(W = 1024) / t(W = 256) ≤ 1.15 at fixed Δs (expected to fail on the CPU: n ∝ W)", "", ""};
-    std::vector<double> ratios;
+    std::map<std::string, std::vector<double>> ratios;
     for (const ResultRow& r : rows) {
       if (!r.tfRes || *r.tfRes != 1024) continue;
       for (const ResultRow& s : rows)
         if (s.tfRes && *s.tfRes == 256 && s.mode == r.mode && s.scene == r.scene && s.dt == r.dt && s.ds == r.ds &&
-            s.precision == r.precision && s.width == r.width && s.timeMedian > 0.0)
-          ratios.push_back(r.timeMedian / s.timeMedian);
+            s.precision == r.precision && s.backend == r.backend && s.width == r.width && s.timeMedian > 0.0)
+          ratios[r.backend].push_back(r.timeMedian / s.timeMedian);
     }
-    judge(c, ratios, [](double x) { return x <= 1.15; }, "time ratio W 1024 / 256");
+    const std::string decides = ratios.count("gpu") ? "gpu" : "cpu";
+    judge(c, ratios[decides], [](double x) { return x <= 1.15; }, decides + " time ratio W 1024 / 256");
+    if (decides == "gpu" && !ratios["cpu"].empty()) {
+      ClaimResult cpu;
+      judge(cpu, ratios["cpu"], [](double x) { return x <= 1.15; }, "cpu time ratio");
+      c.measured += "; " + cpu.measured;
+    }
     c.why = c.verdict == Verdict::kNotMeasurable ? "needs rows at tf_res 256 and 1024 with the same mode, Δt and Δs"
-                                                 : "CPU path; the GLSL measurement is #7's";
+            : decides == "gpu" ? "verdict on the GLSL path (the paper's claim is about GPU texture lookups)"
+                               : "CPU path only (n ∝ W, so expected to fail); add backend \"gpu\" for the GLSL path";
     out.push_back(c);
   }
   out.push_back(perRule(

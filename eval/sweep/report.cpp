@@ -29,7 +29,8 @@ EqualQuality equalQualitySpeedup(const ResultRow& row, const std::vector<ResultR
   EqualQuality q;
   std::vector<const ResultRow*> post;
   for (const ResultRow& p : postRows)
-    if (p.mode == "postclass" && p.scene == row.scene && p.precision == row.precision && p.tfRes == row.tfRes &&
+    if (p.mode == "postclass" && p.scene == row.scene && p.precision == row.precision && p.backend == row.backend &&
+        p.tfRes == row.tfRes &&
         p.width == row.width && p.height == row.height && p.rmse > 0.0 && p.timeMedian > 0.0)
       post.push_back(&p);
   if (post.empty() || !(row.timeMedian > 0.0)) return q;
@@ -78,7 +79,8 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
           "equal-quality speedup |\n"
        << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     std::sort(list.begin(), list.end(), [](const ResultRow* a, const ResultRow* b) {
-      return std::tie(a->mode, a->precision, a->dt, a->ds, a->tfRes) < std::tie(b->mode, b->precision, b->dt, b->ds, b->tfRes);
+      return std::tie(a->mode, a->backend, a->precision, a->dt, a->ds, a->tfRes) <
+             std::tie(b->mode, b->backend, b->precision, b->dt, b->ds, b->tfRes);
     });
     for (const ResultRow* r : list) {
       std::string speed = "";
@@ -99,7 +101,7 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
             break;
         }
       }
-      md << "| " << r->mode << " | " << r->precision << " | " << fmt(r->dt) << " | " << (r->ds ? fmt(*r->ds) : "")
+      md << "| " << r->mode << " | " << r->precision << (r->backend == "gpu" ? ", GLSL" : "") << " | " << fmt(r->dt) << " | " << (r->ds ? fmt(*r->ds) : "")
          << " | " << (r->tfRes ? std::to_string(*r->tfRes) : "scene") << " | " << (r->peakOpacity ? *r->peakOpacity : "")
          << " | " << fmt(r->timeMedian) << " | " << fmt(r->samplesPerSecond, "%.3g") << " | " << fmt(r->rmse) << " | "
          << fmt(r->psnr, "%.2f") << " | " << fmt(r->maxAbs) << " | " << fmt(r->ssim, "%.4f") << " | "

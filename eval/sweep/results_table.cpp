@@ -88,7 +88,7 @@ const std::vector<std::string>& resultColumns() {
       "threads",     "repeats",     "time_median_s", "time_min_s",    "time_max_s",    "table_s",
       "samples",     "segments",    "samples_per_segment", "samples_per_s", "cap_hits", "solver_iterations",
       "rmse",        "psnr",        "max_abs",      "ssim",           "frac_above",    "threshold",
-      "feature_recall", "gt_key",   "gt_dt",        "gt_converged",   "gt_last_diff"};
+      "feature_recall", "gt_key",   "gt_dt",        "gt_converged",   "gt_last_diff",  "backend"};
   return kColumns;
 }
 
@@ -103,7 +103,7 @@ std::string formatRow(const ResultRow& r) {
     << r.capHits << ',' << r.solverIterations << ',' << num(r.rmse) << ',' << num(r.psnr) << ',' << num(r.maxAbs)
     << ',' << num(r.ssim) << ',' << num(r.fracAbove) << ',' << num(r.threshold) << ',' << num(r.featureRecall)
     << ',' << r.gtKey << ',' << num(r.gtDt) << ',' << (r.gtConverged ? "true" : "false") << ','
-    << num(r.gtLastDiff);
+    << num(r.gtLastDiff) << ',' << r.backend;
   return s.str();
 }
 
@@ -152,6 +152,8 @@ std::optional<ResultRow> parseRow(const std::string& line) {
     if (f[i] != "true" && f[i] != "false") return std::nullopt;
     r.gtConverged = f[i++] == "true";
     r.gtLastDiff = toDouble(f[i++]);
+    r.backend = f[i++];
+    if (r.backend != "cpu" && r.backend != "gpu") return std::nullopt;
     return r;
   } catch (...) {
     return std::nullopt;
@@ -172,6 +174,16 @@ Status ResultsTable::open(const std::string& path) {
   if (!text.empty() && text.back() != '\n') {
     const std::size_t nl = text.rfind('\n');
     text = nl == std::string::npos ? std::string() : text.substr(0, nl + 1);
+    repaired = true;
+  }
+  // A table written before the `backend` column: every row was rendered on the CPU.
+  const std::string current = header(), before = current.substr(0, current.rfind(','));
+  if (text.compare(0, before.size() + 1, before + "\n") == 0) {
+    std::istringstream old(text);
+    std::string l, upgraded = current + "\n";
+    std::getline(old, l);
+    while (std::getline(old, l)) upgraded += l + ",cpu\n";
+    text = upgraded;
     repaired = true;
   }
   std::istringstream lines(text);

@@ -28,6 +28,7 @@ struct ResultRow {
   double gtDt = 0.0;
   bool gtConverged = false;
   double gtLastDiff = 0.0;
+  std::string backend = "cpu";  ///< "cpu" or "gpu" (the GLSL path, float)
 };
 
 /// The column names, in order (README "Sweeps" documents each).
@@ -38,7 +39,8 @@ std::optional<ResultRow> parseRow(const std::string& line);
 
 class ResultsTable {
  public:
-  /// Opens (creating with a header) `path`. An existing file must have the same header; a
+  /// Opens (creating with a header) `path`. An existing file must have the same header (a
+  /// table from before the `backend` column is upgraded in place, its rows marked "cpu"); a
   /// trailing partial line (a row cut off by a kill) is removed first, atomically.
   Status open(const std::string& path);
   bool has(const std::string& key) const { return keys_.count(key) > 0; }

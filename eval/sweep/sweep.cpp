@@ -66,7 +66,8 @@ bool modeUsesPeakOpacity(const std::string& mode) {
 
 std::string SweepConfig::key() const {
   return sceneName + "|" + mode + "|" + precision + "|dt=" + num(dt) + "|ds=" + (ds ? num(*ds) : std::string("-")) +
-         "|W=" + (tfRes ? std::to_string(*tfRes) : std::string("-")) + "|opacity=" + (peakOpacity ? *peakOpacity : "-");
+         "|W=" + (tfRes ? std::to_string(*tfRes) : std::string("-")) + "|opacity=" + (peakOpacity ? *peakOpacity : "-") +
+         (backend == "gpu" ? "|backend=gpu" : "");
 }
 
 Expected<SweepSpec> loadSweepSpec(const std::string& path) {
@@ -147,6 +148,10 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
         o.fail("peak_opacity", "must be \"constant\" or \"corrected\"");
       spec.peakOpacity.push_back(v.get<std::string>());
     }
+    for (const Json& v : listOf(o, "backend", Json::array({"cpu"}))) {
+      if (!v.is_string() || (v != "cpu" && v != "gpu")) o.fail("backend", "must be \"cpu\" or \"gpu\"");
+      spec.backend.push_back(v.get<std::string>());
+    }
     spec.repeats = int(o.integer("repeats", 3, 1, 1000));
     spec.warmup = int(o.integer("warmup", 1, 0, 1000));
     spec.threads = int(o.integer("threads", 0, 0, 4096));
@@ -183,18 +188,20 @@ std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
         for (const std::optional<int>& w : spec.tfRes)
           for (double dt : spec.dtByMode.count(mode) ? spec.dtByMode.at(mode) : spec.dt)
             for (const std::optional<double>& ds : spec.ds)
-              for (const std::string& rule : spec.peakOpacity) {
+              for (const std::string& rule : spec.peakOpacity)
+                for (const std::string& backend : spec.backend) {
                 SweepConfig c;
                 c.scene = spec.scenes[si];
                 c.sceneName = spec.sceneNames[si];
                 c.mode = mode;
-                c.precision = precision;
+                c.precision = backend == "gpu" ? "float" : precision;  // the GLSL path is float
+                c.backend = backend;
                 c.dt = dt;
                 c.tfRes = w;
                 if (modeUsesDs(mode)) c.ds = ds;
                 if (modeUsesPeakOpacity(mode)) c.peakOpacity = rule;
                 if (seen.insert(c.key()).second) out.push_back(c);
-              }
+                }
   return out;
 }
 
@@ -234,7 +241,7 @@ std::string rowId(const std::string& key) {
 std::string tileLabel(const ResultRow& r) {
   std::ostringstream s;
   s.precision(3);
-  s << r.mode << (r.precision == "float" ? " (float)" : "") << "\ndt " << r.dt;
+  s << r.mode << (r.backend == "gpu" ? " (GLSL)" : r.precision == "float" ? " (float)" : "") << "\ndt " << r.dt;
   if (r.ds) s << "  ds " << *r.ds;
   if (r.tfRes) s << "  W " << *r.tfRes;
   s << "  " << r.timeMedian * 1e3 << " ms";
@@ -251,8 +258,8 @@ Status writeMosaics(const std::string& outDir, const std::vector<ResultRow>& row
   fs::create_directories(figures, ec);
   for (auto& [scene, list] : byScene) {
     std::sort(list.begin(), list.end(), [](const ResultRow* a, const ResultRow* b) {
-      return std::tie(a->mode, a->precision, a->dt, a->ds, a->tfRes, a->peakOpacity) <
-             std::tie(b->mode, b->precision, b->dt, b->ds, b->tfRes, b->peakOpacity);
+      return std::tie(a->mode, a->backend, a->precision, a->dt, a->ds, a->tfRes, a->peakOpacity) <
+             std::tie(b->mode, b->backend, b->precision, b->dt, b->ds, b->tfRes, b->peakOpacity);
     });
     std::vector<MosaicTile> tiles, errors;
     for (const ResultRow* r : list) {
@@ -267,7 +274,7 @@ Status writeMosaics(const std::string& outDir, const std::vector<ResultRow>& row
       tiles.push_back({img.string(), tileLabel(*r)});
       std::ostringstream e;
       e.precision(3);
-      e << r->mode << (r->precision == "float" ? " (float)" : "") << "\ndt " << r->dt << "  RMSE " << r->rmse;
+      e << r->mode << (r->backend == "gpu" ? " (GLSL)" : r->precision == "float" ? " (float)" : "") << "\ndt " << r->dt << "  RMSE " << r->rmse;
       errors.push_back({err.string(), e.str()});
     }
     if (tiles.empty()) continue;
@@ -299,6 +306,9 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "spec.json").string(), spec.document.dump(2) + "\n"); !s) return s;
 
   const std::vector<SweepConfig> configs = expandSweep(spec);
+  if (std::count(spec.backend.begin(), spec.backend.end(), "gpu") > 0 && !options.gpuRender)
+    return Status::badInput(spec.path + ": backend: \"gpu\" needs the GLSL path, and this peakcast has none (configure "
+                            "with libosmesa6-dev or libegl-dev installed; gpu/README.md)");
   SweepSummary summary;
   summary.rowsTotal = configs.size();
   double smallestDt = *std::min_element(spec.dt.begin(), spec.dt.end());
@@ -346,8 +356,11 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     const GroundTruth& truth = it->second;
 
     Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
+    const auto renderRow = [&](const Scene& scene, RenderStats* st) -> Expected<Film> {
+      return c.backend == "gpu" ? options.gpuRender(scene, st) : render(scene, st);
+    };
     RenderStats stats;
-    Expected<Film> film = loaded ? render(loaded->scene, &stats) : Expected<Film>(loaded.status());
+    Expected<Film> film = loaded ? renderRow(loaded->scene, &stats) : Expected<Film>(loaded.status());
     if (!film && film.status().code() == ErrorCode::kBadInput) {
       // A mode that cannot render this scene (e.g. peak1d on a 2-D TF) is recorded, not fatal.
       notApplicable.push_back({{"key", c.key()}, {"reason", film.status().message()}});
@@ -358,10 +371,10 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     if (!film) return film.status();
     std::vector<double> times;
     for (int w = 0; w < spec.warmup; ++w)
-      if (Expected<Film> f = render(loaded->scene); !f) return f.status();
+      if (Expected<Film> f = renderRow(loaded->scene, nullptr); !f) return f.status();
     for (int r = 0; r < spec.repeats; ++r) {
       RenderStats s;
-      if (Expected<Film> f = render(loaded->scene, &s); !f) return f.status();
+      if (Expected<Film> f = renderRow(loaded->scene, &s); !f) return f.status();
       times.push_back(s.wallSeconds);
     }
     MetricOptions mo;
@@ -391,6 +404,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     row.sceneHash = loaded->hash;
     row.mode = c.mode;
     row.precision = c.precision;
+    row.backend = c.backend;
     row.dt = c.dt;
     row.ds = c.ds;
     row.tfRes = c.tfRes;

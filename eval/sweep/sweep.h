@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/json_reader.h"
+#include "peakcast/renderer.h"
 #include "peakcast/status.h"
 
 namespace peakcast::eval {
@@ -42,6 +43,7 @@ struct SweepSpec {
   std::vector<std::optional<int>> tfRes;        ///< nullopt: the scene's
   std::vector<std::string> precision;           ///< "double" | "float"
   std::vector<std::string> peakOpacity;         ///< "constant" | "corrected" (peak modes)
+  std::vector<std::string> backend;             ///< "cpu" | "gpu" (the GLSL path renders in float)
   int repeats = 3;                    ///< timed renders per configuration
   int warmup = 1;                     ///< untimed renders before them
   int threads = 0;                    ///< 0: every core
@@ -66,7 +68,9 @@ struct SweepConfig {
   std::optional<double> ds;
   std::optional<int> tfRes;
   std::optional<std::string> peakOpacity;
-  /// The row key: every field above, canonical (a resumed sweep skips rows with this key).
+  std::string backend = "cpu";
+  /// The row key: every field above, canonical (a resumed sweep skips rows with this key);
+  /// "|backend=gpu" is appended for GPU rows only, so CPU keys are those of earlier versions.
   std::string key() const;
 };
 
@@ -86,6 +90,9 @@ struct SweepRunOptions {
   std::function<void(const SweepProgress&)> progress;  ///< called before and after each row
   /// Stop cleanly after this many new rows (tests of resumption); < 0: no limit.
   long long stopAfterRows = -1;
+  /// Renders a scene on the GLSL path (the CLI sets it when peakcast has one); a spec with
+  /// backend "gpu" and no renderer here is bad input.
+  std::function<Expected<Film>(const Scene&, RenderStats*)> gpuRender;
 };
 
 struct SweepSummary {

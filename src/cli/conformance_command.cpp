@@ -88,6 +88,8 @@ ConformanceCommands addConformanceCommand(CLI::App& app, ConformanceArgs& args) 
   cmds.render->add_option("--backend", args.backend, "cpu (default) or gpu: the GLSL path, always float (gpu/README.md)")
       ->check(CLI::IsMember({"cpu", "gpu"}));
   cmds.render->add_option("--gl-platform", args.glPlatform, "--backend gpu: auto, osmesa, egl-device or egl-surfaceless");
+  cmds.render->add_flag("--gpu-exact-trilinear", args.gpuExactTrilinear,
+                        "--backend gpu: trilinear by texelFetch in the CPU's order, not the texture unit");
   addSuiteOptions(cmds.render, args);
   cmds.exportScenes = c->add_subcommand("export", "Write each scene as DIR/NAME.json with its volume as raw+JSON files "
                                                     "(DIR/NAME.volume.json + .raw), for renderers that read files");
@@ -134,6 +136,7 @@ int runConformanceRender(const ConformanceArgs& args) {
     gpu::GpuOptions go;
     if (!gpu::parseGlPlatform(args.glPlatform, go.context.platform))
       return badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
+    go.exactTrilinear = args.gpuExactTrilinear;
     Expected<std::unique_ptr<gpu::GpuRenderer>> r = gpu::GpuRenderer::create(go);
     if (!r) return fail(r.status());
     gpuRenderer = std::move(*r);

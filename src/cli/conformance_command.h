@@ -21,6 +21,7 @@ struct ConformanceArgs {
   int threads = 0;                   ///< render
   std::string backend = "cpu";       ///< render: cpu | gpu (the GLSL path, float)
   std::string glPlatform = "auto";   ///< render --backend gpu
+  bool gpuExactTrilinear = false;    ///< render --backend gpu: texelFetch + the CPU's lerp order
   bool quiet = false;
   std::string commandLine;  ///< argv as typed, recorded by render in MANIFEST.json
 };

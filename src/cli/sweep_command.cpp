@@ -9,6 +9,9 @@
 
 #include "cli/report.h"
 #include "eval/sweep/sweep.h"
+#ifdef PEAKCAST_HAVE_GPU
+#include "gpu/host/gpu_renderer.h"
+#endif
 
 namespace peakcast::cli {
 
@@ -48,6 +51,20 @@ int runSweep(const SweepArgs& args) {
                 << "  " << p.what << (tty && p.what != "done" ? "" : "\n") << std::flush;
     };
   }
+#ifdef PEAKCAST_HAVE_GPU
+  // Backend "gpu": one GL context for the whole sweep, created only if a row needs it.
+  std::unique_ptr<gpu::GpuRenderer> gpuRenderer;
+  Status gpuStatus;
+  options.gpuRender = [&](const Scene& scene, RenderStats* stats) -> Expected<Film> {
+    if (!gpuRenderer && gpuStatus) {
+      Expected<std::unique_ptr<gpu::GpuRenderer>> r = gpu::GpuRenderer::create();
+      if (!r) gpuStatus = r.status();
+      else gpuRenderer = std::move(*r);
+    }
+    if (!gpuRenderer) return gpuStatus;
+    return gpuRenderer->render(scene, stats);
+  };
+#endif
   Expected<eval::SweepSummary> s = eval::runSweep(*spec, args.output, options);
   if (!s) return fail(s.status());
   if (!args.quiet)

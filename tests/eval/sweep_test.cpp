@@ -59,6 +59,54 @@ TEST(Sweep, ExpansionDropsParametersAModeDoesNotUse) {
   EXPECT_EQ(keys.size(), c.size());
 }
 
+// Backend "gpu" renders in float, keys its rows apart from the CPU's (whose keys are
+// unchanged), and needs a GLSL renderer: without one the spec is refused before any work.
+TEST(Sweep, GpuBackendRowsAreFloatAndKeyedApart) {
+  test::TempDir dir;
+  auto spec = loadSweepSpec(writeSpec(dir, Json{{"backend", {"cpu", "gpu"}}, {"precision", {"double", "float"}}}));
+  ASSERT_TRUE(spec.hasValue()) << spec.status().message();
+  const std::vector<SweepConfig> c = expandSweep(*spec);
+  // postclass, peak-chord × 2 Δt × (cpu double, cpu float, gpu float).
+  EXPECT_EQ(c.size(), 2u * 2u * 3u);
+  for (const SweepConfig& x : c) {
+    if (x.backend == "gpu") {
+      EXPECT_EQ(x.precision, "float");
+      EXPECT_NE(x.key().find("|backend=gpu"), std::string::npos);
+    } else {
+      EXPECT_EQ(x.key().find("backend"), std::string::npos) << x.key();
+    }
+  }
+  auto bad = loadSweepSpec(writeSpec(dir, Json{{"backend", {"vulkan"}}}));
+  ASSERT_FALSE(bad.hasValue());
+  EXPECT_NE(bad.status().message().find("backend"), std::string::npos);
+  Expected<SweepSummary> run = runSweep(*spec, dir.file("out"), SweepRunOptions{});
+  ASSERT_FALSE(run);
+  EXPECT_EQ(run.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(run.status().message().find("GLSL path"), std::string::npos) << run.status().message();
+}
+
+// A results table from before the backend column opens, upgraded, its rows marked cpu.
+TEST(Sweep, TablesWithoutTheBackendColumnAreUpgraded) {
+  test::TempDir dir;
+  ResultRow r;
+  r.key = "k";
+  r.mode = "postclass";
+  r.precision = "double";
+  const std::string cur = formatRow(r);
+  std::string header;
+  for (const std::string& col : resultColumns()) header += (header.empty() ? "" : ",") + col;
+  const std::string oldHeader = header.substr(0, header.rfind(','));
+  test::writeText(dir.file("results.csv"), oldHeader + "\n" + cur.substr(0, cur.rfind(',')) + "\n");
+  ResultsTable t;
+  ASSERT_TRUE(t.open(dir.file("results.csv")));
+  EXPECT_TRUE(t.has("k"));
+  EXPECT_EQ(test::readText(dir.file("results.csv")), header + "\n" + cur + "\n");
+  Expected<std::vector<ResultRow>> rows = readResults(dir.file("results.csv"));
+  ASSERT_TRUE(rows);
+  ASSERT_EQ(rows->size(), 1u);
+  EXPECT_EQ((*rows)[0].backend, "cpu");
+}
+
 // dt_by_mode replaces the Δt list for the modes it names only.
 TEST(Sweep, DtByModeReplacesTheListForThoseModes) {
   test::TempDir dir;
@@ -231,8 +279,10 @@ TEST(Sweep, ResultRowsRoundTrip) {
   r.psnr = HUGE_VAL;
   r.rmse = 1e-300;
   r.gtConverged = true;
+  r.backend = "gpu";
   const auto back = parseRow(formatRow(r));
   ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->backend, "gpu");
   EXPECT_EQ(back->key, r.key);
   EXPECT_EQ(back->ds, r.ds);
   EXPECT_EQ(back->tfRes, r.tfRes);

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "eval/conformance/conformance.h"
+#include "eval/sweep/results_table.h"
 #include "io/scene_io.h"
 #include "peakcast/camera.h"
 #include "peakcast/metrics.h"
@@ -392,6 +393,39 @@ TEST(GpuCli, ConformanceRenderBackendGpuPassesTheSuite) {
   EXPECT_NE(r.output.find("24 of 24 scenes pass"), std::string::npos) << r.output;
   r = test::runCli("conformance render " + dir.file("x") + " --backend gpu --gl-platform nonsense -q");
   EXPECT_EQ(r.exitCode, 2) << r.output;
+}
+
+// A sweep with backend ["cpu", "gpu"]: GPU rows beside the CPU float rows, with the same
+// errors against the truth up to float rounding, and H1 judged on the GLSL path.
+TEST(GpuCli, SweepGpuRowsBesideCpuRows) {
+  REQUIRE_GL(gpu);
+  test::TempDir dir;
+  const std::string scenes = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  const Json spec{{"peakcast_sweep", 1}, {"name", "gpu"}, {"scenes", {scenes + "peak_chord_1d_pwl.json"}},
+                  {"size", {24, 24}}, {"modes", {"postclass", "peak-chord"}}, {"dt", {1.0, 2.0}}, {"ds", {2.0}},
+                  {"precision", {"float"}}, {"backend", {"cpu", "gpu"}}, {"repeats", 1}, {"warmup", 0},
+                  {"ground_truth", {{"tolerance", 0.01}, {"max_levels", 4}}}};
+  test::writeText(dir.file("spec.json"), spec.dump());
+  const test::CliResult r = test::runCli("sweep " + dir.file("spec.json") + " -o " + dir.file("out") + " -q");
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  Expected<std::vector<eval::ResultRow>> rows = eval::readResults(dir.file("out/results.csv"));
+  ASSERT_TRUE(rows) << rows.status().message();
+  ASSERT_EQ(rows->size(), 8u);
+  int pairs = 0;
+  for (const eval::ResultRow& g : *rows) {
+    if (g.backend != "gpu") continue;
+    EXPECT_EQ(g.precision, "float");
+    for (const eval::ResultRow& c : *rows)
+      if (c.backend == "cpu" && c.mode == g.mode && c.dt == g.dt) {
+        ++pairs;
+        EXPECT_NEAR(g.rmse, c.rmse, 1e-4) << g.key;
+        EXPECT_EQ(g.segments, c.segments) << g.key;
+      }
+  }
+  EXPECT_EQ(pairs, 4);
+  const std::string claims = test::readText(dir.file("out/claims.md"));
+  EXPECT_NE(claims.find("gpu time ratio at equal Δt"), std::string::npos) << claims;
+  EXPECT_NE(claims.find("cpu time ratio"), std::string::npos) << claims;
 }
 
 TEST(GpuCli, RenderBackendGpuWritesTheSameOutputsWithTheGlStrings) {
