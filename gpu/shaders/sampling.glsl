@@ -93,17 +93,24 @@ float pcGridValue(int slot, sampler3D tex, vec3 p) {
 // (gpu/host/tf_codegen.cpp): each slot's field kind and texture are compile-time constants.
 float pcChannelValue(int slot, vec3 p);
 
-// ChannelSampler::gradient: central differences with step h_m, both points clamped into the
-// box, divided by the span covered, scaled by the value range (§11.2).
+// The central-difference stencil of axis m around p: p ± h_m e_m, both points clamped into
+// the box, and the span a_m − b_m they cover (0 where the box is thinner than the stencil).
+void pcStencil(vec3 p, int m, out vec3 a, out vec3 b, out float span) {
+  a = p;
+  b = p;
+  a[m] = min(p[m] + P.gridSpacing[m], P.gridBoxHi[m]);
+  b[m] = max(p[m] - P.gridSpacing[m], P.gridBoxLo[m]);
+  span = a[m] - b[m];
+}
+
+// ChannelSampler::gradient: central differences with step h_m (pcStencil), divided by the
+// span covered, scaled by the value range (§11.2).
 vec3 pcGradient(int slot, float invRange, vec3 p) {
   vec3 g = vec3(0.0f);
   for (int m = 0; m < 3; ++m) {
-    float h = P.gridSpacing[m];
-    vec3 a = p;
-    vec3 b = p;
-    a[m] = min(p[m] + h, P.gridBoxHi[m]);
-    b[m] = max(p[m] - h, P.gridBoxLo[m]);
-    precise float span = a[m] - b[m];
+    vec3 a, b;
+    precise float span;
+    pcStencil(p, m, a, b, span);
     precise float gm = (pcChannelValue(slot, a) - pcChannelValue(slot, b)) / span * invRange;
     g[m] = span > 0.0f ? gm : 0.0f;
   }
@@ -115,11 +122,9 @@ float pcGradientMagnitudePerVoxel(int slot, float invRange, vec3 p) {
   precise float g2 = 0.0f;
   for (int m = 0; m < 3; ++m) {
     float h = P.gridSpacing[m];
-    vec3 a = p;
-    vec3 b = p;
-    a[m] = min(p[m] + h, P.gridBoxHi[m]);
-    b[m] = max(p[m] - h, P.gridBoxLo[m]);
-    precise float span = a[m] - b[m];
+    vec3 a, b;
+    precise float span;
+    pcStencil(p, m, a, b, span);
     precise float d = (pcChannelValue(slot, a) - pcChannelValue(slot, b)) * (h / span) * invRange;
     if (span > 0.0f) g2 += d * d;
   }

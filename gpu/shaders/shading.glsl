@@ -25,12 +25,9 @@ vec3 pcLight(vec3 g, vec3 dir, vec3 color, float alpha) {
 vec3 pcTfGradient(vec3 p) {
   vec3 g = vec3(0.0f);
   for (int m = 0; m < 3; ++m) {
-    float h = P.gridSpacing[m];
-    vec3 a = p;
-    vec3 b = p;
-    a[m] = min(p[m] + h, P.gridBoxHi[m]);
-    b[m] = max(p[m] - h, P.gridBoxLo[m]);
-    float span = a[m] - b[m];
+    vec3 a, b;
+    float span;
+    pcStencil(p, m, a, b, span);
     if (!(span > 0.0f)) continue;
     float fa = -pcExpm1(-pcEvalTf(pcPoint(a)).kappa);
     float fb = -pcExpm1(-pcEvalTf(pcPoint(b)).kappa);
