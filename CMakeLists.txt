@@ -11,6 +11,7 @@ endif()
 
 option(PEAKCAST_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PEAKCAST_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(PEAKCAST_BUILD_FUZZ "Build the libFuzzer targets (tests/fuzz; clang only, the fuzz preset)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PeakcastDeps)
@@ -18,6 +19,16 @@ include(PeakcastDeps)
 # ALGORITHMS.md §1.5: the reference runs without fast-math and without FP contraction, so
 # float results do not depend on vectorisation or on the compiler's FMA choices.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
+
+# Fuzzing (tests/fuzz/README.md): every library instrumented for libFuzzer's coverage and
+# checked by ASan + UBSan (any UB aborts); the fuzz targets add -fsanitize=fuzzer.
+if(PEAKCAST_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "peakcast: PEAKCAST_BUILD_FUZZ needs clang (cmake --preset fuzz; apt-get install clang-14 libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
 if(PEAKCAST_GPU)
@@ -34,4 +45,7 @@ add_subdirectory(eval/peers)
 if(PEAKCAST_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PEAKCAST_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -73,7 +73,7 @@ std::string paramList(const Generator& g) {
 Expected<Params> resolveParams(const Generator& g, const Params& given, const std::string& where) {
   const std::vector<ParamSpec> specs = g.params();
   for (const auto& [name, value] : given) {
-    auto it = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == name; });
+    auto it = std::find_if(specs.begin(), specs.end(), [&name = name](const ParamSpec& p) { return p.name == name; });
     if (it == specs.end())
       return Status::badInput(where + ": '" + name + "' is not a parameter of " + g.name() +
                               " (its parameters: " + paramList(g) + ")");

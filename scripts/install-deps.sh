@@ -15,6 +15,8 @@ packages=(
   xvfb xauth
   # Real data sets (data_gen/real/): data-only packages, no dependencies.
   mricron-data ferret-datasets
+  # The fuzz preset (tests/fuzz): clang and its runtimes (libFuzzer, ASan, UBSan).
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

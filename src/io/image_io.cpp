@@ -2,9 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <string>
 
 #include <OpenImageIO/imageio.h>
+
+#include "core/memory_budget.h"
+#include "peakcast/transfer_function.h"
 
 namespace peakcast::io {
 
@@ -128,6 +133,19 @@ Expected<TfImage> readTfImage(const std::string& path, const std::string& where)
     return Status::badInput(where + ": " + path + ": a TF image needs 4 channels (RGBA), it has " +
                             std::to_string(spec.nchannels));
   if (spec.depth > 1) return Status::badInput(where + ": " + path + ": volume images are not TFs");
+  // The header's size is checked against the TF memory budget (as makeTextureFromRgba does)
+  // before anything is allocated for it: a small file may claim a huge image.
+  const std::uint64_t bytes = std::uint64_t(std::max(spec.width, 0)) * std::uint64_t(std::max(spec.height, 0)) * 16;
+  if (spec.width < 1 || spec.height < 1 || bytes > kDefaultTfMemoryBudget)
+    return Status::badInput(where + ": " + path + ": a " + std::to_string(spec.width) + "×" +
+                            std::to_string(spec.height) + " TF image exceeds the TF memory budget of " +
+                            std::to_string(kDefaultTfMemoryBudget >> 20) + " MiB of RGBA float texels");
+  // Read, then flipped into place: two copies of 16 bytes per texel, within the memory budget.
+  if (Status st = memory::check(memory::checkedProduct({std::uint64_t(spec.width), std::uint64_t(spec.height), 32}),
+                                where + ": " + path + ": a " + std::to_string(spec.width) + "×" +
+                                    std::to_string(spec.height) + " TF image");
+      !st)
+    return st;
   std::vector<float> pixels(std::size_t(spec.width) * spec.height * 4);
   if (!in->read_image(0, 0, 0, 4, TypeDesc::FLOAT, pixels.data()))
     return Status::badInput(where + ": " + path + ": cannot read the TF image: " + in->geterror());
