@@ -29,8 +29,9 @@ target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS}
 # PEAKCAST_HAVE_GPU is set only on the sources that call the GLSL path, so turning the path
 # on or off does not rebuild everything that links it.
 
-# `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU).
+# `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU), and
+# `peakcast probe --backend gpu` (src/cli/probe_command.cpp).
 target_link_libraries(peakcast PRIVATE peakcast_gpu)
 set_source_files_properties(${PROJECT_SOURCE_DIR}/src/cli/commands.cpp ${PROJECT_SOURCE_DIR}/src/cli/conformance_command.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/sweep_command.cpp
+  ${PROJECT_SOURCE_DIR}/src/cli/sweep_command.cpp ${PROJECT_SOURCE_DIR}/src/cli/probe_command.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/src PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)

@@ -160,7 +160,10 @@ ShadeSetup shadeSetup(const Scene& scene) {
 /// The scene's reconstruction as GLSL with constant slots (so each texture() has one sampler
 /// and only the fields present are compiled): pcChannelValue over the slots, pcPoint over the
 /// axes (TfSpaceSampler::eval).
-std::string sceneCode(const PcParams& P, int M, int slots) {
+std::string sceneCode(const PcParams& P, int M, int slots, bool halfTexel) {
+  // Under render.volume_box opengl-half-texel analytic fields read the point clamped onto the
+  // node hull (pcAnalyticPoint); the default program text is unchanged.
+  const char* at = halfTexel ? "pcAnalyticPoint(p)" : "p";
   std::ostringstream c;
   c << "// Generated for this scene's channels and TF-space axes (gpu/host/gpu_renderer.cpp).\n";
   c << "float pcChannelValue(int slot, vec3 p) {\n";
@@ -168,9 +171,9 @@ std::string sceneCode(const PcParams& P, int M, int slots) {
     c << "  if (slot == " << s << ") return ";
     switch (P.channels[s].info.x) {
       case PC_FIELD_GRID: c << "pcGridValue(" << s << ", uChannel[" << s << "], p)"; break;
-      case PC_FIELD_MARSCHNER_LOBB: c << "pcMarschnerLobb(" << s << ", p)"; break;
-      case PC_FIELD_RAMP: c << "pcRamp(" << s << ", p)"; break;
-      default: c << "pcSphere(" << s << ", p)"; break;
+      case PC_FIELD_MARSCHNER_LOBB: c << "pcMarschnerLobb(" << s << ", " << at << ")"; break;
+      case PC_FIELD_RAMP: c << "pcRamp(" << s << ", " << at << ")"; break;
+      default: c << "pcSphere(" << s << ", " << at << ")"; break;
     }
     c << ";\n";
   }
@@ -222,6 +225,27 @@ struct GpuRenderer::Impl {
 
 GpuRenderer::~GpuRenderer() = default;
 
+namespace {
+
+/// A probe request (GpuRenderer::probe): the pixel, the record capacity and the result.
+struct ProbeTarget {
+  int x = 0, y = 0;
+  int capacity = 0;
+  ProbeResult* out = nullptr;
+};
+
+bool modeHasPeaks(Mode m) {
+  return m == Mode::kPeak1d || m == Mode::kPeakSeparable || m == Mode::kPeakChord || m == Mode::kPeakSpline ||
+         m == Mode::kPeakDda || m == Mode::kPeakWu || m == Mode::kPeakSlab;
+}
+
+/// render() and probe(): one body, so a probe runs the render's program, tables and uploads
+/// (plus PC_PROBE). With `probe`, only its pixel is dispatched and the film stays empty.
+Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats* stats, GpuInfo* info,
+                       const ProbeTarget* probe);
+
+}  // namespace
+
 const GlContext& GpuRenderer::context() const { return *impl_->context; }
 
 Expected<std::unique_ptr<GpuRenderer>> GpuRenderer::create(const GpuOptions& options) {
@@ -235,6 +259,31 @@ Expected<std::unique_ptr<GpuRenderer>> GpuRenderer::create(const GpuOptions& opt
 }
 
 Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuInfo* info) {
+  return runGlsl(*impl_, scene, stats, info, nullptr);
+}
+
+Expected<ProbeResult> GpuRenderer::probe(const Scene& scene, int x, int y, int maxSegments, GpuInfo* info) {
+  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
+  if (x < 0 || y < 0 || x >= scene.camera.width || y >= scene.camera.height) {
+    std::ostringstream s;
+    s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
+      << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
+      << scene.camera.height - 1 << "], row 0 at the top)";
+    return Status::badInput(s.str());
+  }
+  ProbeResult result;
+  result.x = x;
+  result.y = y;
+  const ProbeTarget target{x, y, std::max(1, maxSegments), &result};
+  Expected<Film> f = runGlsl(*impl_, scene, nullptr, info, &target);
+  if (!f) return f.status();
+  return result;
+}
+
+namespace {
+
+Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats* stats, GpuInfo* info,
+                       const ProbeTarget* probe) {
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
@@ -248,7 +297,11 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
                             ": not implemented on the GPU backend (GLSL modes: " + gpuModeList() +
                             "); render it with --backend cpu");
   const Volume& vol = *scene.volume;
-  const glm::dvec3 diag = vol.boxHi() - vol.boxLo();
+  // The box rays are clipped to and gradient stencils clamp into (render.volume_box, §1.2).
+  const VolumeBox volumeBox = opt.volumeBox;
+  const bool halfTexel = volumeBox == VolumeBox::kOpenGlHalfTexel;
+  const glm::dvec3 boxLo = vol.boxLo(volumeBox), boxHi = vol.boxHi(volumeBox);
+  const glm::dvec3 diag = boxHi - boxLo;
   if (std::sqrt(diag.x * diag.x + diag.y * diag.y + diag.z * diag.z) / opt.dt + 2.0 > kMaxSegmentsPerRay)
     return Status::badInput(where + ": render.dt: a ray through the box would have more than 2^31 segments (ALGORITHMS.md §14.1)");
   {
@@ -256,16 +309,15 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
     // distance from the eye (or the image plane) to the farthest box corner.
     double tMax = 0.0;
     for (int c = 0; c < 8; ++c) {
-      const glm::dvec3 corner((c & 1) ? vol.boxHi().x : vol.boxLo().x, (c & 2) ? vol.boxHi().y : vol.boxLo().y,
-                              (c & 4) ? vol.boxHi().z : vol.boxLo().z);
+      const glm::dvec3 corner((c & 1) ? boxHi.x : boxLo.x, (c & 2) ? boxHi.y : boxLo.y, (c & 4) ? boxHi.z : boxLo.z);
       tMax = std::max(tMax, glm::length(corner - scene.camera.eye));
     }
     if (!(tMax / opt.dt < 4503599627370496.0))
       return Status::badInput(where + ": render.dt: the box lies more than 2^52·Δt from the eye; the GLSL path's "
                                       "lattice index (a double) would not be exact there");
   }
-  const GlApi& gl = impl_->context->gl();
-  if (!impl_->context->makeCurrent()) return Status::failure("the GL context could not be made current again");
+  const GlApi& gl = impl.context->gl();
+  if (!impl.context->makeCurrent()) return Status::failure("the GL context could not be made current again");
   const int M = scene.tfSpace.dims();
 
   // ---- tables the mode needs, built by the CPU modes' own code --------------------------
@@ -325,15 +377,17 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   PcParams P{};
   const Camera& cam = scene.camera;
   P.camera = pcCameraOf(cam);
-  P.boxLo = d4(vol.boxLo());
-  P.boxHi = d4(vol.boxHi());
+  P.boxLo = d4(boxLo);
+  P.boxHi = d4(boxHi);
   P.march = dvec4(opt.dt, scene.dtRef(), opt.ds, opt.ert);
   P.texExtent = d4(glm::dvec3(vol.dims) * vol.spacing);
   P.gridOrigin = f4(vol.origin);
   P.gridInvSpacing = f4(1.0 / vol.spacing);
   P.gridSpacing = f4(vol.spacing);
-  P.gridBoxLo = f4(vol.boxLo());
-  P.gridBoxHi = f4(vol.boxHi());
+  P.gridBoxLo = f4(boxLo);
+  P.gridBoxHi = f4(boxHi);
+  P.nodeLo = f4(vol.boxLo());
+  P.nodeHi = f4(vol.boxHi());
   P.gridDims = vec4(float(vol.dims.x), float(vol.dims.y), float(vol.dims.z), 0.0f);
   P.dims = ivec4(vol.dims.x, vol.dims.y, vol.dims.z, 0);
   for (int m = 0; m < M; ++m) P.tfRes[m] = float(tfAxisResolution(scene.tf, m));
@@ -419,7 +473,9 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
           << shade.channels.size() << "\n";
   for (std::size_t k = 0; k < shade.channels.size(); ++k)
     defines << "#define PC_SHADE_SLOT" << k << " " << slotOf.at(shade.channels[k].channel) << "\n";
-  if (impl_->options.exactTrilinear) defines << "#define PC_EXACT_TRILINEAR 1\n";
+  if (impl.options.exactTrilinear) defines << "#define PC_EXACT_TRILINEAR 1\n";
+  if (halfTexel) defines << "#define PC_VOLUME_BOX_HALF_TEXEL 1\n";
+  if (probe) defines << "#define PC_PROBE 1\n";
   if (mode == PC_MODE_PEAK1D) {
     const Peak1dOptions& po = opt.peak1d;
     defines << "#define PC_PEAK_FIRST " << tfProgram->records.size() << "\n#define PC_PEAK_COUNT "
@@ -457,17 +513,17 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
     defines << "#define PC_TF_TEXDIMS " << t->dims << "\n#define PC_TF_EXTINCTION "
             << (t->alpha == AlphaMeaning::kExtinction ? 1 : 0) << "\n";
   std::map<std::string, std::string> files = embeddedShaderFiles();
-  files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size())) + tfProgram->glsl;
+  files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size()), halfTexel) + tfProgram->glsl;
   Expected<ExpandedSource> src = expandShader("raycast.comp.glsl", files, defines.str());
   if (!src) return src.status();
   GLuint program = 0;
-  if (auto it = impl_->programs.find(src->text); it != impl_->programs.end()) {
+  if (auto it = impl.programs.find(src->text); it != impl.programs.end()) {
     program = it->second;
   } else {
     Expected<GLuint> p = buildComputeProgram(gl, *src, files);
     if (!p) return p.status();
     program = *p;
-    impl_->programs[src->text] = program;
+    impl.programs[src->text] = program;
   }
   const double compileSeconds = since(tCompile);
 
@@ -480,7 +536,7 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max2d);
   auto tooBig = [&](const std::string& what, int size, int limit) {
     return Status::badInput(where + ": " + what + " has " + std::to_string(size) + " texels on an axis; this GL (" +
-                            impl_->context->renderer() + ") allows " + std::to_string(limit));
+                            impl.context->renderer() + ") allows " + std::to_string(limit));
   };
   const bool needsGrid = std::any_of(slotChannel.begin(), slotChannel.end(), [&](int c) {
     return vol.channels[std::size_t(c)].kind == FieldKind::kGrid;
@@ -529,8 +585,9 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, preintW, preintW, 0, GL_RGBA, GL_FLOAT, preintEntries.data());
     setSampling(gl, GL_TEXTURE_2D, true);
   }
-  const int tile = std::max(8, impl_->options.tileSize);
-  const int tileW = std::min(tile, cam.width), tileH = std::min(tile, cam.height);
+  const int tile = std::max(8, impl.options.tileSize);
+  // A probe dispatches its pixel alone: a 1×1 tile at (x, y).
+  const int tileW = probe ? 1 : std::min(tile, cam.width), tileH = probe ? 1 : std::min(tile, cam.height);
   P.tile = ivec4(tileW, tileH, boxW0, boxW1);
   const GLuint paramsBuffer = objects.buffer(PC_BINDING_PARAMS, &P, sizeof(P), GL_DYNAMIC_DRAW);
   const GLuint pixelBuffer =
@@ -542,6 +599,23 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   objects.buffer(PC_BINDING_INTS, ints.data(), sizeof(std::int32_t) * ints.size(), GL_STATIC_DRAW);
   if (boxData.empty()) boxData.push_back(0.0);  // a zero-size SSBO cannot be bound
   objects.buffer(PC_BINDING_DOUBLES, boxData.data(), sizeof(double) * boxData.size(), GL_STATIC_DRAW);
+  GLuint probeBuffer = 0;
+  std::size_t probeRecords = 0;
+  if (probe) {
+    // Records for every segment of the ray (the host's own clip and lattice, the shared
+    // functions the shader runs), at most the requested capacity.
+    glm::dvec3 o, d;
+    cam.ray(probe->x, probe->y, o, d);
+    double tIn = 0.0, tOut = 0.0, kFirst = 0.0, kLast = -1.0;
+    std::size_t n = 1;
+    if (pcClipRay(o, d, boxLo, boxHi, tIn, tOut)) {
+      pcLatticeRange(tIn, tOut, opt.dt, kFirst, kLast);
+      if (kLast >= kFirst) n = std::size_t(kLast - kFirst) + 2;
+    }
+    probeRecords = std::min<std::size_t>(n, std::size_t(probe->capacity));
+    probeBuffer = objects.buffer(PC_BINDING_PROBE, nullptr,
+                                 sizeof(PcProbeHeader) + sizeof(PcProbeSegment) * probeRecords, GL_STREAM_READ);
+  }
   if (Status s = glStatus(gl, "uploading the volume, TF and tables"); !s) return s;
   const double uploadSeconds = since(tUpload);
 
@@ -553,6 +627,90 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   std::uint64_t firstCapped = ~std::uint64_t(0);
   std::vector<PcPixel> pixels(std::size_t(tileW) * tileH);
   gl.UseProgram(program);
+  if (probe) {
+    const ivec4 image(cam.width, cam.height, probe->x, probe->y);
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, paramsBuffer);
+    gl.BufferSubData(GL_SHADER_STORAGE_BUFFER, offsetof(PcParams, image), sizeof(image), &image);
+    gl.DispatchCompute(1, 1, 1);
+    gl.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+    PcPixel px{};
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, pixelBuffer);
+    gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(PcPixel)), &px);
+    PcProbeHeader header{};
+    std::vector<PcProbeSegment> records(probeRecords);
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, probeBuffer);
+    gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(header)), &header);
+    if (!records.empty())
+      gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, GLintptr(sizeof(header)),
+                          GLsizeiptr(sizeof(PcProbeSegment) * records.size()), records.data());
+    gl.UseProgram(0);
+    if (Status s = glStatus(gl, "running the ray caster's probe"); !s) return s;
+    ProbeResult& r = *probe->out;
+    glm::dvec3 o, d;
+    cam.ray(probe->x, probe->y, o, d);  // Camera::ray runs pcPixelRay: the shader's ray
+    r.origin = {o.x, o.y, o.z};
+    r.direction = {d.x, d.y, d.z};
+    r.backend = "gpu";
+    r.hit = header.info.y != 0;
+    if (r.hit) {
+      r.tIn = header.ray.x;
+      r.tOut = header.ray.y;
+      r.kFirst = std::int64_t(header.ray.z);
+      r.kLast = std::int64_t(header.ray.w);
+    }
+    const std::size_t marched = std::size_t(std::max(0, header.info.x));
+    r.segmentCount = std::int64_t(marched);
+    r.segmentsTruncated = marched > records.size();
+    auto widen = [M](const vec4& u) {
+      std::vector<double> v(static_cast<std::size_t>(M));
+      for (int m = 0; m < M; ++m) v[std::size_t(m)] = double(u[m]);
+      return v;
+    };
+    for (std::size_t k = 0; k < std::min(marched, records.size()); ++k) {
+      const PcProbeSegment& rec = records[k];
+      ProbeSegment& ps = r.segments.emplace_back();
+      ps.index = rec.counts.z;
+      ps.t0 = double(rec.t.x);
+      ps.t1 = double(rec.t.y);
+      ps.ell = double(rec.t.z);
+      ps.last = (rec.counts.w & PC_PROBE_LAST) != 0;
+      ps.f0 = widen(rec.f0);
+      ps.f1 = widen(rec.f1);
+      if (rec.counts.w & PC_PROBE_STENCIL) {
+        ps.hasStencil = true;
+        ps.tm1 = double(rec.stencilT.x);
+        ps.t2 = double(rec.stencilT.y);
+        ps.fm1 = widen(rec.fm1);
+        ps.f2 = widen(rec.f2);
+      }
+      ps.tfSamples = std::uint64_t(std::max(0, rec.counts.x));
+      ps.solverIterations = std::uint64_t(std::max(0, rec.counts.y));
+      ps.capped = (rec.counts.w & PC_PROBE_CAPPED) != 0;
+      ps.alpha = double(rec.color.w);
+      ps.color = {double(rec.color.x), double(rec.color.y), double(rec.color.z)};
+      ps.tShade = double(rec.t.w);
+      ps.accColor = {double(rec.acc.x), double(rec.acc.y), double(rec.acc.z)};
+      ps.transmittance = double(rec.acc.w);
+    }
+    if (modeHasPeaks(opt.mode)) r.nullFields = {"peaks"};
+    r.rgba = {double(px.rgba[0]), double(px.rgba[1]), double(px.rgba[2]), double(px.rgba[3])};
+    r.depth = double(px.depth);
+    r.samples = px.samples;
+    r.solverIterations = px.solverIterations;
+    r.terminatedEarly = (px.flags & PC_PIXEL_TERMINATED_EARLY) != 0;
+    if (info) {
+      const GlContext& c = *impl.context;
+      info->platform = c.platform();
+      info->renderer = c.renderer();
+      info->version = c.version();
+      info->vendor = c.vendor();
+      info->glsl = c.glslVersion();
+      info->compileSeconds = compileSeconds;
+      info->uploadSeconds = uploadSeconds;
+      info->exactTrilinear = impl.options.exactTrilinear;
+    }
+    return Film{};
+  }
   for (int y0 = 0; y0 < cam.height; y0 += tileH) {
     for (int x0 = 0; x0 < cam.width; x0 += tileW) {
       const ivec4 image(cam.width, cam.height, x0, y0);
@@ -598,7 +756,7 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
   st.threads = 0;  // not a CPU thread count: the GL implementation schedules the invocations
   if (stats) *stats = st;
   if (info) {
-    const GlContext& c = *impl_->context;
+    const GlContext& c = *impl.context;
     info->platform = c.platform();
     info->renderer = c.renderer();
     info->version = c.version();
@@ -607,10 +765,12 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
     info->compileSeconds = compileSeconds;
     info->uploadSeconds = uploadSeconds;
     info->renderSeconds = renderSeconds;
-    info->exactTrilinear = impl_->options.exactTrilinear;
+    info->exactTrilinear = impl.options.exactTrilinear;
   }
   return film;
 }
+
+}  // namespace
 
 Expected<Film> renderGpu(const Scene& scene, const GpuOptions& options, RenderStats* stats, GpuInfo* info) {
   const auto t0 = Clock::now();
@@ -620,6 +780,16 @@ Expected<Film> renderGpu(const Scene& scene, const GpuOptions& options, RenderSt
   Expected<Film> film = (*r)->render(scene, stats, info);
   if (film && info) info->contextSeconds = contextSeconds;
   return film;
+}
+
+Expected<ProbeResult> probeGpu(const Scene& scene, const GpuOptions& options, int x, int y, GpuInfo* info) {
+  const auto t0 = Clock::now();
+  Expected<std::unique_ptr<GpuRenderer>> r = GpuRenderer::create(options);
+  if (!r) return r.status();
+  const double contextSeconds = since(t0);
+  Expected<ProbeResult> p = (*r)->probe(scene, x, y, 1 << 16, info);
+  if (p && info) info->contextSeconds = contextSeconds;
+  return p;
 }
 
 }  // namespace peakcast::gpu

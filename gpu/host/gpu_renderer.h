@@ -10,6 +10,7 @@
 #include "gpu/host/gl_context.h"
 #include "peakcast/image.h"
 #include "peakcast/modes.h"
+#include "peakcast/probe.h"
 #include "peakcast/renderer.h"
 #include "peakcast/scene.h"
 #include "peakcast/status.h"
@@ -51,6 +52,18 @@ class GpuRenderer {
   /// Fills `stats` like render().
   Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr, GpuInfo* info = nullptr);
 
+  /// `peakcast probe --backend gpu`: traces pixel (x, y) (row 0 at the top) with the GLSL
+  /// path — the same program as render() plus a debug SSBO (PC_PROBE) that the probed
+  /// invocation fills — and returns its ray (t_in, t_out, the lattice, as the shader computed
+  /// them) and, per segment, t0, t1, ℓ, last, f0, f1 (re-read through the shader's pcPoint),
+  /// the spline stencil, TF samples, solver iterations, capped, α, premultiplied colour,
+  /// t_shade, the running colour and T. Not recorded on the GPU: the composited peaks (listed
+  /// in ProbeResult::nullFields for the peak modes). At most `maxSegments` records: beyond,
+  /// segmentsTruncated is set and segmentCount still counts every segment marched. `rgba`,
+  /// `depth`, `samples` are the probed invocation's pixel. kBadInput for a pixel outside the
+  /// image or a scene render() refuses.
+  Expected<ProbeResult> probe(const Scene& scene, int x, int y, int maxSegments = 1 << 16, GpuInfo* info = nullptr);
+
   const GlContext& context() const;
 
   struct Impl;
@@ -63,5 +76,8 @@ class GpuRenderer {
 /// One-shot: creates a renderer and renders (the CLI's `--backend gpu`).
 Expected<Film> renderGpu(const Scene& scene, const GpuOptions& options, RenderStats* stats = nullptr,
                          GpuInfo* info = nullptr);
+
+/// One-shot probe (the CLI's `probe --backend gpu`).
+Expected<ProbeResult> probeGpu(const Scene& scene, const GpuOptions& options, int x, int y, GpuInfo* info = nullptr);
 
 }  // namespace peakcast::gpu

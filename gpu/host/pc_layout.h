@@ -64,8 +64,20 @@ static_assert(offsetof(PcParams, axes) == 592);
 static_assert(offsetof(PcParams, shadeChannels) == 592 + 32 * PC_MAX_DIMS);
 static_assert(offsetof(PcParams, channels) == 592 + 64 * PC_MAX_DIMS);
 static_assert(offsetof(PcParams, tile) == 592 + 64 * PC_MAX_DIMS + 112 * PC_MAX_CHANNELS);
+static_assert(offsetof(PcParams, nodeLo) == 1536);
+static_assert(offsetof(PcParams, nodeHi) == 1552);
 // std430 rounds the block up to its 32-byte alignment; the C++ struct ends exactly there.
-static_assert(sizeof(PcParams) == 1536 && sizeof(PcParams) % 32 == 0);
+static_assert(sizeof(PcParams) == 1568 && sizeof(PcParams) % 32 == 0);
+
+// The probe buffer: the header (64 bytes in std430), then the records (stride 144).
+static_assert(offsetof(PcProbeHeader, ray) == 0);
+static_assert(offsetof(PcProbeHeader, info) == 32);
+static_assert(sizeof(PcProbeHeader) == 64);
+static_assert(offsetof(PcProbeSegment, t) == 0);
+static_assert(offsetof(PcProbeSegment, color) == 96);
+static_assert(offsetof(PcProbeSegment, acc) == 112);
+static_assert(offsetof(PcProbeSegment, counts) == 128);
+static_assert(sizeof(PcProbeSegment) == 144);
 
 static_assert(offsetof(PcPixel, rgba) == 0);
 static_assert(offsetof(PcPixel, depth) == 16);

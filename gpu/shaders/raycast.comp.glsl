@@ -16,6 +16,16 @@ vec3 pcShade(float t, vec4 u, vec3 color) { return color; }
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 layout(std430, binding = PC_BINDING_PIXELS) writeonly buffer PcPixelBuffer { PcPixel pixels[]; };
+#ifdef PC_PROBE
+// `peakcast probe --backend gpu`: the host dispatches the probed pixel alone (a 1×1 tile), and
+// that invocation writes its ray and, for the first probeRecords.length() segments, one record
+// each. Recording only reads values the march computed (f0, f1 re-read through pcPoint, as
+// the CPU probe re-reads them), so the probed pixel is the one the march composites.
+layout(std430, binding = PC_BINDING_PROBE) writeonly buffer PcProbeBuffer {
+  PcProbeHeader probeHeader;
+  PcProbeSegment probeRecords[];
+};
+#endif
 
 #if PC_MODE == PC_MODE_PEAK_SPLINE
 #define PC_STENCIL 1
@@ -41,6 +51,11 @@ void main() {
   dvec3 o, d;
   pcPixelRay(P.camera, pix.x, pix.y, o, d);
   double tIn, tOut;
+#ifdef PC_PROBE
+  probeHeader.ray = dvec4(0.0);
+  probeHeader.info = ivec4(0);
+  probeHeader.pad = ivec4(0);
+#endif
   if (pcClipRay(o, d, P.boxLo.xyz, P.boxHi.xyz, tIn, tOut)) {
     gOrigin = vec3(o);
     gDir = vec3(d);
@@ -107,6 +122,9 @@ void main() {
       precise float ell = s.t1 - s.t0;
       s.ell = ell;
 #endif
+#ifdef PC_PROBE
+      uint samples0 = gSamples, caps0 = gCapHits, iterations0 = gSolverIterations;
+#endif
       SegmentResult r = pcIntegrate(s);
       segments += 1u;
       if (r.alpha != 0.0f) {  // α_seg = 0 is an exact no-op (§1.5)
@@ -116,6 +134,25 @@ void main() {
         precise float Tn = T * (1.0f - r.alpha);
         T = Tn;
       }
+#ifdef PC_PROBE
+      if (i < probeRecords.length()) {
+        PcProbeSegment rec;
+        rec.t = vec4(s.t0, s.t1, s.ell, r.alpha != 0.0f ? r.tShade : 0.0f);
+        rec.f0 = pcPoint(pcPosition(s.t0));
+        rec.f1 = pcPoint(pcPosition(s.t1));
+        rec.fm1 = s.fm1;
+        rec.f2 = s.f2;
+        rec.stencilT = vec4(s.tm1, s.t2, 0.0f, 0.0f);
+        rec.color = vec4(r.color, r.alpha);
+        rec.acc = vec4(C, T);
+        int flags = (s.last ? PC_PROBE_LAST : 0) | (gCapHits != caps0 ? PC_PROBE_CAPPED : 0);
+#ifdef PC_STENCIL
+        flags |= PC_PROBE_STENCIL;
+#endif
+        rec.counts = ivec4(int(gSamples - samples0), int(gSolverIterations - iterations0), i, flags);
+        probeRecords[i] = rec;
+      }
+#endif
       if (r.alpha != 0.0f && T <= ert) {
         terminated = !s.last;
         break;
@@ -140,6 +177,10 @@ void main() {
     px.capHits = gCapHits;
     px.solverIterations = gSolverIterations;
     px.flags = PC_PIXEL_HIT | (terminated ? PC_PIXEL_TERMINATED_EARLY : 0u);
+#ifdef PC_PROBE
+    probeHeader.ray = dvec4(tIn, tOut, kFirst, kLast);
+    probeHeader.info = ivec4(int(segments), 1, terminated ? 1 : 0, 0);
+#endif
   }
   pixels[(pix.y - P.image.w) * P.tile.x + (pix.x - P.image.z)] = px;
 }

@@ -79,12 +79,25 @@ float pcSphere(int slot, vec3 p) {
   return len * P.channels[slot].sphere.w;
 }
 
-// A grid channel at world point p: trilinear on the node-centred grid (§1.2).
-float pcGridValue(int slot, sampler3D tex, vec3 p) {
-  vec3 x = pcNodeIndex(p, P.gridOrigin.xyz, P.gridInvSpacing.xyz, P.gridDims.xyz);
-#ifdef PC_EXACT_TRILINEAR
-  return pcTrilinear(tex, x);
+// Where an analytic field is read (GridView::analyticPoint): p itself, or under
+// render.volume_box opengl-half-texel p clamped onto the node hull (clamp-to-edge, §1.2).
+#ifdef PC_VOLUME_BOX_HALF_TEXEL
+vec3 pcAnalyticPoint(vec3 p) { return clamp(p, P.nodeLo.xyz, P.nodeHi.xyz); }
 #else
+vec3 pcAnalyticPoint(vec3 p) { return p; }
+#endif
+
+// A grid channel at world point p: trilinear on the node-centred grid (§1.2). The exact path
+// clamps the index to [0, N − 1] as TrilinearCell does, which under opengl-half-texel is the
+// clamp-to-edge of the shell; the texture unit under opengl-half-texel takes OpenGL's own
+// cell-centred coordinate over the larger box and lets CLAMP_TO_EDGE clamp.
+float pcGridValue(int slot, sampler3D tex, vec3 p) {
+#ifdef PC_EXACT_TRILINEAR
+  return pcTrilinear(tex, pcNodeIndex(p, P.gridOrigin.xyz, P.gridInvSpacing.xyz, P.gridDims.xyz));
+#elif defined(PC_VOLUME_BOX_HALF_TEXEL)
+  return texture(tex, pcCellTexcoord(p, P.gridBoxLo.xyz, P.gridInvSpacing.xyz, P.gridDims.xyz)).r;
+#else
+  vec3 x = pcNodeIndex(p, P.gridOrigin.xyz, P.gridInvSpacing.xyz, P.gridDims.xyz);
   return texture(tex, pcNodeTexcoord(x, P.gridDims.xyz)).r;
 #endif
 }

@@ -90,6 +90,12 @@ PC_NAMESPACE_BEGIN
 #define PC_BINDING_LOBES 2
 #define PC_BINDING_DOUBLES 3  // preint-box's summed-area tables, in double as on the CPU
 #define PC_BINDING_INTS 4     // peak1d's Knoll table (peak indices, −1 for none)
+#define PC_BINDING_PROBE 5    // GPU probe (PC_PROBE): PcProbeHeader, then PcProbeSegment records
+
+// Probe record flags (PcProbeSegment::counts.w).
+#define PC_PROBE_LAST 1
+#define PC_PROBE_STENCIL 2
+#define PC_PROBE_CAPPED 4
 
 // ---- std430 structs -------------------------------------------------------------------------
 
@@ -157,6 +163,8 @@ struct PcParams {
   PcShadeChannel shadeChannels[PC_MAX_DIMS];
   PcChannel channels[PC_MAX_CHANNELS];
   ivec4 tile;           ///< x, y: this dispatch's tile size (the pixel buffer holds one tile); z, w: preint-box W0, W1
+  vec4 nodeLo;          ///< xyz: the node hull in float (render.volume_box opengl-half-texel: analytic clamp, §1.2)
+  vec4 nodeHi;
 };
 
 /// What one pixel's invocation writes back (read into a peakcast::Film).
@@ -170,6 +178,27 @@ struct PcPixel {
   uint solverIterations;  ///< root-solver iterations (peak1d's regula falsi)
   uint pad1;
   uint pad2;
+};
+
+/// The GPU probe's ray record (PC_PROBE, `peakcast probe --backend gpu`): what the one probed
+/// invocation saw, written once at its end.
+struct PcProbeHeader {
+  dvec4 ray;   ///< x: t_in, y: t_out, z: k_first, w: k_last (the shader's own values, double)
+  ivec4 info;  ///< x: segments marched, y: hit (1/0), z: terminated early (1/0)
+  ivec4 pad;   ///< std430 rounds the struct up to its dvec4 alignment (32): 64 bytes
+};
+
+/// One segment of the probed ray, in the fields of peakcast::ProbeSegment the GLSL path has.
+struct PcProbeSegment {
+  vec4 t;         ///< x: t0, y: t1, z: ℓ, w: t_shade (0 where α = 0)
+  vec4 f0;        ///< u = f(R(t0)) by pcPoint, the shader's own reconstruction
+  vec4 f1;        ///< u = f(R(t1))
+  vec4 fm1;       ///< peak-spline stencil (PC_PROBE_STENCIL): f(b_{i−1}) or the linear ghost
+  vec4 f2;        ///< f(b_{i+2}) or the ghost
+  vec4 stencilT;  ///< x: t_{−1}, y: t_2
+  vec4 color;     ///< rgb: premultiplied C_seg, w: α_seg
+  vec4 acc;       ///< rgb: Σ T·C_seg after the segment, w: T after it
+  ivec4 counts;   ///< x: TF samples, y: solver iterations, z: segment index, w: PC_PROBE_* flags
 };
 
 /// A Gaussian lobe (C8), a box, or a factor's parameters, as vec4 records in one SSBO.
@@ -329,6 +358,13 @@ PC_FN vec3 pcNodeIndex(vec3 p, vec3 origin, vec3 invSpacing, vec3 dims) {
 /// compatibility option.)
 PC_FN vec3 pcNodeTexcoord(vec3 nodeIndex, vec3 dims) {
   return (nodeIndex + vec3(0.5f)) / dims;
+}
+
+/// OpenGL's own cell-centred mapping for `render.volume_box` `opengl-half-texel` (§1.2): the
+/// box [o − ½h, o + (N − ½)h] spans the texture, u = (p − box_lo)/(N h), node i again at texel
+/// centre (i + ½)/N; CLAMP_TO_EDGE clamps the index to [0, N − 1] in the half-texel shell.
+PC_FN vec3 pcCellTexcoord(vec3 p, vec3 boxLo, vec3 invSpacing, vec3 dims) {
+  return (p - boxLo) * invSpacing / dims;
 }
 
 /// Node-centred coordinate of a derived table (§1.3, §3.3): value s ∈ [0, 1] on W nodes

@@ -57,6 +57,15 @@ struct ProbeResult {
   double depth = 0.0;
   std::uint64_t samples = 0;
   std::uint64_t solverIterations = 0;
+  /// Who traced it: "cpu" (probePixel, every field) or "gpu" (the GLSL path,
+  /// gpu::GpuRenderer::probe: always float).
+  std::string backend = "cpu";
+  /// Segments marched; −1 means segments.size() (the CPU records every segment). The GPU's
+  /// debug buffer is bounded: when it holds fewer, segmentsTruncated is set.
+  std::int64_t segmentCount = -1;
+  bool segmentsTruncated = false;
+  /// Per-segment JSON keys this backend does not record, written as null (GPU: "peaks").
+  std::vector<std::string> nullFields;
 };
 
 /// Traces the ray of pixel (x, y) (row 0 at the top, as in the film) through the scene with

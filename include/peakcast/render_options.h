@@ -11,6 +11,7 @@
 
 #include "peakcast/modes.h"
 #include "peakcast/status.h"
+#include "peakcast/volume.h"
 
 namespace peakcast {
 
@@ -170,6 +171,9 @@ struct RenderOptions {
   OpacityLawKind opacityLaw = OpacityLawKind::kNative;
   double vtkUnitDistance = 1.0;    ///< `vtk` law: ScalarOpacityUnitDistance, world units, > 0
   double osprayDensityScale = 1.0; ///< `ospray` law: densityScale, > 0
+  /// `render.volume_box` (§1.2): `node` (default, the node hull) or `opengl-half-texel`, the
+  /// labelled compatibility box [−½, N − ½] voxels with clamp-to-edge (VolumeBox).
+  VolumeBox volumeBox = VolumeBox::kNode;
   ShadingOptions shading;
   PreintOptions preint;             ///< `preint` only (§3)
   Peak1dOptions peak1d;             ///< `peak1d` only (§6)

@@ -22,6 +22,17 @@ enum class FieldKind {
 
 const char* fieldKindName(FieldKind kind);
 
+/// The volume box and the reconstruction outside the node hull (`render.volume_box`, §1.2).
+/// `node` [S, default]: the box is the closed hull of the nodes, [o, o + (N − 1)⊙h]. `opengl-
+/// half-texel`: the labelled compatibility option for GPU comparisons — OpenGL's cell-centred
+/// box [o − ½h, o + (N − ½)⊙h] (index space [−½, N − ½]) with clamp-to-edge reconstruction:
+/// the index coordinate is clamped to [0, N − 1] before the trilinear weights, so the half
+/// voxel shell outside the node hull repeats the face values. Analytic fields keep their
+/// definition over the node hull and are evaluated at the point clamped into it (the same
+/// clamp-to-edge); gradient stencils are clamped into the larger box.
+enum class VolumeBox { kNode, kOpenGlHalfTexel };
+const char* volumeBoxName(VolumeBox box);
+
 /// Parameters of the analytic fields (ignored for kGrid).
 struct AnalyticParams {
   glm::dvec3 rampGradient{1.0, 0.0, 0.0};  ///< A of the ramp, world units
@@ -57,6 +68,12 @@ struct Volume {
 
   glm::dvec3 boxLo() const { return origin; }
   glm::dvec3 boxHi() const { return origin + glm::dvec3(dims - 1) * spacing; }
+  /// The box under `render.volume_box`: the node hull (kNode, the same as boxLo()/boxHi()),
+  /// or [o − ½h, o + (N − ½)⊙h] (kOpenGlHalfTexel).
+  glm::dvec3 boxLo(VolumeBox box) const { return box == VolumeBox::kNode ? boxLo() : origin - 0.5 * spacing; }
+  glm::dvec3 boxHi(VolumeBox box) const {
+    return box == VolumeBox::kNode ? boxHi() : origin + (glm::dvec3(dims) - 0.5) * spacing;
+  }
   std::uint64_t nodeCount() const {
     return std::uint64_t(dims.x) * std::uint64_t(dims.y) * std::uint64_t(dims.z);
   }
@@ -83,7 +100,9 @@ Channel makeAnalyticChannel(const std::string& name, FieldKind kind, const Analy
 Channel sampleToGrid(const Volume& volume, const Channel& analytic);
 
 /// Evaluates a channel exactly at a world point (analytic) or by trilinear reconstruction
-/// (grid), in double. The point is clamped into the box.
-double evalChannel(const Volume& volume, const Channel& channel, const glm::dvec3& world);
+/// (grid), in double. The point is clamped into the box (the node hull for kNode; for
+/// kOpenGlHalfTexel into the larger box and then, clamp-to-edge, onto the node hull).
+double evalChannel(const Volume& volume, const Channel& channel, const glm::dvec3& world,
+                   VolumeBox box = VolumeBox::kNode);
 
 }  // namespace peakcast

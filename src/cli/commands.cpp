@@ -59,6 +59,11 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
     if (*o.precision != "double" && *o.precision != "float") return Status::badInput("--precision: must be double or float");
     r["precision"] = *o.precision;
   }
+  if (o.volumeBox) {
+    if (*o.volumeBox != "node" && *o.volumeBox != "opengl-half-texel")
+      return Status::badInput("--volume-box: '" + *o.volumeBox + "' must be node or opengl-half-texel");
+    r["volume_box"] = *o.volumeBox;
+  }
   if (o.size) {
     int w = 0, h = 0;
     char x = 0, extra = 0;

@@ -13,6 +13,7 @@ namespace peakcast::cli {
 /// Overrides that `render` and `demo` accept on top of the scene file.
 struct RenderOverrides {
   std::optional<std::string> mode, precision, size;
+  std::optional<std::string> volumeBox;  ///< render.volume_box: node or opengl-half-texel (§1.2)
   std::optional<double> dt, ds;
   std::optional<int> tfRes, threads, tile;
 };

@@ -28,6 +28,9 @@ void addOverrides(CLI::App* cmd, RenderOverrides& o) {
   cmd->add_option("--threads", o.threads, "Worker threads, 0 = all cores (default: the scene's, else 0)");
   cmd->add_option("--tile", o.tile, "Tile edge in pixels (default: the scene's, else 16)");
   cmd->add_option("--precision", o.precision, "Lane type: double (exact reference) or float (default: the scene's, else double)");
+  cmd->add_option("--volume-box", o.volumeBox,
+                  "Volume box (render.volume_box): node (the node hull, default) or opengl-half-texel (OpenGL's "
+                  "[-1/2, N-1/2] voxels with clamp-to-edge, a compatibility option for GPU comparisons)");
 }
 
 }  // namespace
@@ -87,6 +90,14 @@ int main(int argc, char** argv) {
   pr->add_option("-o,--output", probe.output, "Write the JSON here instead of stdout");
   pr->add_flag("--only-contributing", probe.onlyContributing, "List only segments with alpha > 0");
   addOverrides(pr, probe.overrides);
+  pr->add_option("--backend", probe.backend,
+                 "cpu (the reference renderer, default) or gpu (the GLSL path, always float: the trace comes from a debug "
+                 "buffer the probed invocation fills; composited peaks are not recorded there and are null)")
+      ->check(CLI::IsMember({"cpu", "gpu"}));
+  pr->add_option("--gl-platform", probe.glPlatform, "GL context of --backend gpu (as for render; default auto)")
+      ->check(CLI::IsMember({"auto", "osmesa", "egl-device", "egl-surfaceless"}));
+  pr->add_flag("--gpu-exact-trilinear", probe.gpuExactTrilinear,
+               "With --backend gpu: texelFetch and the CPU's lerp order instead of GL_LINEAR (as for render)");
 
   SweepArgs sweep;
   CLI::App* sw = addSweepCommand(app, sweep);

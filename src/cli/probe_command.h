@@ -15,6 +15,10 @@ struct ProbeArgs {
   std::optional<std::string> output;  ///< default: stdout
   bool onlyContributing = false;      ///< omit segments with α_seg = 0
   RenderOverrides overrides;
+  /// `cpu` (probePixel) or `gpu` (gpu::GpuRenderer::probe, the GLSL path's debug buffer).
+  std::string backend = "cpu";
+  std::string glPlatform = "auto";  ///< GL context of `--backend gpu`
+  bool gpuExactTrilinear = false;   ///< `--backend gpu`: texelFetch reconstruction
 };
 
 /// Runs it; returns the exit code (0, 2 bad input, 1 other failure).

@@ -40,7 +40,7 @@ struct Preclass {
     Tables t;
     t.grid = GridView(v);
     t.nodes.resize(v.nodeCount() * 4);
-    const TfSpaceSampler sampler(v, scene.tfSpace);
+    const TfSpaceSampler sampler(v, scene.tfSpace, scene.render.volumeBox);  // derived axes' stencils
     const int nx = v.dims.x, ny = v.dims.y;
     tbb::parallel_for(tbb::blocked_range<int>(0, v.dims.z), [&](const tbb::blocked_range<int>& r) {
       double u[kMaxTfDims];

@@ -10,7 +10,7 @@ namespace {
 
 Json vec(const std::vector<double>& v) { return Json(v); }
 
-Json segmentJson(const ProbeSegment& s) {
+Json segmentJson(const ProbeSegment& s, const std::vector<std::string>& nullFields) {
   Json j{{"i", s.index},
          {"t0", s.t0},
          {"t1", s.t1},
@@ -34,6 +34,7 @@ Json segmentJson(const ProbeSegment& s) {
   if (s.alpha != 0.0) j["t_shade"] = s.tShade;
   j["acc_color"] = s.accColor;
   j["transmittance"] = s.transmittance;
+  for (const std::string& k : nullFields) j[k] = nullptr;  // not recorded by this backend
   return j;
 }
 
@@ -46,7 +47,9 @@ Json probeJson(const ProbeResult& p, const LoadedScene& loaded, bool onlyContrib
   j["scene_file"] = scene.sourcePath;
   j["scene_hash"] = loaded.hash;
   j["mode"] = std::string(modeName(scene.render.mode));
-  j["precision"] = std::string(precisionName(scene.render.precision));
+  j["backend"] = p.backend;
+  // The GLSL path is float whatever render.precision says.
+  j["precision"] = p.backend == "gpu" ? std::string("float") : std::string(precisionName(scene.render.precision));
   j["render"] = loaded.resolved.value("render", Json::object());
   j["pixel"] = {p.x, p.y};
   Json ray{{"origin", p.origin}, {"direction", p.direction}, {"hit", p.hit}, {"dt", scene.render.dt}};
@@ -55,13 +58,18 @@ Json probeJson(const ProbeResult& p, const LoadedScene& loaded, bool onlyContrib
     ray["t_out"] = p.tOut;
     ray["k_first"] = p.kFirst;
     ray["k_last"] = p.kLast;
-    ray["segment_count"] = p.segments.size();
+    ray["segment_count"] = p.segmentCount >= 0 ? std::uint64_t(p.segmentCount) : p.segments.size();
+    if (p.segmentsTruncated) {
+      ray["segments_truncated"] = true;
+      ray["segments_recorded"] = p.segments.size();
+    }
   }
   j["ray"] = ray;
   Json segs = Json::array();
   for (const ProbeSegment& s : p.segments)
-    if (!onlyContributing || s.alpha != 0.0) segs.push_back(segmentJson(s));
+    if (!onlyContributing || s.alpha != 0.0) segs.push_back(segmentJson(s, p.nullFields));
   j["segments"] = segs;
+  if (!p.nullFields.empty()) j["segments_null_fields"] = p.nullFields;
   if (onlyContributing) j["segments_omitted"] = "segments with alpha = 0 (--only-contributing)";
   j["result"] = {{"rgba", p.rgba},
                  {"depth", finiteOrNull(p.depth)},

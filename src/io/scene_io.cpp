@@ -651,6 +651,12 @@ struct SceneParser {
       r.vtkUnitDistance = o.number("vtk_unit_distance", 1.0);
       r.osprayDensityScale = o.number("ospray_density_scale", 1.0);
     }
+    // §1.2's labelled compatibility box; recorded wherever given, so an absent key is the node
+    // box and the scenes written before the option keep their hashes.
+    if (o.has("volume_box"))
+      r.volumeBox = o.choice("volume_box", {"node", "opengl-half-texel"}, std::string("node")) == "node"
+                        ? VolumeBox::kNode
+                        : VolumeBox::kOpenGlHalfTexel;
     if (o.has("shading")) {
       JsonObject s = o.object("shading");
       r.shading.enabled = s.choice("model", {"none", "blinn-phong"}, std::string("blinn-phong")) == "blinn-phong";

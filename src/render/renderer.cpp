@@ -134,7 +134,9 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
                             "(oracle::renderIsosurface in src/oracle; `peakcast render` routes it there)");
 
   const Volume& vol = *scene.volume;
-  const glm::dvec3 diag = vol.boxHi() - vol.boxLo();
+  // The box rays are clipped to: the node hull, or §1.2's half-texel box (render.volume_box).
+  const glm::dvec3 boxLo = vol.boxLo(opt.volumeBox), boxHi = vol.boxHi(opt.volumeBox);
+  const glm::dvec3 diag = boxHi - boxLo;
   const double maxPath = std::sqrt(diag.x * diag.x + diag.y * diag.y + diag.z * diag.z);
   if (maxPath / opt.dt + 2.0 > kMaxSegmentsPerRay) {
     std::ostringstream s;
@@ -143,7 +145,7 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
     return Status::badInput(s.str());
   }
 
-  const TfSpaceSampler sampler(vol, scene.tfSpace);
+  const TfSpaceSampler sampler(vol, scene.tfSpace, opt.volumeBox);
   const Shader shader(scene);
   OpacityLaw law;
   law.kind = opt.opacityLaw;
@@ -151,7 +153,7 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
   law.dtRef = scene.dtRef();
   law.unitDistance = opt.vtkUnitDistance;
   law.densityScale = opt.osprayDensityScale;
-  const RenderSetup setup{scene, sampler, shader, vol.boxLo(), vol.boxHi(), scene.dtRef(), law,
+  const RenderSetup setup{scene, sampler, shader, boxLo, boxHi, scene.dtRef(), law,
                           glm::dvec3(vol.dims) * vol.spacing};
   Status status;
   dispatchMode(opt.mode, [&](auto mode) {

@@ -20,21 +20,37 @@ struct ChannelView {
   AnalyticField analytic;
 };
 
-/// Grid geometry in lane-independent form.
+/// Grid geometry in lane-independent form. boxLo/boxHi are the box of `render.volume_box`
+/// (§1.2: the node hull, or the OpenGL half-texel box); nodeLo/nodeHi always the node hull.
 struct GridView {
   glm::dvec3 origin{0.0}, invSpacing{1.0}, spacing{1.0}, boxLo{0.0}, boxHi{0.0};
+  glm::dvec3 nodeLo{0.0}, nodeHi{0.0};
   glm::ivec3 dims{2};
   std::int64_t strideY = 0, strideZ = 0;
+  bool clampToNodes = false;  ///< kOpenGlHalfTexel: analytic fields read at the clamped point
 
-  explicit GridView(const Volume& v)
-      : origin(v.origin), invSpacing(1.0 / v.spacing), spacing(v.spacing), boxLo(v.boxLo()),
-        boxHi(v.boxHi()), dims(v.dims), strideY(v.dims.x),
-        strideZ(std::int64_t(v.dims.x) * v.dims.y) {}
+  explicit GridView(const Volume& v, VolumeBox box = VolumeBox::kNode)
+      : origin(v.origin), invSpacing(1.0 / v.spacing), spacing(v.spacing), boxLo(v.boxLo(box)),
+        boxHi(v.boxHi(box)), nodeLo(v.boxLo()), nodeHi(v.boxHi()), dims(v.dims), strideY(v.dims.x),
+        strideZ(std::int64_t(v.dims.x) * v.dims.y), clampToNodes(box != VolumeBox::kNode) {}
   GridView() = default;
+
+  /// Where an analytic field is evaluated (§1.2): p itself for the node box; under the
+  /// half-texel option p clamped onto the node hull, the analytic form of clamp-to-edge (the
+  /// field keeps its definition and range over the hull; grids get the same from
+  /// TrilinearCell's index clamp).
+  template <class L>
+  Vec3<L> analyticPoint(const Vec3<L>& p) const {
+    if (!clampToNodes) return p;
+    Vec3<L> q = p;
+    for (int m = 0; m < 3; ++m) q[m] = std::clamp(p[m], L(nodeLo[m]), L(nodeHi[m]));
+    return q;
+  }
 };
 
-/// Trilinear weights of a world point (§1.2: i0 = min(⌊x⌋, N−2), w = x − i0; the point is
-/// first clamped into the box so rounding at the faces never extrapolates).
+/// Trilinear weights of a world point (§1.2: i0 = min(⌊x⌋, N−2), w = x − i0; the index x is
+/// first clamped to [0, N − 1], so rounding at the faces never extrapolates — and, under
+/// `render.volume_box` `opengl-half-texel`, this clamp is the clamp-to-edge of the shell).
 template <class L>
 struct TrilinearCell {
   std::int64_t base;
@@ -72,7 +88,8 @@ struct TrilinearCell {
 class ChannelSampler {
  public:
   ChannelSampler() = default;
-  ChannelSampler(const Volume& volume, int channelIndex, double lo, double hi) : grid_(volume) {
+  ChannelSampler(const Volume& volume, int channelIndex, double lo, double hi, VolumeBox box = VolumeBox::kNode)
+      : grid_(volume, box) {
     const Channel& ch = volume.channels[channelIndex];
     data_ = ch.kind == FieldKind::kGrid ? ch.data.data() : nullptr;
     if (!data_) analytic_ = AnalyticField(volume, ch);
@@ -82,12 +99,13 @@ class ChannelSampler {
   template <class L>
   L value(const Vec3<L>& p) const {
     if (data_) return TrilinearCell<L>(grid_, p).eval(grid_, data_);
-    return analytic_.template eval<L>(p);
+    return analytic_.template eval<L>(grid_.analyticPoint(p));
   }
 
   /// Central differences with step h_m (one voxel) per world axis, both points clamped into
   /// the box, divided by the span actually covered (one-sided at faces) [S, §11.2]. Scaled to
-  /// normalised value per world unit.
+  /// normalised value per world unit. Under `opengl-half-texel` the box is the larger one and
+  /// each point is read clamp-to-edge, as a GL shader differencing a CLAMP_TO_EDGE texture.
   template <class L>
   Vec3<L> gradient(const Vec3<L>& p) const {
     Vec3<L> g(L(0));
@@ -132,7 +150,9 @@ class ChannelSampler {
 /// (§11.3) are kept in a separate list, so a TF space without them pays one empty check.
 class TfSpaceSampler {
  public:
-  TfSpaceSampler(const Volume& volume, const TfSpace& space) : grid_(volume) {
+  /// `box`: render.volume_box (§1.2); the default is the node hull.
+  TfSpaceSampler(const Volume& volume, const TfSpace& space, VolumeBox box = VolumeBox::kNode)
+      : grid_(volume, box) {
     const TfAxis* previousDerived = nullptr;
     for (int m = 0; m < space.dims(); ++m) {
       const TfAxis& axis = space.axes[m];
@@ -143,7 +163,7 @@ class TfSpaceSampler {
         d.lo = axis.lo;
         d.invRange = invRange;
         d.inverse = axis.kind == TfAxisKind::kInverseGradientMagnitude;
-        d.gradient = ChannelSampler(volume, axis.channelIndex, axis.baseLo, axis.baseHi);
+        d.gradient = ChannelSampler(volume, axis.channelIndex, axis.baseLo, axis.baseHi, box);
         // ĝ and 1 − ĝ of the same base channel share one gradient evaluation.
         d.reusePrevious = previousDerived && previousDerived->channelIndex == axis.channelIndex &&
                           previousDerived->baseLo == axis.baseLo && previousDerived->baseHi == axis.baseHi;
@@ -176,8 +196,9 @@ class TfSpaceSampler {
       const TrilinearCell<L> cell(grid_, p);
       for (const AxisView& a : axes_) u[a.out] = normalise(a.lo, a.invRange, valueAt(a, cell, p));
     } else {
+      const Vec3<L> q = grid_.analyticPoint(p);
       for (const AxisView& a : axes_)
-        u[a.out] = normalise(a.lo, a.invRange, a.channel.analytic.template eval<L>(p));
+        u[a.out] = normalise(a.lo, a.invRange, a.channel.analytic.template eval<L>(q));
     }
     if (!derived_.empty()) evalDerived(p, u);
   }
@@ -209,7 +230,7 @@ class TfSpaceSampler {
   template <class L>
   L valueAt(const AxisView& a, const TrilinearCell<L>& cell, const Vec3<L>& p) const {
     return a.channel.data ? cell.eval(grid_, a.channel.data)
-                          : a.channel.analytic.template eval<L>(p);
+                          : a.channel.analytic.template eval<L>(grid_.analyticPoint(p));
   }
   template <class L>
   static L normalise(double lo, double invRange, L f) {

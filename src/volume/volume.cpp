@@ -21,6 +21,10 @@ const char* fieldKindName(FieldKind kind) {
   return "?";
 }
 
+const char* volumeBoxName(VolumeBox box) {
+  return box == VolumeBox::kNode ? "node" : "opengl-half-texel";
+}
+
 int Volume::findChannel(const std::string& name) const {
   for (std::size_t i = 0; i < channels.size(); ++i)
     if (channels[i].name == name) return int(i);
@@ -144,8 +148,11 @@ Channel sampleToGrid(const Volume& volume, const Channel& analytic) {
   return out;
 }
 
-double evalChannel(const Volume& volume, const Channel& channel, const glm::dvec3& world) {
-  const glm::dvec3 p = glm::clamp(world, volume.boxLo(), volume.boxHi());
+double evalChannel(const Volume& volume, const Channel& channel, const glm::dvec3& world, VolumeBox box) {
+  // Clamp-to-edge (§1.2): a point of the half-texel shell takes the value at its projection
+  // onto the node hull, for grids (index clamped to [0, N − 1]) and analytic fields alike.
+  const glm::dvec3 inBox = glm::clamp(world, volume.boxLo(box), volume.boxHi(box));
+  const glm::dvec3 p = glm::clamp(inBox, volume.boxLo(), volume.boxHi());
   if (channel.kind == FieldKind::kGrid) {
     const GridView g(volume);
     return TrilinearCell<double>(g, Vec3<double>::from(p)).eval(g, channel.data.data());

@@ -312,6 +312,236 @@ TEST(GpuSampling, NodeCentredLookupIsExactOnAnAffineRamp) {
   EXPECT_GE(s.maxAbs, 20 * 2e-5) << "the ramp scene is not sensitive to a half-voxel shift";
 }
 
+// ---- render.volume_box opengl-half-texel (§1.2) ------------------------------------------
+
+const char* const kHalfTexel = R"({"render": {"volume_box": "opengl-half-texel"}})";
+
+// The compatibility box on the GPU: the texture unit with OpenGL's own cell-centred
+// coordinate (p − box_lo)/(N h) and CLAMP_TO_EDGE, the exact path with the CPU's clamped
+// index, analytic fields at the clamped point, stencils clamped into the larger box — against
+// the CPU float path under the same option, with the mode's tolerance. Each variant must also
+// differ from its node-box render, so the option is seen.
+TEST(GpuSampling, HalfTexelBoxMatchesTheCpuFloatPath) {
+  REQUIRE_GL(gpu);
+  gpu::GpuOptions exactOptions;
+  exactOptions.exactTrilinear = true;
+  Expected<std::unique_ptr<gpu::GpuRenderer>> exact = gpu::GpuRenderer::create(exactOptions);
+  ASSERT_TRUE(exact) << exact.status().message();
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  struct Variant {
+    const char* scene;
+    const char* extra;  // merged after the option
+  };
+  const Variant variants[] = {
+      {"postclass_1d_pwl_shaded", nullptr},
+      {"postclass_1d_pwl_shaded", R"({"volume": {"sampled": false}})"},  // analytic, clamped point
+      {"preclass_2d_lobes", nullptr},
+      {"chord_integrate_3d_lobes", nullptr},
+      {"postclass_2d_lobes", R"({"render": {"shading": {"model": "blinn-phong", "normal": "tf-gradient"}}})"},
+      {"postclass_2d_lobes", R"({"tf_space": [{"channel": "ml", "range": [0, 1]}, {"gradient_magnitude_of": "ml"}]})"},
+      {"peak_chord_2d_lobes_corrected", nullptr},
+      {"peak1d_pwl", nullptr},
+  };
+  for (const Variant& v : variants) {
+    const std::string label = std::string(v.scene) + (v.extra ? std::string(" + ") + v.extra : std::string());
+    SCOPED_TRACE(label);
+    Json patch = Json::parse(kHalfTexel);
+    if (v.extra) patch.merge_patch(Json::parse(v.extra));
+    const Scene scene = loadFile(dir + v.scene + ".json", patch);
+    ASSERT_EQ(scene.render.volumeBox, VolumeBox::kOpenGlHalfTexel);
+    GpuCpuPair p;
+    renderBoth(*gpu, scene, p);
+    if (HasFatalFailure()) return;
+    expectWithinTolerance(p);
+    EXPECT_EQ(p.gpuStats.segments, p.cpuStats.segments);
+    EXPECT_EQ(p.gpuStats.raysHit, p.cpuStats.raysHit);
+    Expected<Film> e = (*exact)->render(scene);
+    ASSERT_TRUE(e) << e.status().message();
+    const ImageDiff de = compareRgba(*e, p.cpu);
+    if (p.tol.fractionAbove == 0.0) {
+      EXPECT_LE(de.maxAbs, 2e-5);  // as ExactTrilinearAgreesAtRoundingLevel
+    }
+    Scene nodeScene = scene;
+    nodeScene.render.volumeBox = VolumeBox::kNode;
+    const ImageDiff dn = compareRgba(renderCpuFloat(nodeScene), p.cpu);
+    std::printf("[gpu-half-texel] %-70s max %.2e  rmse %.2e  exact-trilinear max %.2e  (vs node box %.2e)\n",
+                label.c_str(), p.metrics.maxAbs, p.metrics.rmse, de.maxAbs, dn.maxAbs);
+    EXPECT_GT(dn.maxAbs, 1e-3) << "the option does not change this image: the variant would pass vacuously";
+  }
+}
+
+// A scene of its own (no conformance reference): the affine ramp of the node-centred test
+// under the half-texel box, seen from a camera that also looks through the shell. The
+// clamp-to-edge of an affine grid is the affine field at the point clamped onto the node hull,
+// which is what the CPU's analytic ramp reads under the option, so the GPU's grid texture
+// (GL's own cell-centred coordinate and CLAMP_TO_EDGE) must match it up to float rounding.
+TEST(GpuSampling, HalfTexelShellOfAnAffineRampMatchesTheAnalyticRamp) {
+  REQUIRE_GL(gpu);
+  auto scene = [](bool sampled, const char* box) {
+    return std::string(R"({"peakcast": 1,
+      "volume": {"generator": "ramp", "gradient": [1, 0.5, 0.25], "dims": [9, 7, 6], "sampled": )") +
+           (sampled ? "true" : "false") + R"(},
+      "tf_space": [{"channel": "value", "range": [0, 1]}],
+      "transfer_function": {"type": "piecewise-linear", "alpha": "opacity", "resolution": 4096, "filter": "linear",
+                            "points": [[0, 0.05, [1, 0, 0]], [1, 0.3, [0, 0, 1]]]},
+      "camera": {"eye": [22, 17, 14], "target": [4, 3, 2.5], "up": [0, 0, 1], "fov_deg": 34, "size": [48, 40]},
+      "render": {"mode": "postclass", "dt": 0.25, "tag_rule": "mid", "volume_box": ")" + box + R"(",
+                 "shading": {"model": "blinn-phong"}}})";
+  };
+  const Scene grid = loadText(scene(true, "opengl-half-texel"));
+  Expected<Film> g = gpu->render(grid);
+  ASSERT_TRUE(g) << g.status().message();
+  const Film analytic = renderCpuFloat(loadText(scene(false, "opengl-half-texel")));
+  const Film cpuGrid = renderCpuFloat(grid);
+  const ImageDiff d = compareRgba(*g, analytic);
+  const ImageDiff dc = compareRgba(cpuGrid, analytic);
+  const ImageDiff dn = compareRgba(renderCpuFloat(loadText(scene(true, "node"))), analytic);
+  std::printf("[gpu-half-texel-ramp] GPU grid vs CPU analytic max %.2e, CPU grid vs analytic %.2e; node box differs by %.2e\n",
+              d.maxAbs, dc.maxAbs, dn.maxAbs);
+  EXPECT_LE(dc.maxAbs, 2e-5);
+  EXPECT_LE(d.maxAbs, 2e-5);
+  EXPECT_GE(dn.maxAbs, 20 * 2e-5) << "the scene does not see the shell";
+}
+
+// ---- GPU probe ------------------------------------------------------------------------------
+
+// `probe --backend gpu`: the probed invocation's debug records against the CPU float probe of
+// the same pixel — the same ray (t_in, t_out, lattice, shared in double), the same segments
+// (t0, t1 bit for bit: the breakpoints are rounded once from the same doubles), f0/f1 and α
+// within float rounding (or, for discontinuous modes, at most one flipped segment) — and the
+// probe's result is the GPU-rendered pixel bit for bit.
+TEST(GpuProbe, SegmentsMatchTheCpuFloatProbeAndTheResultIsTheRenderedPixel) {
+  REQUIRE_GL(gpu);
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  struct Case {
+    const char* scene;
+    const char* patch;
+  };
+  const Case cases[] = {
+      {"postclass_1d_pwl_shaded", nullptr},
+      {"postclass_2d_lobes", kHalfTexel},
+      {"chord_integrate_3d_lobes", nullptr},
+      {"preint_1d_table", nullptr},
+      {"peak_spline_2d_texture", nullptr},
+      {"peak1d_pwl", kHalfTexel},
+      {"peak_dda_2d_nearest", nullptr},
+  };
+  const int pixels[][2] = {{32, 32}, {20, 41}, {45, 17}, {0, 0}};
+  std::size_t segmentsCompared = 0;
+  double maxAlpha = 0.0, maxF = 0.0, maxRgba = 0.0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::string(c.scene) + (c.patch ? " + half-texel" : ""));
+    const Scene scene = loadFile(dir + c.scene + ".json", c.patch ? Json::parse(c.patch) : Json());
+    Scene cpuScene = scene;
+    cpuScene.render.precision = Precision::kFloat;
+    Expected<Film> film = gpu->render(scene);
+    ASSERT_TRUE(film) << film.status().message();
+    const bool continuous = toleranceFor(scene.render.mode, hasNearestTexture(scene.tf)).fractionAbove == 0.0;
+    for (const auto& px : pixels) {
+      SCOPED_TRACE("pixel " + std::to_string(px[0]) + "," + std::to_string(px[1]));
+      Expected<ProbeResult> g = gpu->probe(scene, px[0], px[1]);
+      ASSERT_TRUE(g) << g.status().message();
+      Expected<ProbeResult> cpu = probePixel(cpuScene, px[0], px[1]);
+      ASSERT_TRUE(cpu) << cpu.status().message();
+      EXPECT_EQ(g->backend, "gpu");
+      EXPECT_EQ(g->origin, cpu->origin);
+      EXPECT_EQ(g->direction, cpu->direction);
+      ASSERT_EQ(g->hit, cpu->hit);
+      const std::size_t idx = std::size_t(px[1]) * film->width + px[0];
+      for (int k = 0; k < 4; ++k) EXPECT_EQ(g->rgba[std::size_t(k)], film->rgba[4 * idx + std::size_t(k)]) << "channel " << k;
+      EXPECT_EQ(g->samples, film->samples[idx]);
+      if (!cpu->hit) {
+        EXPECT_TRUE(g->segments.empty());
+        continue;
+      }
+      EXPECT_EQ(g->tIn, cpu->tIn);
+      EXPECT_EQ(g->tOut, cpu->tOut);
+      EXPECT_EQ(g->kFirst, cpu->kFirst);
+      EXPECT_EQ(g->kLast, cpu->kLast);
+      EXPECT_FALSE(g->segmentsTruncated);
+      ASSERT_EQ(g->segments.size(), cpu->segments.size());
+      EXPECT_EQ(g->segmentCount, std::int64_t(cpu->segments.size()));
+      int flips = 0;
+      for (std::size_t i = 0; i < g->segments.size(); ++i) {
+        const ProbeSegment &a = g->segments[i], &b = cpu->segments[i];
+        ASSERT_EQ(a.index, b.index);
+        ASSERT_EQ(a.t0, b.t0) << "segment " << i;
+        ASSERT_EQ(a.t1, b.t1) << "segment " << i;
+        EXPECT_EQ(a.ell, b.ell);
+        EXPECT_EQ(a.last, b.last);
+        EXPECT_EQ(a.hasStencil, b.hasStencil);
+        ASSERT_EQ(a.f0.size(), b.f0.size());
+        for (std::size_t m = 0; m < a.f0.size(); ++m) {
+          maxF = std::max({maxF, std::abs(a.f0[m] - b.f0[m]), std::abs(a.f1[m] - b.f1[m])});
+          EXPECT_NEAR(a.f0[m], b.f0[m], 1e-5);
+          EXPECT_NEAR(a.f1[m], b.f1[m], 1e-5);
+        }
+        if (a.hasStencil) {
+          EXPECT_EQ(a.tm1, b.tm1);
+          EXPECT_EQ(a.t2, b.t2);
+        }
+        const double dAlpha = std::abs(a.alpha - b.alpha);
+        maxAlpha = std::max(maxAlpha, dAlpha);
+        if (dAlpha > 1e-4) ++flips;
+        EXPECT_NEAR(a.transmittance, b.transmittance, continuous ? 1e-4 : 1.0);
+        ++segmentsCompared;
+      }
+      EXPECT_LE(flips, continuous ? 0 : 1);
+      for (int k = 0; k < 4; ++k) maxRgba = std::max(maxRgba, std::abs(g->rgba[std::size_t(k)] - cpu->rgba[std::size_t(k)]));
+      if (continuous) {
+        for (int k = 0; k < 4; ++k) EXPECT_NEAR(g->rgba[std::size_t(k)], cpu->rgba[std::size_t(k)], 1e-4);
+      }
+    }
+  }
+  std::printf("[gpu-probe] %zu segments compared: max |Δα| %.2e, max |Δf| %.2e, max |Δrgba| GPU vs CPU float %.2e\n",
+              segmentsCompared, maxAlpha, maxF, maxRgba);
+  EXPECT_GT(segmentsCompared, 100u);
+}
+
+TEST(GpuProbe, RecordsAreBoundedAndTruncationIsReported) {
+  REQUIRE_GL(gpu);
+  const Scene scene = loadFile(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/postclass_1d_pwl_shaded.json");
+  Expected<ProbeResult> full = gpu->probe(scene, 32, 32);
+  Expected<ProbeResult> cut = gpu->probe(scene, 32, 32, 3);
+  ASSERT_TRUE(full && cut);
+  ASSERT_GT(full->segments.size(), 3u);
+  EXPECT_FALSE(full->segmentsTruncated);
+  EXPECT_TRUE(cut->segmentsTruncated);
+  EXPECT_EQ(cut->segments.size(), 3u);
+  EXPECT_EQ(cut->segmentCount, std::int64_t(full->segments.size()));
+  EXPECT_EQ(cut->rgba, full->rgba);  // truncation bounds the records, never the march
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(cut->segments[i].alpha, full->segments[i].alpha);
+  Expected<ProbeResult> outside = gpu->probe(scene, 64, 0);
+  ASSERT_FALSE(outside);
+  EXPECT_EQ(outside.status().code(), ErrorCode::kBadInput);
+}
+
+TEST(GpuCli, ProbeBackendGpuWritesTheGlslTraceWithTheVolumeBox) {
+  REQUIRE_GL(gpu);
+  test::TempDir dir;
+  const std::string scene = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/peak_chord_1d_pwl.json";
+  const test::CliResult r = test::runCli("probe " + scene + " --pixel 30,33 --backend gpu --volume-box opengl-half-texel -o " +
+                                         dir.file("gpu.json"));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const Json j = Json::parse(test::readText(dir.file("gpu.json")));
+  EXPECT_EQ(j.at("backend"), "gpu");
+  EXPECT_EQ(j.at("precision"), "float");
+  EXPECT_EQ(j.at("render").at("volume_box"), "opengl-half-texel");
+  EXPECT_EQ(j.at("segments_null_fields"), Json::array({"peaks"}));
+  ASSERT_FALSE(j.at("segments").empty());
+  EXPECT_TRUE(j.at("segments")[0].at("peaks").is_null());
+  const test::CliResult cpu = test::runCli("probe " + scene + " --pixel 30,33 --precision float --volume-box opengl-half-texel -o " +
+                                           dir.file("cpu.json"));
+  ASSERT_EQ(cpu.exitCode, 0) << cpu.output;
+  const Json c = Json::parse(test::readText(dir.file("cpu.json")));
+  EXPECT_EQ(c.at("backend"), "cpu");
+  EXPECT_EQ(c.at("ray").at("segment_count"), j.at("ray").at("segment_count"));
+  EXPECT_EQ(c.at("ray").at("t_in"), j.at("ray").at("t_in"));
+  const test::CliResult bad = test::runCli("probe " + scene + " --pixel 30,33 --volume-box cell");
+  EXPECT_EQ(bad.exitCode, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--volume-box"), std::string::npos) << bad.output;
+}
+
 // ---- determinism, errors, CLI ---------------------------------------------------------------
 
 TEST(GpuRenderer, RendersAreDeterministic) {
