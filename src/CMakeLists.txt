@@ -2,6 +2,8 @@
 # oracle.
 add_library(peakcast_core STATIC
   core/modes.cpp
+  core/interrupt.cpp
+  core/memory_budget.cpp
   volume/volume.cpp
   volume/gradient_magnitude.cpp
   tf/transfer_function.cpp

@@ -160,7 +160,7 @@ std::optional<ResultRow> parseRow(const std::string& line) {
   }
 }
 
-Status ResultsTable::open(const std::string& path) {
+Status ResultsTable::open(const std::string& path, const std::function<void(const std::string&)>& warning) {
   path_ = path;
   keys_.clear();
   if (!fs::exists(path)) return io::writeFileAtomic(path, header() + "\n");
@@ -173,8 +173,12 @@ Status ResultsTable::open(const std::string& path) {
   bool repaired = false;
   if (!text.empty() && text.back() != '\n') {
     const std::size_t nl = text.rfind('\n');
+    const std::size_t torn = nl == std::string::npos ? text.size() : text.size() - nl - 1;
     text = nl == std::string::npos ? std::string() : text.substr(0, nl + 1);
     repaired = true;
+    if (warning)
+      warning(path + ": dropped a partial last row (" + std::to_string(torn) +
+              " bytes without a line end, cut off by a kill); its configuration runs again");
   }
   // A table written before the `backend` column: every row was rendered on the CPU.
   const std::string current = header(), before = current.substr(0, current.rfind(','));

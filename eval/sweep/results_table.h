@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
@@ -42,7 +43,8 @@ class ResultsTable {
   /// Opens (creating with a header) `path`. An existing file must have the same header (a
   /// table from before the `backend` column is upgraded in place, its rows marked "cpu"); a
   /// trailing partial line (a row cut off by a kill) is removed first, atomically.
-  Status open(const std::string& path);
+  /// `warning` (if given) hears of a dropped partial row, naming the file and its bytes.
+  Status open(const std::string& path, const std::function<void(const std::string&)>& warning = {});
   bool has(const std::string& key) const { return keys_.count(key) > 0; }
   Status append(const ResultRow& row);
 

@@ -19,6 +19,7 @@
 #include "eval/sweep/report.h"
 #include "eval/sweep/segment_stats.h"
 #include "eval/sweep/results_table.h"
+#include "core/interrupt.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/scene_io.h"
@@ -302,7 +303,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   const std::string csvPath = (fs::path(outDir) / "results.csv").string();
 
   ResultsTable table;
-  if (Status s = table.open(csvPath); !s) return s;
+  if (Status s = table.open(csvPath, options.warning); !s) return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "spec.json").string(), spec.document.dump(2) + "\n"); !s) return s;
 
   const std::vector<SweepConfig> configs = expandSweep(spec);
@@ -326,6 +327,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   fs::create_directories(gtDir, ec);
 
   for (std::size_t k = 0; k < configs.size(); ++k) {
+    if (interruptRequested()) return interruptedStatus();  // every appended row is whole
     const SweepConfig& c = configs[k];
     if (table.has(c.key())) {
       ++summary.rowsSkipped;
@@ -439,6 +441,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     ++progress.done;
     workSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - rowStart).count();
   }
+  if (interruptRequested()) return interruptedStatus();
   progress.what = "done";
   progress.elapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.etaSeconds = 0.0;

@@ -88,6 +88,8 @@ struct SweepProgress {
 
 struct SweepRunOptions {
   std::function<void(const SweepProgress&)> progress;  ///< called before and after each row
+  /// Non-fatal notes (a torn last row of results.csv dropped on resume); default: none shown.
+  std::function<void(const std::string&)> warning;
   /// Stop cleanly after this many new rows (tests of resumption); < 0: no limit.
   long long stopAfterRows = -1;
   /// Renders a scene on the GLSL path (the CLI sets it when peakcast has one); a spec with

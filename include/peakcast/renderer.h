@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "peakcast/image.h"
 #include "peakcast/scene.h"
@@ -19,15 +20,34 @@ struct RenderStats {
   std::uint64_t raysCapped = 0;       ///< rays with at least one such segment
   int firstCappedX = -1, firstCappedY = -1;  ///< the first such pixel in row-major order (probe it)
   std::uint64_t solverIterations = 0;  ///< root-solver iterations (peak1d secant, peak-separable bisection)
+  /// Segments passed over as empty space, and peak searches replaced by their first sample
+  /// (monotonic segments), §14.4. Both are counted in `segments` too; neither changes a pixel.
+  std::uint64_t segmentsSkippedEmpty = 0;
+  std::uint64_t segmentsSkippedMonotonic = 0;
+  /// The skipping that ran (render.skipping as the mode allows it; §14.4) and the macrocell size.
+  bool skipEmptyActive = false, skipMonotonicActive = false;
+  int macrocellSize = 0;
   double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
   double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;
   int threads = 0;                ///< threads actually used
 };
 
+/// Progress of a render, counted in finished tiles. `report(done, total)` is called from one
+/// thread at a time, at most every `intervalSeconds` while tiles finish, and once more with
+/// done = total at the end; it never changes a pixel.
+struct RenderProgress {
+  std::function<void(std::uint64_t done, std::uint64_t total)> report;
+  double intervalSeconds = 0.25;
+};
+
 /// Renders `scene` into a film. Deterministic: a pixel depends only on the scene and its
 /// options, never on threads, tile size or scheduling (I8). Fails with kBadInput when the
 /// scene does not validate; a ray with more than 2^31 segments fails with kBadInput (§14.1).
-Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr);
+/// Before allocating, the volume, the mode's tables and the film (44 bytes per pixel) are
+/// checked against the memory budget (src/core/memory_budget.h; kBadInput naming the parts).
+/// Polls the interrupt flag (src/core/interrupt.h) per row of pixels: once it is set, the
+/// remaining rows are skipped and the render fails with kInterrupted.
+Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr, const RenderProgress* progress = nullptr);
 
 }  // namespace peakcast

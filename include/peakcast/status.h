@@ -17,6 +17,7 @@ enum class ErrorCode : int {
   kOk = 0,
   kFailure = 1,   ///< anything that is not the user's input: I/O failure, internal error
   kBadInput = 2,  ///< malformed scene, unknown key, bad volume, impossible parameter
+  kInterrupted = 130,  ///< stopped by SIGINT/SIGTERM (the CLI exits 128 + the signal: 130, 143)
 };
 
 class Status {
@@ -25,6 +26,8 @@ class Status {
   static Status ok() { return Status(); }
   static Status badInput(std::string message) { return Status(ErrorCode::kBadInput, std::move(message)); }
   static Status failure(std::string message) { return Status(ErrorCode::kFailure, std::move(message)); }
+  /// Stopped by a signal before finishing (src/core/interrupt.h); nothing was written.
+  static Status interrupted(std::string message) { return Status(ErrorCode::kInterrupted, std::move(message)); }
 
   bool isOk() const { return code_ == ErrorCode::kOk; }
   explicit operator bool() const { return isOk(); }

@@ -1,6 +1,7 @@
 #include "cli/commands.h"
 
 #include "cli/oracle_report.h"
+#include "cli/progress.h"
 #include "cli/report.h"
 
 #include <algorithm>
@@ -94,6 +95,9 @@ Json statsJson(const RenderStats& s) {
               {"rays_capped", s.raysCapped},
               {"first_capped_pixel", s.raysCapped ? Json{s.firstCappedX, s.firstCappedY} : Json()},
               {"solver_iterations", s.solverIterations},
+              {"segments_skipped_empty", s.segmentsSkippedEmpty},
+              {"segments_skipped_monotonic", s.segmentsSkippedMonotonic},
+              {"skipping", {{"empty", s.skipEmptyActive}, {"monotonic", s.skipMonotonicActive}, {"macrocell", s.macrocellSize}}},
               {"table_seconds", s.tableSeconds},
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},
@@ -170,7 +174,11 @@ int runRender(const RenderArgs& args) {
   Json gpuRecord;
   auto renderScene = [&]() -> Expected<Film> {
     if (oracleMode) return oracle::renderIsosurface(scene, &oracleStats);
-    if (!gpu) return peakcast::render(scene, &stats);
+    if (!gpu) {
+      ProgressLine line("render", args.progress, args.quiet);
+      const RenderProgress progress = line.renderProgress();
+      return peakcast::render(scene, &stats, &progress);
+    }
 #ifdef PEAKCAST_HAVE_GPU
     gpu::GpuOptions options;
     if (!gpu::parseGlPlatform(args.glPlatform, options.context.platform))
@@ -257,6 +265,7 @@ int runRender(const RenderArgs& args) {
     f.close();
     if (!f) return fail(Status::failure(side + ": cannot write"));
   }
+  if (int code = 0; interruptedBeforeCommit(code)) return code;  // the temporaries go with `outputs`
   if (Status s = outputs.commit(); !s) return fail(s);
 
   if (!args.quiet) {

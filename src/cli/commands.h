@@ -28,6 +28,7 @@ struct RenderArgs {
   std::optional<std::string> png;  ///< default: OUT with .png
   bool noPng = false;
   bool quiet = false;
+  bool progress = false;  ///< --progress: a progress line on stderr even when it is not a terminal
   RenderOverrides overrides;
   /// Also render the isosurface-mesh oracle and compare the depth AOVs (cli/oracle_report.h).
   bool compareOracle = false;

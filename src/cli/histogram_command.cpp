@@ -91,6 +91,7 @@ int runHistogram(const HistogramArgs& args) {
                                                 {"version", PEAKCAST_VERSION}};
   io::AtomicOutputs outputs;
   if (Status s = io::writeHistogramImage(*h, outputs.add(out), meta); !s) return fail(s);
+  if (int code = 0; interruptedBeforeCommit(code)) return code;
   if (Status s = outputs.commit(); !s) return fail(s);
   if (!args.quiet) {
     std::cout << "histogram: " << fs::absolute(out).string() << "\n"

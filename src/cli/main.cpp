@@ -11,7 +11,10 @@
 #include "cli/gen_command.h"
 #include "cli/histogram_command.h"
 #include "cli/probe_command.h"
+#include "cli/report.h"
 #include "cli/sweep_command.h"
+#include "core/interrupt.h"
+#include "core/memory_budget.h"
 #include "peakcast/modes.h"
 
 using namespace peakcast::cli;
@@ -33,11 +36,19 @@ void addOverrides(CLI::App* cmd, RenderOverrides& o) {
                   "[-1/2, N-1/2] voxels with clamp-to-edge, a compatibility option for GPU comparisons)");
 }
 
+/// --max-memory SIZE on a command that loads scenes, volumes or images.
+void addMaxMemory(CLI::App* cmd, std::optional<std::string>& size) {
+  cmd->add_option("--max-memory", size,
+                  "Memory budget for volumes, TF textures, tables and the film: bytes or K/M/G/T (binary), e.g. 512M, "
+                  "8G (default: half the physical memory); anything larger is refused with exit 2");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"peakcast: a reference volume renderer for multidimensional peak finding.\n"
-               "Exit codes: 0 success, 2 bad input (scene, volume, options), 1 any other failure."};
+               "Exit codes: 0 success, 2 bad input (scene, volume, options, memory budget), 1 any other failure, "
+               "130 / 143 interrupted by SIGINT / SIGTERM (nothing written)."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "peakcast " PEAKCAST_VERSION);
 
@@ -48,6 +59,8 @@ int main(int argc, char** argv) {
   r->add_option("--png", render.png, "PNG preview path (default: OUT with .png)");
   r->add_flag("--no-png", render.noPng, "Do not write the PNG preview");
   r->add_flag("-q,--quiet", render.quiet, "Print only errors");
+  r->add_flag("--progress", render.progress,
+              "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(r, render.overrides);
   r->add_flag("--compare-oracle", render.compareOracle,
               "Also render the isosurface-mesh oracle with the same camera; report the depth error of the scene's mode "
@@ -73,6 +86,8 @@ int main(int argc, char** argv) {
   d->add_option("--png", demo.png, "PNG preview path (default: OUT with .png)");
   d->add_flag("--no-png", demo.noPng, "Do not write the PNG preview");
   d->add_flag("-q,--quiet", demo.quiet, "Print only errors");
+  d->add_flag("--progress", demo.progress,
+              "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(d, demo.overrides);
 
   InfoArgs info;
@@ -110,6 +125,9 @@ int main(int argc, char** argv) {
   CompareArgs compare; CLI::App* cmp = addCompareCommand(app, compare);
   ConformanceArgs conformance; const ConformanceCommands conf = addConformanceCommand(app, conformance);
   for (int k = 0; k < argc; ++k) conformance.commandLine += (k ? " " : "") + std::string(argv[k]);
+  std::optional<std::string> maxMemory;
+  for (CLI::App* cmd : {r, d, i, pr, sw, h, cv, gn, cmp, conf.check, conf.render})
+    addMaxMemory(cmd, maxMemory);
 
   try {
     app.parse(argc, argv);
@@ -123,6 +141,15 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;  // a bad command line is bad input
   }
+  if (maxMemory) {
+    const peakcast::Expected<std::uint64_t> bytes = peakcast::memory::parseSize(*maxMemory);
+    if (!bytes) return fail(bytes.status());
+    peakcast::memory::setBudget(*bytes);
+  }
+  // SIGINT/SIGTERM: the commands that poll the flag stop cleanly and write nothing (exit 130 /
+  // 143); the others die at once, after their temporary files are unlinked.
+  const bool polls = r->parsed() || d->parsed() || pr->parsed() || sw->parsed() || h->parsed() || conf.render->parsed();
+  peakcast::installInterruptHandlers(polls);
   try {
     if (r->parsed()) return runRender(render);
     if (d->parsed()) return runRender(demo);

@@ -35,6 +35,7 @@ CLI::App* addSweepCommand(CLI::App& app, SweepArgs& args) {
   s->add_option("spec", args.spec, "Sweep spec (JSON, \"peakcast_sweep\": 1)")->required();
   s->add_option("-o,--output", args.output, "Output directory (created if missing)")->required();
   s->add_flag("-q,--quiet", args.quiet, "No progress on stderr");
+  s->add_flag("--progress", args.progress, "Progress on stderr even with -q (one line per configuration with an ETA)");
   return s;
 }
 
@@ -42,7 +43,8 @@ int runSweep(const SweepArgs& args) {
   Expected<eval::SweepSpec> spec = eval::loadSweepSpec(args.spec);
   if (!spec) return fail(spec.status());
   eval::SweepRunOptions options;
-  if (!args.quiet) {
+  options.warning = [](const std::string& w) { std::cerr << "peakcast: warning: " << w << "\n"; };
+  if (!args.quiet || args.progress) {
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     options.progress = [tty](const eval::SweepProgress& p) {
       std::cerr << (tty ? "\r\033[K" : "") << "peakcast sweep: [" << p.done << "/" << p.total << "] "
@@ -66,6 +68,9 @@ int runSweep(const SweepArgs& args) {
   };
 #endif
   Expected<eval::SweepSummary> s = eval::runSweep(*spec, args.output, options);
+  if (!s && s.status().code() == ErrorCode::kInterrupted)
+    return fail(interruptedStatus("every finished row of " + args.output +
+                                  "/results.csv is kept; the same command resumes the sweep"));
   if (!s) return fail(s.status());
   if (!args.quiet)
     std::cout << "results: " << args.output << "/results.csv (" << s->rowsWritten << " new rows, " << s->rowsSkipped

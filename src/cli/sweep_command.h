@@ -14,6 +14,7 @@ struct SweepArgs {
   std::string spec;
   std::string output;
   bool quiet = false;
+  bool progress = false;  ///< --progress: progress lines even with -q
 };
 
 CLI::App* addSweepCommand(CLI::App& app, SweepArgs& args);

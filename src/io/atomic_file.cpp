@@ -6,15 +6,17 @@
 #include <filesystem>
 #include <fstream>
 
+#include "core/interrupt.h"
+
 namespace peakcast::io {
 
 namespace fs = std::filesystem;
 
 AtomicOutputs::~AtomicOutputs() {
-  if (committed_) return;
   for (const Entry& e : entries_) {
     std::error_code ec;
-    fs::remove(e.temp, ec);
+    if (!committed_) fs::remove(e.temp, ec);
+    unregisterTempFile(e.slot);
   }
 }
 
@@ -22,15 +24,17 @@ std::string AtomicOutputs::add(const std::string& target) {
   const fs::path t(target);
   const fs::path temp = t.parent_path() / ("." + t.stem().string() + ".tmp" + std::to_string(::getpid()) +
                                            "_" + std::to_string(entries_.size()) + t.extension().string());
-  entries_.push_back({target, temp.string()});
+  entries_.push_back({target, temp.string(), registerTempFile(temp.string())});
   return temp.string();
 }
 
 Status AtomicOutputs::commit() {
-  for (const Entry& e : entries_) {
+  for (Entry& e : entries_) {
     std::error_code ec;
     fs::rename(e.temp, e.target, ec);
     if (ec) return Status::failure(e.target + ": cannot rename the finished file into place: " + ec.message());
+    unregisterTempFile(e.slot);  // after the rename: the handler's unlink of the old name is then a no-op
+    e.slot = -1;
   }
   committed_ = true;
   return Status::ok();

@@ -1,6 +1,8 @@
 // peakcast — outputs appear whole or not at all: write to a temporary file in the target's
 // directory, then rename over the target. A previous file at the target is untouched until
-// the rename, and a failed write leaves nothing behind.
+// the rename, and a failed write leaves nothing behind. Temporaries are registered with the
+// signal handler (src/core/interrupt.h), so even a command killed by a second SIGINT/SIGTERM
+// leaves none.
 #pragma once
 
 #include <string>
@@ -26,6 +28,7 @@ class AtomicOutputs {
  private:
   struct Entry {
     std::string target, temp;
+    int slot = -1;  ///< registerTempFile's slot
   };
   std::vector<Entry> entries_;
   bool committed_ = false;

@@ -1,5 +1,6 @@
 // Classic NetCDF (CDF-1, CDF-2) header parsing and variable reads; see netcdf_reader.h.
 #include "io/netcdf_reader.h"
+#include "core/memory_budget.h"
 
 #include <algorithm>
 #include <cmath>
@@ -316,6 +317,13 @@ Expected<std::vector<double>> readValues(const File& file, const Variable& v) {
   const std::uint64_t slab = slabBytes(file, v);
   const std::uint64_t records = v.isRecord ? file.numRecords : 1;
   const int size = ncTypeSize(v.type);
+  // The declared shape against the memory budget before anything is allocated for it.
+  if (Status s = memory::check(memory::checkedAdd(memory::checkedProduct({slab / std::uint64_t(size), records, sizeof(double)})
+                                                      .value_or(~std::uint64_t(0)),
+                                                  slab),
+                               file.path + ": variable '" + v.name + "'");
+      !s)
+    return s;
   std::vector<double> out;
   out.reserve(std::size_t(slab / std::uint64_t(size) * records));
   std::vector<unsigned char> bytes(slab);

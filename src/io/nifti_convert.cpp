@@ -10,6 +10,8 @@
 #include <sstream>
 
 #include <vtkDataArray.h>
+#include <vtkInformation.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkImageData.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNIFTIImageHeader.h>
@@ -19,6 +21,7 @@
 #include <vtkType.h>
 #include <vtkVersionMacros.h>
 
+#include "core/memory_budget.h"
 #include "io/convert.h"
 #include "io/vtk_capture.h"
 
@@ -67,6 +70,21 @@ Expected<Converted> convertNifti(const std::string& path, const ConvertOptions& 
                             (said.empty() ? std::string() : ": " + said));
   }
   reader->SetFileName(path.c_str());
+  // dim[1..3] of the header against the memory budget, before VTK allocates the voxels.
+  reader->UpdateInformation();
+  if (vtkInformation* info = reader->GetOutputInformation(0);
+      info != nullptr && info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT())) {
+    int e[6];
+    info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), e);
+    if (e[1] >= e[0] && e[3] >= e[2] && e[5] >= e[4])
+      if (Status s = memory::check(memory::checkedProduct({std::uint64_t(std::int64_t(e[1]) - e[0] + 1),
+                                                           std::uint64_t(std::int64_t(e[3]) - e[2] + 1),
+                                                           std::uint64_t(std::int64_t(e[5]) - e[4] + 1), sizeof(float)}),
+                                   path + ": dim[1..3] = " + std::to_string(e[1] - e[0] + 1) + "×" +
+                                       std::to_string(e[3] - e[2] + 1) + "×" + std::to_string(e[5] - e[4] + 1));
+          !s)
+        return s;
+  }
   reader->Update();
   if (capture.failed() || reader->GetErrorCode() != 0) {
     const std::string said = capture.said();

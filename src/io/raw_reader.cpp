@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/memory_budget.h"
 #include "io/atomic_file.h"
 #include "io/json_reader.h"
 #include "io/volume_io.h"
@@ -110,6 +111,17 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
           << " need " << need << (actual < need ? " (truncated?)" : " (set \"allow_trailing\": true if extra bytes are expected)");
         return Status::badInput(s.str());
       }
+      // This channel (the file's bytes while converting, then float32) and the channels
+      // already loaded, against the memory budget.
+      std::uint64_t loaded = 0;
+      for (const Channel& l : v.channels) loaded += l.data.size() * sizeof(float);
+      if (Status s = memory::check(memory::checkedAdd(loaded, memory::checkedMul(count, std::uint64_t(size) + sizeof(float))
+                                                                  .value_or(~std::uint64_t(0))),
+                                   ch.where("file") + ": channel '" + name + "' (dims " + std::to_string(v.dims.x) +
+                                       "×" + std::to_string(v.dims.y) + "×" + std::to_string(v.dims.z) + " of " +
+                                       dtype + ")");
+          !s)
+        return s;
       std::vector<unsigned char> bytes(count * size);
       std::ifstream in(dataPath, std::ios::binary);
       in.seekg(offset);

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "core/memory_budget.h"
 #include "io/image_io.h"
 #include "io/paraview_preset.h"
 #include "io/volume_generators.h"
@@ -79,6 +80,11 @@ struct SceneParser {
   Channel generatorChannel(const Volume& v, const std::string& name, FieldKind kind,
                            const AnalyticParams& p, bool sampled) {
     Channel c = makeAnalyticChannel(name, kind, p);
+    if (sampled)  // a float32 grid of the declared dims, within the memory budget
+      if (Status s = memory::check(memory::checkedMul(v.nodeCount(), sizeof(float)),
+                                   file + ": volume.dims: the sampled channel '" + name + "'");
+          !s)
+        throwInput(s.message());
     return sampled ? sampleToGrid(v, c) : c;
   }
 
@@ -108,6 +114,14 @@ struct SceneParser {
         for (const auto& c : g.channels) list += (list.empty() ? "" : ", ") + c;
         o.fail("", "has no channel '" + n + "' (tf_space and shading name it); " + g.name + " has: " + list);
       }
+    if (dims.x < 1 || dims.y < 1 || dims.z < 1) {
+      // the generator's own message
+    } else if (Status s = memory::check(memory::checkedProduct({std::uint64_t(dims.x), std::uint64_t(dims.y), std::uint64_t(dims.z),
+                                                         std::max<std::uint64_t>(1, needed.size()), sizeof(float)}),
+                                 o.where("dims") + ": " + std::to_string(dims.x) + "×" + std::to_string(dims.y) + "×" +
+                                     std::to_string(dims.z) + " float32 nodes of " + g.name);
+        !s)
+      throwInput(s.message());
     Expected<GeneratedVolume> r =
         g.generate(dims, std::uint64_t(seed), params, std::vector<std::string>(needed.begin(), needed.end()), o.where());
     if (!r) throwInput(r.status().message());

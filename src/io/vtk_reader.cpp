@@ -34,6 +34,7 @@
 #include <vtkErrorCode.h>
 #include <vtkImageAlgorithm.h>
 #include <vtkImageData.h>
+#include <vtkInformation.h>
 #include <vtkLogger.h>
 #include <vtkMetaImageReader.h>
 #include <vtkNew.h>
@@ -43,10 +44,12 @@
 #include <vtkOutputWindow.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkStructuredPointsReader.h>
 #include <vtkType.h>
 #include <vtkXMLImageDataReader.h>
 
+#include "core/memory_budget.h"
 #include "io/vtk_capture.h"
 #include "io/volume_io.h"
 #include "peakcast/status.h"
@@ -388,6 +391,21 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     }
   }
 
+  // The header's extent against the memory budget, before VTK allocates the arrays.
+  reader->UpdateInformation();
+  if (vtkInformation* info = reader->GetOutputInformation(0);
+      info != nullptr && info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT())) {
+    int e[6];
+    info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), e);
+    if (e[1] >= e[0] && e[3] >= e[2] && e[5] >= e[4]) {
+      const std::optional<std::uint64_t> bytes = memory::checkedProduct(
+          {std::uint64_t(std::int64_t(e[1]) - e[0] + 1), std::uint64_t(std::int64_t(e[3]) - e[2] + 1),
+           std::uint64_t(std::int64_t(e[5]) - e[4] + 1), sizeof(float)});
+      const std::string what = path + ": extent " + std::to_string(e[1] - e[0] + 1) + "×" +
+                               std::to_string(e[3] - e[2] + 1) + "×" + std::to_string(e[5] - e[4] + 1) + " nodes";
+      if (Status st = memory::check(bytes, what); !st) return Status::badInput(prefixed(where, st.message()));
+    }
+  }
   reader->Update();
   const std::string printed = stdCapture ? stdCapture->firstLine() : std::string();
   const bool metaComplained = stdCapture && stdCapture->complained();

@@ -1,7 +1,9 @@
 #include "peakcast/renderer.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -12,10 +14,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include "core/interrupt.h"
+#include "core/memory_budget.h"
 #include "integrators/registry.h"
 #include "peakcast/probe.h"
 #include "render/march.h"
 #include "render/shading.h"
+#include "tf/preint_table.h"
 #include "volume/sampler.h"
 
 namespace peakcast {
@@ -80,6 +85,7 @@ template <class ModeT, class L, class Tf>
 void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, int x0, int y0, int x1, int y1, Film& film,
                 TileCounters& counters) {
   for (int q = y0; q < y1; ++q) {
+    if (interruptRequested()) return;  // the film is discarded: render() fails with kInterrupted
     for (int p = x0; p < x1; ++p) {
       ++counters.rays;
       const std::size_t idx = std::size_t(q) * film.width + p;
@@ -105,26 +111,93 @@ void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables
   }
 }
 
+/// Finished tiles, reported by whichever worker finishes a tile after the interval passed
+/// (one at a time); counting never touches a pixel.
+class TileProgress {
+ public:
+  TileProgress(const RenderProgress* p, std::uint64_t total) : p_(p && p->report ? p : nullptr), total_(total) {
+    if (p_) interval_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(p_->intervalSeconds));
+    next_ = Clock::now().time_since_epoch().count();
+  }
+  void tileDone() {
+    const std::uint64_t done = done_.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (!p_) return;
+    const auto now = Clock::now().time_since_epoch().count();
+    auto next = next_.load(std::memory_order_relaxed);
+    if (now < next || !next_.compare_exchange_strong(next, now + interval_.count())) return;
+    std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
+    if (lock) p_->report(done, total_);
+  }
+  void finish() {
+    if (!p_) return;
+    std::lock_guard<std::mutex> lock(m_);
+    p_->report(done_.load(), total_);
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  const RenderProgress* p_;
+  std::uint64_t total_;
+  Clock::duration interval_{};
+  std::atomic<std::uint64_t> done_{0};
+  std::atomic<Clock::rep> next_{0};
+  std::mutex m_;
+};
+
 template <class ModeT, class L, class Tf>
 void renderAll(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables& tables, Film& film, std::vector<TileCounters>& tiles,
-               int tileSize, int tilesX, int tilesY) {
+               int tileSize, int tilesX, int tilesY, TileProgress& progress) {
   tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int t = r.begin(); t != r.end(); ++t) {
+                        if (interruptRequested()) return;
                         const int tx = t % tilesX, ty = t / tilesX;
                         const int x0 = tx * tileSize, y0 = ty * tileSize;
                         renderTile<ModeT, L, Tf>(s, tf, tables, x0, y0, std::min(x0 + tileSize, film.width),
                                                  std::min(y0 + tileSize, film.height), film, tiles[t]);
+                        progress.tileDone();
                       }
                     });
 }
+
+/// Bytes of the mode's tables, from the resolutions alone, before any is built (§14.2).
+std::optional<std::uint64_t> tableBytes(const Scene& scene) {
+  using memory::checkedProduct;
+  const RenderOptions& opt = scene.render;
+  switch (opt.mode) {
+    case Mode::kPreclass:  // 4 doubles per node
+      return checkedProduct({scene.volume->nodeCount(), 32});
+    case Mode::kPreint:
+      if (opt.preint.variant == PreintVariant::kExact || scene.tfSpace.dims() != 1) return 0;
+      return preintTableBytes(preintResolution(scene), preintSubsteps(scene));
+    case Mode::kPeak1d:
+      if (opt.peak1d.detection != PeakDetection::kTable) return 0;
+      return checkedProduct({std::uint64_t(std::max(0, opt.peak1d.tableResolution)),
+                             std::uint64_t(std::max(0, opt.peak1d.tableResolution)),
+                             std::uint64_t(std::max(0, opt.peak1d.maxPeaks)), sizeof(std::int32_t)});
+    case Mode::kPreintBox: {  // texels, summed-area table, row and column prefix sums: 4 channels of doubles
+      if (tfDims(scene.tf) != 2) return 0;
+      const std::uint64_t w0 = std::uint64_t(std::max(1, tfAxisResolution(scene.tf, 0)));
+      const std::uint64_t w1 = std::uint64_t(std::max(1, tfAxisResolution(scene.tf, 1)));
+      const std::optional<std::uint64_t> perChannel =
+          memory::checkedAdd(checkedProduct({w0, w1}).value_or(~0ull), checkedProduct({3, w0 + 1, w1 + 1}).value_or(~0ull));
+      if (!perChannel) return std::nullopt;
+      return checkedProduct({*perChannel, 4, sizeof(double)});
+    }
+    default:
+      return 0;
+  }
+}
+
+/// A film pixel: RGBA and depth in double, samples in uint32.
+constexpr std::uint64_t kFilmBytesPerPixel = 4 * sizeof(double) + sizeof(double) + sizeof(std::uint32_t);
 
 /// Validates the scene, builds the sampler, shader, opacity law and the mode's tables, and
 /// calls body.template operator()<ModeT, L, Tf>(setup, tf, tables) once — shared by render()
 /// and probePixel(), so both run the same setup. Tables are built eagerly and
 /// deterministically before any ray (§14.5).
 template <class Body>
-Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
+Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t filmPixels, Body&& body) {
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
@@ -144,6 +217,18 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
       << ") would have more than 2^31 segments (ALGORITHMS.md §14.1)";
     return Status::badInput(s.str());
   }
+
+  // The memory budget: what is loaded, what the tables and the film will take (§14.2).
+  {
+    memory::Tally tally;
+    std::uint64_t volumeBytes = 0;
+    for (const Channel& c : vol.channels) volumeBytes += c.data.size() * sizeof(float);
+    tally.add("volume", volumeBytes);
+    tally.add(std::string(modeName(opt.mode)) + " tables", tableBytes(scene));
+    if (filmPixels) tally.add("film", memory::checkedMul(filmPixels, kFilmBytesPerPixel));
+    if (Status st = tally.check(where + ": render"); !st) return st;
+  }
+  if (interruptRequested()) return interruptedStatus();
 
   const TfSpaceSampler sampler(vol, scene.tfSpace, opt.volumeBox);
   const Shader shader(scene);
@@ -168,6 +253,10 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
             status = tables.status();
             return;
           }
+          if (interruptRequested()) {
+            status = interruptedStatus();
+            return;
+          }
           if (opt.precision == Precision::kDouble)
             body.template operator()<ModeT, double, Tf>(setup, tf, *tables);
           else
@@ -180,7 +269,7 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, Body&& body) {
 
 }  // namespace
 
-Expected<Film> render(const Scene& scene, RenderStats* stats) {
+Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgress* progress) {
   const RenderOptions& opt = scene.render;
   Film film;
   std::vector<TileCounters> tiles;
@@ -190,7 +279,8 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
   Status status;
   double tableSeconds = 0.0, seconds = 0.0;
   arena.execute([&] {
-    status = withRenderSetup(scene, &tableSeconds,
+    const std::uint64_t pixels = std::uint64_t(std::max(0, scene.camera.width)) * std::uint64_t(std::max(0, scene.camera.height));
+    status = withRenderSetup(scene, &tableSeconds, pixels,
                              [&]<class ModeT, class L, class Tf>(const RenderSetup& setup, const Tf& tf,
                                                                  const typename ModeT::Tables& tables) {
                                // Allocated only once the scene validated (camera size included).
@@ -199,11 +289,14 @@ Expected<Film> render(const Scene& scene, RenderStats* stats) {
                                const int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
                                tiles.assign(std::size_t(tilesX) * tilesY, TileCounters{});
                                const auto t1 = std::chrono::steady_clock::now();
-                               renderAll<ModeT, L, Tf>(setup, tf, tables, film, tiles, tile, tilesX, tilesY);
+                               TileProgress tileProgress(progress, tiles.size());
+                               renderAll<ModeT, L, Tf>(setup, tf, tables, film, tiles, tile, tilesX, tilesY, tileProgress);
+                               if (!interruptRequested()) tileProgress.finish();
                                seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
                              });
   });
   if (!status) return status;
+  if (interruptRequested()) return interruptedStatus();
 
   if (stats) {
     RenderStats st;
@@ -250,7 +343,7 @@ Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::ve
   tbb::task_arena arena(1);  // rays one by one; tables are built the same for any thread count
   Status status;
   arena.execute([&] {
-    status = withRenderSetup(scene, nullptr,
+    status = withRenderSetup(scene, nullptr, 0,
                              [&]<class ModeT, class L, class Tf>(const RenderSetup& setup, const Tf& tf,
                                                                  const typename ModeT::Tables& tables) {
                                for (ProbeResult& result : results) {

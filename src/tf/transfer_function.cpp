@@ -1,4 +1,5 @@
 #include "peakcast/transfer_function.h"
+#include "core/memory_budget.h"
 
 #include <algorithm>
 #include <cmath>
@@ -147,7 +148,12 @@ Status checkBudget(int dims, const std::array<int, 3>& res, std::uint64_t budget
       << " MiB (ALGORITHMS.md §14.2); use an analytic TF or a smaller resolution";
     return Status::badInput(s.str());
   }
-  return Status::ok();
+  // The process-wide budget (--max-memory) may be smaller than the TF's own.
+  std::ostringstream s;
+  s << where << ": a " << dims << "-D TF texture of ";
+  for (int m = 0; m < dims; ++m) s << (m ? "×" : "") << res[m];
+  s << " RGBA float texels";
+  return memory::check(bytes, s.str());
 }
 
 }  // namespace
