@@ -160,6 +160,19 @@ void renderAll(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables&
                     });
 }
 
+/// The field that sizes the mode's tables (for the budget's message).
+std::string tableField(const Scene& scene) {
+  switch (scene.render.mode) {
+    case Mode::kPreclass: return "the preclass node table (volume.dims)";
+    case Mode::kPreint:
+      return "the preint table (render.preint.resolution = " + std::to_string(preintResolution(scene)) +
+             ", substeps " + std::to_string(preintSubsteps(scene)) + ")";
+    case Mode::kPeak1d: return "the peak table (render.peak1d.table_resolution)";
+    case Mode::kPreintBox: return "the preint-box tables (transfer_function.resolution)";
+    default: return std::string(modeName(scene.render.mode)) + " tables";
+  }
+}
+
 /// Bytes of the mode's tables, from the resolutions alone, before any is built (§14.2).
 std::optional<std::uint64_t> tableBytes(const Scene& scene) {
   using memory::checkedProduct;
@@ -224,7 +237,8 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
     std::uint64_t volumeBytes = 0;
     for (const Channel& c : vol.channels) volumeBytes += c.data.size() * sizeof(float);
     tally.add("volume", volumeBytes);
-    tally.add(std::string(modeName(opt.mode)) + " tables", tableBytes(scene));
+    const std::optional<std::uint64_t> tables = tableBytes(scene);
+    tally.add(tables == std::uint64_t(0) ? std::string("tables") : tableField(scene), tables);
     if (filmPixels) tally.add("film", memory::checkedMul(filmPixels, kFilmBytesPerPixel));
     if (Status st = tally.check(where + ": render"); !st) return st;
   }
