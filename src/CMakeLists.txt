@@ -6,15 +6,18 @@ add_library(peakcast_core STATIC
   core/memory_budget.cpp
   volume/volume.cpp
   volume/gradient_magnitude.cpp
+  volume/macrocells.cpp
   tf/transfer_function.cpp
   tf/peak_table.cpp
   tf/preint_table.cpp
   tf/vtk_colormap.cpp
+  tf/tf_bound.cpp
   render/camera.cpp
   render/options.cpp
   render/film.cpp
   render/metrics.cpp
   render/isosurface_target.cpp
+  render/skipping.cpp
 
   render/renderer.cpp
 )

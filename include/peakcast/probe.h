@@ -35,6 +35,9 @@ struct ProbeSegment {
   std::uint64_t tfSamples = 0;       ///< TF classifications (or texels visited) on this segment
   std::uint64_t solverIterations = 0;  ///< root-solver iterations (peak1d, peak-separable)
   bool capped = false;               ///< TF-space samples hit max_tf_samples
+  /// Skipping (§14.4) that decided this segment: "" (none), "empty" (empty space: nothing was
+  /// classified, α = 0) or "monotonic" (the peak search was replaced by its first sample).
+  std::string skipped;
   std::vector<ProbePeak> peaks;      ///< peak modes: the composited peak samples, in ray order
   double alpha = 0.0;                ///< α_seg
   std::array<double, 3> color{};     ///< premultiplied C_seg

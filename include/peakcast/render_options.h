@@ -160,6 +160,16 @@ struct IsosurfaceOptions {
   IsoNormals normals = IsoNormals::kVertex;
 };
 
+/// `render.skipping` (ALGORITHMS.md §14.4): exact empty-space skipping over macrocells of
+/// `macrocell` cells, and monotonic-segment skipping of peak searches. Neither changes a
+/// pixel (I7); both only save work. A scene that does not name the block is not changed by
+/// it (its hash stays), and the values used are recorded in the render's stats.
+struct SkipOptions {
+  bool empty = true;
+  bool monotonic = true;
+  int macrocell = 8;  ///< cells per macrocell edge, [1, 256]
+};
+
 struct RenderOptions {
   Mode mode = Mode::kPostclass;
   double dt = 1.0;                  ///< world-space step Δt, > 0
@@ -198,6 +208,7 @@ struct RenderOptions {
   std::int64_t maxTfSamples = std::int64_t(1) << 16;
   int threads = 0;                  ///< 0: all hardware threads
   int tileSize = 16;                ///< tile edge in pixels, ≥ 1
+  SkipOptions skipping;             ///< work only: never changes a pixel (I7)
 };
 
 /// Checks every numeric option (dt > 0 finite, ds > 0 finite, tf_res ≥ 1, ert ∈ [0,1),

@@ -2,6 +2,7 @@
 // (paper Sec. 4.3, Eq. 8–10 as corrected in ALGORITHMS.md §8 and §17 items 5–7, 9).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string_view>
@@ -63,13 +64,58 @@ SegmentResult<L> peakComposite(Segment<L, Tf>& seg, L best, L kappaBest, L sBest
   return r;
 }
 
+/// The first sample of a peak search, F(0) = f0, classified once: monotonic skipping reads
+/// it, and the search reuses it for j = 0, so a segment is classified the same number of
+/// times with skipping on or off, and never twice.
+template <class L>
+struct FirstSample {
+  bool have = false;
+  L F[kMaxTfDims];
+  TfSample<L> smp;
+};
+
+/// Monotonic-segment skipping (§14.4, render/skipping.h): when the TF's bound over the
+/// curve's hull [lo, hi] is no larger than a(F(0)), the search's first sample s = 0 is its
+/// first maximum, so the result is that sample's, exactly; the search is skipped. A zero
+/// bound is the empty case: every sample is 0, an exact no-op. Returns true with `out` set;
+/// otherwise `first` holds F(0) classified (when it was), for peakSearch.
+template <class L, class Tf>
+bool monotonicFirstSample(Segment<L, Tf>& seg, const L* lo, const L* hi, const L* f0, FirstSample<L>& first,
+                          SegmentResult<L>& out) {
+  using std::expm1;
+  auto& ctx = seg.ctx();
+  if (ctx.peakBound == nullptr) return false;
+  const int M = ctx.tf.dims;
+  double l[kMaxTfDims] = {}, h[kMaxTfDims] = {};
+  for (int m = 0; m < M; ++m) {  // 1e-6 covers the lanes' rounding of the curve's points
+    l[m] = std::max(0.0, double(lo[m]) - 1e-6);
+    h[m] = std::min(1.0, double(hi[m]) + 1e-6);
+  }
+  const double bound = ctx.peakBound->maxOpacity(l, h, ctx.peakFootprint);
+  if (bound == 0.0) {
+    ++ctx.monotonicSkips;
+    out = SegmentResult<L>{};
+    return true;
+  }
+  for (int m = 0; m < M; ++m) first.F[m] = f0[m];
+  first.smp = ctx.classify(first.F);
+  first.have = true;
+  const L a = -expm1(-first.smp.kappa);
+  if (!(double(a) >= bound)) return false;
+  ++ctx.monotonicSkips;
+  out = peakComposite(seg, a, first.smp.kappa, L(0), first.F, first.smp.color);
+  return true;
+}
+
 /// The peak search shared by `peak-chord` and `peak-spline` (§8, §9): classify curve(s_j) for
 /// j = 0..jmax (C5 half-open, the last segment of a ray also s = 1), ρ̄ = max a (strict '>':
 /// the first maximum wins); zero ρ̄ → α = 0 (no shading). Otherwise one sample is composited:
 /// t_ρ̄ = t0 + s_ρ̄·ℓ (S9), α = a(F(s_ρ̄)) (`constant`) or corr(a, ℓ) (`corrected`), colour
-/// c(F(s_ρ̄)) shaded at R(t_ρ̄); tShade = t_ρ̄. `curve(s, j, F)` writes F(s) ∈ [0,1]^M.
+/// c(F(s_ρ̄)) shaded at R(t_ρ̄); tShade = t_ρ̄. `curve(s, j, F)` writes F(s) ∈ [0,1]^M; with
+/// `first` set, j = 0 takes its F(0) and classification instead (they are the same values).
 template <class L, class Tf, class Curve>
-SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&& curve) {
+SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&& curve,
+                            const FirstSample<L>* first = nullptr) {
   using std::expm1;
   auto& ctx = seg.ctx();
   const int M = ctx.tf.dims;
@@ -80,8 +126,14 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
   Vec3<L> colorBest(L(0));
   for (std::int64_t j = 0; j <= jmax; ++j) {
     const L s = j == st.n ? L(1) : L(j) / denom;
-    curve(s, j, F);
-    const TfSample<L> smp = ctx.classify(F);
+    TfSample<L> smp;
+    if (j == 0 && first != nullptr && first->have) {
+      for (int m = 0; m < M; ++m) F[m] = first->F[m];
+      smp = first->smp;
+    } else {
+      curve(s, j, F);
+      smp = ctx.classify(F);
+    }
     const L a = -expm1(-smp.kappa);  // reference opacity a = 1 − e^{−κ} (κ = ∞ → 1)
     if (a > best) {
       best = a;
@@ -107,14 +159,28 @@ struct PeakChord : NoTables {  // classifies on the fly: no tables
     const L* f0 = seg.f0();
     const L* f1 = seg.f1();
     const int M = ctx.tf.dims;
-    const PeakStepping st = peakStepping(ctx, f0, f1);
-    return peakSearch(seg, st, [&](L s, std::int64_t j, L* F) {
-      if (j == st.n) {
-        for (int m = 0; m < M; ++m) F[m] = f1[m];
-      } else {
-        for (int m = 0; m < M; ++m) F[m] = f0[m] + s * (f1[m] - f0[m]);
+    // F(0) = f0 + 0·(f1 − f0) = f0 exactly; the chord's hull is the box of f0 and f1.
+    FirstSample<L> first;
+    if (ctx.peakBound != nullptr) {
+      L lo[kMaxTfDims], hi[kMaxTfDims];
+      for (int m = 0; m < M; ++m) {
+        lo[m] = std::min(f0[m], f1[m]);
+        hi[m] = std::max(f0[m], f1[m]);
       }
-    });
+      SegmentResult<L> r;
+      if (monotonicFirstSample(seg, lo, hi, f0, first, r)) return r;
+    }
+    const PeakStepping st = peakStepping(ctx, f0, f1);
+    return peakSearch(
+        seg, st,
+        [&](L s, std::int64_t j, L* F) {
+          if (j == st.n) {
+            for (int m = 0; m < M; ++m) F[m] = f1[m];
+          } else {
+            for (int m = 0; m < M; ++m) F[m] = f0[m] + s * (f1[m] - f0[m]);
+          }
+        },
+        &first);
   }
 };
 

@@ -159,13 +159,55 @@ struct PeakScanline {
     return scanTexels<V, L>(tf, f0, f1, closed);
   }
 
+  /// Monotonic-segment skipping (§14.4, render/skipping.h): every variant visits texel p0
+  /// first (all offsets are 0 at j = 0), and every texel it visits lies in the nearest-texel
+  /// box of f0 and f1 (peak-wu: widened by one). When the bound over that box is no larger
+  /// than a(p0), the scan's first maximum is p0 at j = 0: that is its result, exactly.
+  template <class L, class Tf>
+  static bool monotonicFirstTexel(RayContext<L, Tf>& ctx, const L* f0, const L* f1, ScanPeak<L>& out) {
+    using std::expm1;
+    using std::floor;
+    if (ctx.peakBound == nullptr) return false;
+    const TextureTf& tf = ctx.tf;
+    const int M = tf.dims;
+    double lo[kMaxTfDims] = {}, hi[kMaxTfDims] = {};
+    std::int64_t idx = 0, q[3] = {0, 0, 0};
+    const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
+    for (int m = 0; m < M; ++m) {
+      lo[m] = std::max(0.0, double(std::min(f0[m], f1[m])) - 1e-6);
+      hi[m] = std::min(1.0, double(std::max(f0[m], f1[m])) + 1e-6);
+      const int W = tf.res[m];
+      q[m] = std::max<std::int64_t>(std::min<std::int64_t>(std::int64_t(floor(f0[m] * L(W))), W - 1), 0);
+      idx += q[m] * stride[m];
+    }
+    const double bound = ctx.peakBound->maxOpacity(lo, hi, ctx.peakFootprint);
+    const float* t = tf.texels.data();
+    const L x = L(t[4 * idx + 3]);
+    const L kappa = kappaFromAlpha(x, tf.alpha);
+    const L a = -expm1(-kappa);
+    if (bound != 0.0 && !(double(a) >= bound)) return false;
+    ++ctx.monotonicSkips;
+    out = ScanPeak<L>{};
+    out.best = a;
+    out.kappa = kappa;
+    out.color = x > L(0) ? Vec3<L>(L(t[4 * idx]) / x, L(t[4 * idx + 1]) / x, L(t[4 * idx + 2]) / x) : Vec3<L>(L(0));
+    out.jBest = 0;
+    out.n = 1;  // s = j̄/N = 0 for any N
+    for (int m = 0; m < 3; ++m) out.texel[m] = q[m];
+    out.visited = 1;
+    return true;
+  }
+
   template <class L, class Tf>
   static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
     if constexpr (!std::is_same_v<Tf, TextureTf>) {
       return SegmentResult<L>{};  // unreachable: buildTables rejected the TF
     } else {
       auto& ctx = seg.ctx();
-      const ScanPeak<L> p = scan<L>(ctx.tf, seg.f0(), seg.f1(), seg.isLast);
+      const L* f0 = seg.f0();
+      const L* f1 = seg.f1();
+      ScanPeak<L> p;
+      if (!monotonicFirstTexel(ctx, f0, f1, p)) p = scan<L>(ctx.tf, f0, f1, seg.isLast);
       ctx.samples += p.visited;
       L u[kMaxTfDims] = {};
       for (int m = 0; m < ctx.tf.dims; ++m) u[m] = (L(p.texel[m]) + L(0.5)) / L(ctx.tf.res[m]);

@@ -43,6 +43,31 @@ struct PeakSpline : NoTables {  // classifies on the fly: no tables
       m0[m] = w0 * (f1[m] - fm[m]);
       m1[m] = w1 * (f2[m] - f0[m]);
     }
+    auto curve = [&](L s, std::int64_t, L* F) {
+      const L s2 = s * s, s3 = s2 * s;
+      const L h00 = L(2) * s3 - L(3) * s2 + L(1);
+      const L h10 = s3 - L(2) * s2 + s;
+      const L h01 = L(-2) * s3 + L(3) * s2;
+      const L h11 = s3 - s2;
+      for (int m = 0; m < M; ++m) {
+        const L v = h00 * f0[m] + h10 * m0[m] + h01 * f1[m] + h11 * m1[m];
+        F[m] = std::clamp(v, L(0), L(1));  // the curve can overshoot (§9, §14.3)
+      }
+    };
+    // Monotonic skipping (§14.4): the curve stays in the hull of its Bézier control points
+    // f0, f0 + m0/3, f1 − m1/3, f1, clamped into [0,1]^M like every sample.
+    FirstSample<L> first;
+    if (ctx.peakBound != nullptr) {
+      L lo[kMaxTfDims], hi[kMaxTfDims], F0[kMaxTfDims];
+      for (int m = 0; m < M; ++m) {
+        const L b = f0[m] + m0[m] / L(3), c = f1[m] - m1[m] / L(3);
+        lo[m] = std::clamp(std::min({f0[m], b, c, f1[m]}), L(0), L(1));
+        hi[m] = std::clamp(std::max({f0[m], b, c, f1[m]}), L(0), L(1));
+      }
+      curve(L(0), 0, F0);
+      SegmentResult<L> r;
+      if (monotonicFirstSample(seg, lo, hi, F0, first, r)) return r;
+    }
     PeakStepping st;
     if (ctx.options.splineLength == SplineLength::kChord) {
       st = peakStepping(ctx, f0, f1);
@@ -72,17 +97,7 @@ struct PeakSpline : NoTables {  // classifies on the fly: no tables
       if (ctx.options.chordStepping == ChordStepping::kLiteral && ctx.capHits == hitsBefore && x > L(0))
         st.denom = double(x);
     }
-    return peakSearch(seg, st, [&](L s, std::int64_t, L* F) {
-      const L s2 = s * s, s3 = s2 * s;
-      const L h00 = L(2) * s3 - L(3) * s2 + L(1);
-      const L h10 = s3 - L(2) * s2 + s;
-      const L h01 = L(-2) * s3 + L(3) * s2;
-      const L h11 = s3 - s2;
-      for (int m = 0; m < M; ++m) {
-        const L v = h00 * f0[m] + h10 * m0[m] + h01 * f1[m] + h11 * m1[m];
-        F[m] = std::clamp(v, L(0), L(1));  // the curve can overshoot (§9, §14.3)
-      }
-    });
+    return peakSearch(seg, st, curve, &first);
   }
 };
 

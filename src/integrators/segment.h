@@ -12,6 +12,7 @@
 #include "peakcast/status.h"
 #include "peakcast/transfer_function.h"
 #include "render/shading.h"
+#include "tf/tf_bound.h"
 #include "tf/tf_eval.h"
 #include "volume/sampler.h"
 
@@ -43,6 +44,11 @@ struct RayContext {
   std::uint64_t solverIterations = 0;  ///< root-solver iterations (peak1d secant, bisection)
   /// Set only by probePixel: where the current segment's composited peaks are recorded.
   std::vector<ProbePeak>* probePeaks = nullptr;
+  /// Monotonic-segment skipping (§14.4, render/skipping.h): the TF's bound and the mode's
+  /// lookup rule, or nullptr when it is off; and the segments whose search it replaced.
+  const TfBound* peakBound = nullptr;
+  TfFootprint peakFootprint = TfFootprint::kFilter;
+  std::uint64_t monotonicSkips = 0;
 
   /// Records a composited peak for a probe trace (s along the segment, ray parameter t,
   /// ρ, TF point u); a no-op when not probing. Never changes a computed value.

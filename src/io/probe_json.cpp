@@ -22,6 +22,7 @@ Json segmentJson(const ProbeSegment& s, const std::vector<std::string>& nullFiel
   j["tf_samples"] = s.tfSamples;
   if (s.solverIterations) j["solver_iterations"] = s.solverIterations;
   if (s.capped) j["capped"] = true;
+  if (!s.skipped.empty()) j["skipped"] = s.skipped;
   Json peaks = Json::array();
   for (const ProbePeak& pk : s.peaks) {
     Json pj{{"s", pk.s}, {"t", pk.t}, {"rho", pk.rho}, {"u", vec(pk.u)}};

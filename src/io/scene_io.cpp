@@ -722,6 +722,13 @@ struct SceneParser {
     r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));
     r.tileSize = int(o.integer("tile", 16, 1, 1 << 16));
+    if (o.has("skipping")) {  // work only (§14.4, I7): read when given, never defaulted into the hash
+      JsonObject k = o.object("skipping");
+      r.skipping.empty = k.boolean("empty", true);
+      r.skipping.monotonic = k.boolean("monotonic", true);
+      r.skipping.macrocell = int(k.integer("macrocell", 8, 1, 256));
+      k.finish();
+    }
     o.finish();
     if (Status s = validateOptions(r, file + ": render"); !s) throwInput(s.message());
     return r;

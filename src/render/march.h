@@ -10,6 +10,7 @@
 #include "integrators/segment.h"
 #include "peakcast/probe.h"
 #include "peakcast/render_options.h"
+#include "render/skipping.h"
 
 namespace peakcast {
 
@@ -84,6 +85,8 @@ struct PixelResult {
   std::uint64_t samples = 0;
   std::uint64_t capHits = 0;
   std::uint64_t solverIterations = 0;
+  std::uint64_t skippedEmpty = 0;      ///< segments skipped as empty space (§14.4)
+  std::uint64_t skippedMonotonic = 0;  ///< peak searches replaced by their first sample
   bool hit = false;
   bool terminatedEarly = false;
 };
@@ -92,9 +95,13 @@ struct PixelResult {
 /// (S3): C ← C + T·C_seg, T ← T·(1 − α_seg); α_seg = 0 is an exact no-op; stops when T ≤ ε_ert
 /// and still adds T·B. With `probe` set, every segment is also recorded there (probePixel);
 /// recording reads values, it never changes one, so a probe's pixel is the rendered pixel.
+/// With `skip` set, a segment whose footprint lies in an empty run (render/skipping.h) is
+/// counted and passed over without evaluating anything: it would have been an α = 0 no-op. A
+/// probe records it too, marked "empty", with f0 and f1 read for the trace.
 template <class ModeT, class L, class Tf>
 PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& tables, double tIn,
-                        double tOut, double dt, const Vec3<L>& background, ProbeResult* probe = nullptr) {
+                        double tOut, double dt, const Vec3<L>& background, ProbeResult* probe = nullptr,
+                        RaySkip* skip = nullptr) {
   PixelResult<L> px;
   std::int64_t kFirst, kLast;
   latticeRange(tIn, tOut, dt, kFirst, kLast);
@@ -129,8 +136,27 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
       seg.setStencil(i > 0, i > 0 ? breakpoint(i - 1) : L(0), fRing[sm], &haveRing[sm], i + 2 <= nSegments,
                      i + 2 <= nSegments ? breakpoint(i + 2) : L(0), fRing[s2], &haveRing[s2]);
     }
+    if (skip != nullptr) {
+      double lo = double(t0), hi = double(t1);
+      if constexpr (requires { ModeT::kUsesStencil; }) {  // the whole 4-point stencil (§14.4)
+        if (i > 0) lo = double(breakpoint(i - 1));
+        if (i + 2 <= nSegments) hi = double(breakpoint(i + 2));
+      }
+      if (skip->skips(lo, hi)) {
+        ++skip->skippedEmpty;
+        ++px.segments;
+        if (probe != nullptr) [[unlikely]] {  // recorded as skipped; reading f0, f1 changes nothing
+          ProbeSegment& skipped = probe->segments.emplace_back();
+          recordProbeSegment<ModeT>(skipped, ctx, seg, SegmentResult<L>{}, i, C, T, 0, false, 0);
+          skipped.skipped = "empty";
+        }
+        t0 = t1;
+        continue;
+      }
+    }
     ProbeSegment* ps = nullptr;
-    const std::uint64_t samples0 = ctx.samples, caps0 = ctx.capHits, iters0 = ctx.solverIterations;
+    const std::uint64_t samples0 = ctx.samples, caps0 = ctx.capHits, iters0 = ctx.solverIterations,
+                        mono0 = ctx.monotonicSkips;
     if (probe != nullptr) [[unlikely]] {
       ps = &probe->segments.emplace_back();
       ctx.probePeaks = &ps->peaks;
@@ -142,9 +168,11 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
       C = C + r.color * T;
       T = T * (L(1) - r.alpha);
     }
-    if (ps != nullptr) [[unlikely]]
+    if (ps != nullptr) [[unlikely]] {
       recordProbeSegment<ModeT>(*ps, ctx, seg, r, i, C, T, ctx.samples - samples0, ctx.capHits != caps0,
                                 ctx.solverIterations - iters0);
+      if (ctx.monotonicSkips != mono0) ps->skipped = "monotonic";
+    }
     t0 = t1;
     if (r.alpha != L(0) && T <= L(ctx.options.ert)) {
       px.terminatedEarly = !last;
@@ -156,6 +184,8 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   px.samples = ctx.samples;
   px.capHits = ctx.capHits;
   px.solverIterations = ctx.solverIterations;
+  px.skippedMonotonic = ctx.monotonicSkips;
+  if (skip != nullptr) px.skippedEmpty = skip->skippedEmpty;
   return px;
 }
 

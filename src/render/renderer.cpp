@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -32,7 +33,7 @@ constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
 struct TileCounters {
   std::uint64_t rays = 0, raysHit = 0, segments = 0, samples = 0, terminated = 0, capHits = 0,
-                raysCapped = 0, solverIterations = 0;
+                raysCapped = 0, solverIterations = 0, skippedEmpty = 0, skippedMonotonic = 0;
   std::uint64_t firstCapped = ~std::uint64_t(0);  ///< lowest pixel index with a capped segment
 };
 
@@ -44,6 +45,7 @@ struct RenderSetup {
   double dtRef;
   OpacityLaw law;
   glm::dvec3 texExtent;  ///< N ⊙ h: the peers' texture space (opacity laws voreen, inviwo)
+  const SkipContext* skip = nullptr;  ///< §14.4; set per mode once its policy is known
 };
 
 /// One pixel's ray, the same code for render() and probePixel() (so a probe is the pixel).
@@ -72,7 +74,22 @@ PixelResult<L> tracePixel(const RenderSetup& s, const Tf& tf, const typename Mod
     const double texScale = s.law.needsTexScale() ? glm::length(d / s.texExtent) : 1.0;
     RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
                           L(s.dtRef), opt, s.law, L(texScale)};
-    px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background, probe);
+    // Skipping (§14.4) never changes a pixel (I7); a probe skips exactly as the render does
+    // and marks the segments it skipped, so its counts are the render's.
+    const SkipContext* sk = s.skip;
+    if (sk != nullptr && sk->monotonicEnabled()) {
+      ctx.peakBound = &sk->bound();
+      ctx.peakFootprint = sk->policy().footprint;
+    }
+    if (sk != nullptr && sk->emptyEnabled()) {
+      EmptyRuns runs(*sk, o, d, tIn, tOut);
+      RaySkip raySkip;
+      raySkip.ctx = sk;
+      raySkip.runs = &runs;
+      px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background, probe, &raySkip);
+    } else {
+      px = marchRay<ModeT, L, Tf>(ctx, tables, tIn, tOut, opt.dt, background, probe);
+    }
   } else {
     // A miss is pure background (§1.4), in the lane's precision like every other pixel,
     // so an empty TF gives the same bits on hits and misses (I10).
@@ -99,6 +116,8 @@ void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables
         counters.capHits += px.capHits;
         counters.raysCapped += px.capHits ? 1 : 0;
         counters.solverIterations += px.solverIterations;
+        counters.skippedEmpty += px.skippedEmpty;
+        counters.skippedMonotonic += px.skippedMonotonic;
         if (px.capHits) counters.firstCapped = std::min<std::uint64_t>(counters.firstCapped, idx);
       }
       out[0] = double(px.rgb.x);
@@ -271,10 +290,20 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
             status = interruptedStatus();
             return;
           }
+          // Skipping structures (§14.4): macrocells and the TF's bound, built before any ray
+          // and only when the mode can use them; their time counts with the tables'.
+          const auto t1 = std::chrono::steady_clock::now();
+          const SkipPolicy policy = skipPolicyFor<ModeT>(scene);
+          std::optional<SkipContext> skip;
+          if ((opt.skipping.empty && policy.empty) || (opt.skipping.monotonic && policy.monotonic))
+            skip.emplace(scene, policy, opt.skipping.empty, opt.skipping.monotonic, opt.skipping.macrocell);
+          if (tableSeconds) *tableSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+          RenderSetup withSkip = setup;
+          withSkip.skip = skip ? &*skip : nullptr;
           if (opt.precision == Precision::kDouble)
-            body.template operator()<ModeT, double, Tf>(setup, tf, *tables);
+            body.template operator()<ModeT, double, Tf>(withSkip, tf, *tables);
           else
-            body.template operator()<ModeT, float, Tf>(setup, tf, *tables);
+            body.template operator()<ModeT, float, Tf>(withSkip, tf, *tables);
         },
         scene.tf);
   });
@@ -292,6 +321,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
   tbb::task_arena arena(threads);
   Status status;
   double tableSeconds = 0.0, seconds = 0.0;
+  bool skipEmpty = false, skipMonotonic = false;
   arena.execute([&] {
     const std::uint64_t pixels = std::uint64_t(std::max(0, scene.camera.width)) * std::uint64_t(std::max(0, scene.camera.height));
     status = withRenderSetup(scene, &tableSeconds, pixels,
@@ -303,6 +333,8 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
                                const int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
                                tiles.assign(std::size_t(tilesX) * tilesY, TileCounters{});
                                const auto t1 = std::chrono::steady_clock::now();
+                               skipEmpty = setup.skip != nullptr && setup.skip->emptyEnabled();
+                               skipMonotonic = setup.skip != nullptr && setup.skip->monotonicEnabled();
                                TileProgress tileProgress(progress, tiles.size());
                                renderAll<ModeT, L, Tf>(setup, tf, tables, film, tiles, tile, tilesX, tilesY, tileProgress);
                                if (!interruptRequested()) tileProgress.finish();
@@ -324,12 +356,17 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
       st.tfSampleCapHits += t.capHits;
       st.raysCapped += t.raysCapped;
       st.solverIterations += t.solverIterations;
+      st.segmentsSkippedEmpty += t.skippedEmpty;
+      st.segmentsSkippedMonotonic += t.skippedMonotonic;
       firstCapped = std::min(firstCapped, t.firstCapped);
     }
     if (st.raysCapped > 0) {
       st.firstCappedX = int(firstCapped % std::uint64_t(film.width));
       st.firstCappedY = int(firstCapped / std::uint64_t(film.width));
     }
+    st.skipEmptyActive = skipEmpty;
+    st.skipMonotonicActive = skipMonotonic;
+    st.macrocellSize = opt.skipping.macrocell;
     st.tableSeconds = tableSeconds;
     st.wallSeconds = seconds;
     st.samplesPerSecond = seconds > 0.0 ? double(st.samples) / seconds : 0.0;

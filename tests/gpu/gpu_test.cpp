@@ -145,6 +145,9 @@ void renderBoth(gpu::GpuRenderer& renderer, const Scene& scene, GpuCpuPair& out)
   out.gpu = *g;
   Scene cpuScene = scene;
   cpuScene.render.precision = Precision::kFloat;
+  // The GLSL path does not skip; the CPU path skips without changing a pixel (I7) but with
+  // fewer TF samples, so the work counters compare with skipping off.
+  cpuScene.render.skipping.empty = cpuScene.render.skipping.monotonic = false;
   Expected<Film> cpu = render(cpuScene, &out.cpuStats);
   ASSERT_TRUE(cpu) << cpu.status().message();
   out.cpu = *cpu;

@@ -196,6 +196,7 @@ TEST(PeakChord, I8ThreadsAndTilesBitIdentical) {
 // per segment plus the back endpoint of the ray's last segment).
 TEST(PeakChord, TfSampleCapIsCounted) {
   Scene s = test::smallDemo(16, 16, Json{{"render", {{"mode", "peak-chord"}, {"ds", 0.01}}}});
+  s.render.skipping.empty = s.render.skipping.monotonic = false;  // counts every segment's samples
   RenderStats st;
   renderOrDie(s, &st);
   EXPECT_EQ(st.tfSampleCapHits, 0u);

@@ -1,0 +1,69 @@
+// peakcast — upper bounds of a transfer function's opacity over a box of TF space, for exact
+// empty-space and monotonic-segment skipping (ALGORITHMS.md §14.4).
+//
+// maxOpacity(box) bounds the reference opacity a = 1 − e^{−κ} that either lane can compute at
+// any point of the box, through the lookup rule the mode uses (the texture's own filter,
+// nearest texels, or nearest texels widened by one for peak-wu). Textures keep a max-mipmap
+// of their alpha; a query takes at most 2^M entries of the level where the box spans two
+// entries per axis, so it is conservative (never below the true maximum) and O(1). Analytic
+// TFs are bounded in closed form; products multiply their factors' bounds. The bound includes
+// a margin for the float lane's rounding, and it is exactly 0 only where every lookup the
+// lanes can make returns exactly 0.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <variant>
+#include <vector>
+
+#include "peakcast/transfer_function.h"
+
+namespace peakcast {
+
+enum class TfFootprint {
+  kFilter,          ///< the TF as evaluated at a point (a texture's own filter)
+  kNearest,         ///< nearest texels (peak-dda, peak-slab)
+  kNearestWidened,  ///< nearest texels and one more on each side (peak-wu)
+};
+
+class TfBound {
+ public:
+  explicit TfBound(const TransferFunction& tf);
+  TfBound(const TfBound&) = delete;
+  TfBound& operator=(const TfBound&) = delete;
+  ~TfBound();
+
+  int dims() const { return dims_; }
+  /// Upper bound of a over the box [lo, hi] ⊂ [0,1]^M (§14.4), in [0, 1].
+  double maxOpacity(const double* lo, const double* hi, TfFootprint footprint) const;
+
+  /// A texture's max-mipmap (public for tests): the largest stored alpha x over the texel
+  /// index box [a_m, b_m] (inclusive, clamped), never below the true maximum; exact in 1-D
+  /// (a sparse table), and at most the maximum over a 4^M-entry cover at a coarser level.
+  struct Mip {
+    int dims = 1;
+    std::vector<std::array<int, 3>> res;  ///< per level
+    std::vector<std::vector<float>> levels;
+    std::vector<std::vector<float>> sparse;  ///< 1-D only: exact range maxima
+    explicit Mip(const TextureTf& tf);
+    float maxOver(const int* a, const int* b) const;
+  };
+
+ private:
+  struct TextureFactor {
+    const TextureTf* tf;
+    Mip mip;
+  };
+  using Factor = std::variant<TextureFactor, const LobesTf*, const SupGaussianTf*, const BoxTf*>;
+  struct Part {
+    std::vector<int> axes;
+    std::unique_ptr<Factor> factor;
+  };
+  double factorBound(const Part& p, const double* lo, const double* hi, TfFootprint footprint) const;
+
+  int dims_ = 1;
+  bool product_ = false;
+  std::vector<Part> parts_;
+};
+
+}  // namespace peakcast
