@@ -183,9 +183,13 @@ void interruptRender(int sig, int expectedExit) {
   const std::string before = bytesOf(out), pngBefore = bytesOf(dir.file("out.png"));
   ASSERT_FALSE(before.empty());
   // About 2·10^5 segments per ray over 128×128 rays: minutes of work.
-  Child c = spawnPeakcast({"demo", "-q", "--size", "128x128", "--dt", "0.0005", "-o", out}, dir.file("stdout.txt"),
-                          dir.file("stderr.txt"));
+  Child c = spawnPeakcast({"demo", "-q", "--progress", "--size", "128x128", "--dt", "0.0005", "-o", out},
+                          dir.file("stdout.txt"), dir.file("stderr.txt"));
   ASSERT_GT(c.pid, 0);
+  // Once the first tiles are reported the render is under way (and the handlers installed,
+  // however slowly a loaded machine starts the process); then about half a second more.
+  for (int k = 0; k < 600 && bytesOf(dir.file("stderr.txt")).find("peakcast: render") == std::string::npos; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const auto sent = std::chrono::steady_clock::now();
   ASSERT_EQ(::kill(c.pid, sig), 0);
@@ -286,16 +290,19 @@ TEST(Interrupt, SweepKilledAtRandomMomentsResumesToTheSameTable) {
   ASSERT_EQ(rowsByKey(dir.file("full/results.csv")).size(), 18u);
 
   std::mt19937 rng(20240611);
-  std::uniform_real_distribution<double> fraction(0.0, 0.25);
+  std::uniform_real_distribution<double> fraction(0.01, 0.12);
   const int signals[] = {SIGINT, SIGTERM, SIGKILL, SIGINT, SIGTERM, SIGINT, SIGKILL, SIGTERM};
   int interrupted = 0, killed = 0;
   bool finished = false;
   std::cerr << "uninterrupted sweep: " << fullSeconds << " s\n";
   for (int round = 0; round < 8 && !finished; ++round) {
-    Child c = spawnPeakcast({"sweep", spec, "-q", "-o", dir.file("killed")}, dir.file("so.txt"), dir.file("se.txt"));
+    Child c = spawnPeakcast({"sweep", spec, "-o", dir.file("killed")}, dir.file("so.txt"), dir.file("se.txt"));
     ASSERT_GT(c.pid, 0);
-    // Past start-up (a signal before main() installs its handlers kills at once, harmlessly).
-    std::this_thread::sleep_for(std::chrono::duration<double>(0.15 + fraction(rng) * fullSeconds));
+    // Past start-up (a signal before main() installs its handlers kills at once, harmlessly):
+    // the first progress line comes once the sweep runs.
+    for (int k = 0; k < 600 && bytesOf(dir.file("se.txt")).find("peakcast sweep: [") == std::string::npos; ++k)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::duration<double>(fraction(rng) * fullSeconds));
     const int sig = signals[round];
     ::kill(c.pid, sig);
     const int code = waitExit(c.pid);
