@@ -1,7 +1,7 @@
 // frame/<mode>/<lane>/threads:<n>: whole 128² frames through peakcast::render (validation,
 // the mode's tables, TBB tiles, the march of every pixel) on the mode's scene. Timed in real
 // time (Google Benchmark appends "/real_time"), since the frame runs on n threads. Items =
-// RenderStats.samples.
+// RenderStats.samples (render.skipping at its default, both kinds on; skip/… rows compare).
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -54,9 +54,56 @@ void frameBenchmark(benchmark::State& state, std::string_view mode, int threads)
   state.counters["ray_samples_per_s"] = raySeconds > 0.0 ? double(samples) / raySeconds : 0.0;
 }
 
+/// skip/<mode>/<lane>/skipping:<off|empty|monotonic|both>: one-thread frames with each kind
+/// of skipping (ALGORITHMS.md §14.4) on or off; the images are bit-identical (I7), so the
+/// time ratios are the gain. Items = the samples the frame would take with skipping off, so
+/// items/s compare across the four rows; counters give the skipped shares.
+template <class L>
+void skipBenchmark(benchmark::State& state, std::string_view mode, bool empty, bool monotonic) {
+  std::string error;
+  const Scene* base = benchScene(sceneForMode(mode), mode, &error);
+  if (!base) return state.SkipWithError(error.c_str());
+  const std::optional<Precision> precision = precisionOf<L>();
+  if (!precision) return state.SkipWithError("peakcast::render has no precision for this lane");
+  Scene scene = *base;
+  scene.render.precision = *precision;
+  scene.render.threads = 1;
+  Scene off = scene;
+  off.render.skipping.empty = off.render.skipping.monotonic = false;
+  RenderStats full;
+  if (Expected<Film> f = render(off, &full); !f) return state.SkipWithError(f.status().message().c_str());
+  scene.render.skipping.empty = empty;
+  scene.render.skipping.monotonic = monotonic;
+  RenderStats stats;
+  for (auto _ : state) {
+    Expected<Film> film = render(scene, &stats);
+    if (!film) return state.SkipWithError(film.status().message().c_str());
+    benchmark::DoNotOptimize(film->rgba.data());
+  }
+  state.SetItemsProcessed(std::int64_t(full.samples) * std::int64_t(state.iterations()));
+  const double segments = double(std::max<std::uint64_t>(1, stats.segments));
+  state.counters["empty_share"] = double(stats.segmentsSkippedEmpty) / segments;
+  state.counters["monotonic_share"] = double(stats.segmentsSkippedMonotonic) / segments;
+  state.counters["samples_skipped_share"] = 1.0 - double(stats.samples) / double(std::max<std::uint64_t>(1, full.samples));
+}
+
 }  // namespace
 
 void registerFrameBenchmarks() {
+  forEachDvrMode([](auto, std::string_view name) {
+    forEachLane(Lanes{}, [&]<class L>() {
+      const struct {
+        const char* label;
+        bool empty, monotonic;
+      } kinds[] = {{"off", false, false}, {"empty", true, false}, {"monotonic", false, true}, {"both", true, true}};
+      for (const auto& k : kinds)
+        benchmark::RegisterBenchmark(
+            benchName({"skip", name, LaneTraits<L>::kName, std::string("skipping:") + k.label}).c_str(),
+            [name, k](benchmark::State& st) { skipBenchmark<L>(st, name, k.empty, k.monotonic); })
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    });
+  });
   forEachDvrMode([](auto, std::string_view name) {
     forEachLane(Lanes{}, [&]<class L>() {
       for (int threads : kFrameThreads)
