@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <cstdint>
+#include <fstream>
 #include <memory>
 #include <string>
 
@@ -121,7 +123,43 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
   return film;
 }
 
+Status checkPngComplete(const std::string& path, const std::string& where) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[8];
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (!in.read(reinterpret_cast<char*>(head), 8) || !std::equal(head, head + 8, kSignature)) return Status::ok();
+  in.seekg(0, std::ios::end);
+  const std::uint64_t size = std::uint64_t(std::streamoff(in.tellg()));
+  const std::string prefix = where + ": " + path + ": cannot read the TF image: truncated PNG (";
+  std::uint64_t pos = 8;
+  while (true) {
+    unsigned char chunk[8];  // length (big-endian), type
+    in.clear();
+    in.seekg(std::streamoff(pos));
+    if (pos + 8 > size || !in.read(reinterpret_cast<char*>(chunk), 8)) {
+      return Status::badInput(prefix + "it ends at byte " + std::to_string(size) + " without an IEND chunk)");
+    }
+    const std::uint64_t length = (std::uint64_t(chunk[0]) << 24) | (std::uint64_t(chunk[1]) << 16) |
+                                 (std::uint64_t(chunk[2]) << 8) | std::uint64_t(chunk[3]);
+    // libpng itself refuses a length over 2^31 − 1 (png_get_uint_31), before reading on.
+    if (length > 0x7fffffffu) return Status::ok();
+    std::string type;
+    for (int i = 4; i < 8; ++i) {
+      const unsigned char c = chunk[i];
+      type += std::isalpha(c) ? char(c) : '?';
+    }
+    if (pos + 12 + length > size) {
+      return Status::badInput(prefix + "chunk '" + type + "' at byte " + std::to_string(pos) + " needs " +
+                              std::to_string(12 + length) + " bytes, the file has " + std::to_string(size - pos) +
+                              " left)");
+    }
+    if (std::equal(chunk + 4, chunk + 8, "IEND")) return Status::ok();
+    pos += 12 + length;
+  }
+}
+
 Expected<TfImage> readTfImage(const std::string& path, const std::string& where) {
+  if (Status st = checkPngComplete(path, where); !st) return st;
   // TF texels are non-premultiplied RGBA: ask OIIO not to associate alpha on read (it would
   // multiply a PNG's colours by alpha).
   ImageSpec config;

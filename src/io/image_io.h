@@ -51,4 +51,12 @@ struct TfImage {
 };
 Expected<TfImage> readTfImage(const std::string& path, const std::string& where);
 
+/// For a file that starts with the PNG signature: a bad-input Status (naming `where`, the file
+/// and the chunk) unless its chunks run, length by length, to an IEND chunk inside the file.
+/// readTfImage checks this before OpenImageIO opens the file: OpenImageIO 2.4's PNG reader
+/// leaks a string each time libpng reads past the end of a file (its read callback passes
+/// `geterror()`'s temporary to png_chunk_error, which longjmps over the destructor). Any
+/// other file: ok.
+Status checkPngComplete(const std::string& path, const std::string& where);
+
 }  // namespace peakcast::io

@@ -6,8 +6,9 @@
 // short read. While a file is read, VTK's messages are therefore captured instead of printed
 // (and MetaIO's, which go straight to std::cout), and any error, any warning that says a read
 // failed, a non-zero error code, or a missing / short output makes the read a kBadInput that
-// names the file and quotes VTK. Two VTK 9.1 traps are avoided before reading: vtkNrrdReader
-// hangs on a header whose last line has no end of line, and it takes a first NRRD axis of
+// names the file and quotes VTK. VTK 9.1 traps avoided before reading: vtkNrrdReader hangs on
+// a header whose last line has no end of line, crashes on NRRD headers it mis-parses (not 3-D,
+// bad sizes, some data file forms: nrrdHeaderProblem), and it takes a first NRRD axis of
 // ≤ 9 samples for vector components (undone below for 3-D files).
 
 #include <algorithm>
@@ -147,11 +148,10 @@ struct NrrdAxes {
   std::string firstKind;
 };
 
-/// vtkNrrdReader (VTK 9.1) loops forever on a header whose last line has no end of line:
-/// it reads the first 4 MiB, cuts them after the first blank line, reads that up to the first
-/// NUL as a C string, and calls getline until it sees an empty line, which it never does
-/// once getline fails at the end without clearing the line. Says whether `path` would do so.
-bool nrrdHeaderWouldHang(const std::string& path) {
+/// The header text vtkNrrdReader (VTK 9.1) parses: it reads the first 4 MiB, cuts them after
+/// the first blank line (searching from offset 1) and reads that up to the first NUL as a C
+/// string.
+std::string vtkNrrdHeaderText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string buf(0x400000 - 1, '\0');
   in.read(buf.data(), std::streamsize(buf.size()));
@@ -168,7 +168,124 @@ bool nrrdHeaderWouldHang(const std::string& path) {
     }
   }
   if (auto nul = buf.find('\0'); nul != std::string::npos) buf.resize(nul);
-  return !buf.empty() && buf.back() != '\n';
+  return buf;
+}
+
+/// vtkNrrdReader (VTK 9.1) loops forever on a header whose last line has no end of line: it
+/// calls getline on vtkNrrdHeaderText until it sees an empty line, which it never does once
+/// getline fails at the end without clearing the line. Says whether `header` would do so.
+bool nrrdHeaderWouldHang(const std::string& header) {
+  return !header.empty() && header.back() != '\n';
+}
+
+/// A NRRD count: decimal digits only, 1 to INT_MAX (vtkNrrdReader keeps sizes in an int).
+std::optional<long long> nrrdCount(const std::string& word) {
+  if (word.empty() || word.size() > 10 ||
+      !std::all_of(word.begin(), word.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
+    return std::nullopt;
+  const long long v = std::stoll(word);
+  if (v < 1 || v > 2147483647LL) return std::nullopt;
+  return v;
+}
+
+std::string trimmed(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t\r\n\v\f");
+  if (a == std::string::npos) return {};
+  return s.substr(a, s.find_last_not_of(" \t\r\n\v\f") - a + 1);
+}
+
+std::vector<std::string> splitWords(const std::string& s);
+
+/// What in a NRRD header (vtkNrrdHeaderText) vtkNrrdReader 9.1 cannot read safely or
+/// correctly, as "field 'F' ...: why"; empty when nothing. The header is walked as VTK walks it
+/// (fields until the first empty line, "field: value", '#' comments, exact field names), and
+/// refused where VTK would crash, loop or return wrong values:
+///  * `dimension` other than 3, or 4 (first axis a vector). VTK takes a first axis of <= 9
+///    samples (and any 4th axis) for vector components and keeps the rest as the file's
+///    dimensionality; its raw reader opens the data file only for 2 or 3 dimensions and reads
+///    through a null stream otherwise (SIGSEGV for `dimension: 2`, `sizes: 8 8`, or 5-D).
+///  * `sizes` missing, not `dimension` positive integers, or read by VTK with another axis
+///    count: VTK sizes its axis list from the `dimension` / `space dimension` / `space` seen
+///    before the line (none: zero axes, a crash; a negative count: an exception). Sizes of 0
+///    or less become zero or negative component counts.
+///  * `data file` empty (VTK indexes its first word: a crash), a LIST or a file-name pattern
+///    (the pattern is VTK's printf format, unchecked, and a step of 0 never ends; VTK reads
+///    several data files only as 2-D slices): peakcast reads one data file.
+///  * `encoding: ascii` (or txt, text): VTK reads attached data from the start of the header,
+///    8-bit types with operator>> into a char (characters, not numbers) and one value per node
+///    whatever the vector components, leaving the rest uninitialised.
+///  * no `type` (VTK would silently read shorts).
+std::string nrrdHeaderProblem(const std::string& header) {
+  std::istringstream in(header);
+  std::string line;
+  std::getline(in, line);  // the magic, checked by CanReadFile
+  std::optional<std::string> dimension, sizes, type, encoding, dataFile;
+  long long vtkAxes = 0;   // VTK's running axis count ("dimension", "space dimension", "space")
+  long long sizesAxes = 0;  // ... when it read "sizes"
+  bool spacingsBad = false;
+  while (std::getline(in, line) && !line.empty()) {
+    if (line[0] == '#') continue;
+    const auto delim = line.find(": ");
+    if (delim == std::string::npos) continue;
+    const std::string field = line.substr(0, delim);
+    const std::string value = trimmed(line.substr(delim + 2));
+    if (field == "dimension") {
+      dimension = value;
+      vtkAxes = std::atoll(value.c_str());
+    } else if (field == "space dimension") {
+      vtkAxes = std::atoll(value.c_str());
+    } else if (field == "space") {
+      if (value.find("time") == std::string::npos) vtkAxes = 3;
+    } else if (field == "sizes") {
+      sizes = value;
+      sizesAxes = vtkAxes;
+    } else if (field == "spacings") {
+      if (vtkAxes < 0 || vtkAxes > 16) spacingsBad = true;
+    } else if (field == "type") {
+      type = value;
+    } else if (field == "encoding") {
+      encoding = lower(value);
+    } else if (field == "data file" || field == "datafile") {
+      dataFile = value;
+      if (value.rfind("LIST", 0) == 0) break;  // VTK takes the rest for file names: refused below
+    }
+  }
+
+  if (!dimension) return "has no 'dimension' field";
+  if (*dimension != "3" && *dimension != "4") {
+    return "field 'dimension' is '" + *dimension +
+           "': only 3-D volumes (or 4-D ones whose first axis is a vector) can be read";
+  }
+  const long long dims = *dimension == "3" ? 3 : 4;
+  if (!sizes) return "has no 'sizes' field";
+  const std::vector<std::string> words = splitWords(*sizes);
+  if (words.size() != std::size_t(dims)) {
+    return "field 'sizes' has " + std::to_string(words.size()) + " values, 'dimension' is " +
+           *dimension;
+  }
+  for (const std::string& w : words) {
+    if (!nrrdCount(w)) return "field 'sizes': '" + w + "' is not a positive integer";
+  }
+  if (sizesAxes != dims || spacingsBad) {
+    return "field 'sizes' (or 'spacings') is read with " + std::to_string(sizesAxes) +
+           " axes, not 'dimension' " + *dimension +
+           ": 'dimension' must come first, and a 'space dimension' or 'space' field before "
+           "'sizes' must not change the axis count";
+  }
+  if (!type) return "has no 'type' field";
+  if (dataFile) {
+    const std::vector<std::string> files = splitWords(*dataFile);
+    if (files.empty()) return "field 'data file' is empty";
+    if (files[0] == "LIST" || files.size() >= 4) {
+      return "field 'data file' is '" + *dataFile +
+             "': a list or pattern of data files is not supported (one data file only)";
+    }
+  }
+  if (encoding && (*encoding == "ascii" || *encoding == "txt" || *encoding == "text")) {
+    return "field 'encoding' is '" + *encoding +
+           "', which vtkNrrdReader 9.1 misreads (use raw or gzip, e.g. unu save -e raw)";
+  }
+  return {};
 }
 
 /// MetaIO (inside vtkMetaImageReader) prints its complaints to std::cout / std::cerr rather
@@ -368,10 +485,14 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
       if (!r->CanReadFile(path.c_str())) {
         return readFailure(where, path, "not a NRRD file", capture);
       }
-      if (nrrdHeaderWouldHang(path)) {
+      const std::string header = vtkNrrdHeaderText(path);
+      if (nrrdHeaderWouldHang(header)) {
         return Status::badInput(prefixed(
             where, path + ": NRRD header is incomplete or malformed (it must be text ending "
                           "with a newline, then a blank line before any data)"));
+      }
+      if (const std::string problem = nrrdHeaderProblem(header); !problem.empty()) {
+        return Status::badInput(prefixed(where, path + ": NRRD header " + problem));
       }
       r->SetFileName(path.c_str());
       reader = r;

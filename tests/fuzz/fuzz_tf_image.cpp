@@ -5,7 +5,8 @@
 // and rendered at 4×4.
 //
 // Fuzz-only guard (fuzz_common.h): an image whose header declares more than kMaxTexels
-// pixels is skipped before readTfImage allocates for it.
+// pixels is skipped before readTfImage allocates for it; the guard opens the image only when
+// io::checkPngComplete accepts it, as readTfImage does.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -25,6 +26,12 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace peakcast;
   const std::string path = fuzz::writeScratch("fuzz_tf.png", fuzz::asText(data, size));
+  // A truncated PNG never reaches OpenImageIO (io::checkPngComplete: it would leak there), in
+  // readTfImage nor in the size guard below.
+  if (!io::checkPngComplete(path, "fuzz")) {
+    if (io::readTfImage(path, "fuzz")) __builtin_trap();  // readTfImage must refuse it too
+    return 0;
+  }
   {
     auto in = OIIO::ImageInput::open(path);
     if (!in) return 0;

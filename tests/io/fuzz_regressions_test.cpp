@@ -2,10 +2,13 @@
 // now be a clean bad-input error (exit 2 from the CLI), with nothing allocated for it.
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "io/image_io.h"
+#include "io/volume_io.h"
 #include "test_util.h"
 
 namespace peakcast {
@@ -32,6 +35,74 @@ TEST(FuzzRegressions, HugePngHeaderIsRefusedBeforeAllocating) {
   const test::CliResult r = test::runCli("render " + dir.file("s.json") + " -o " + dir.file("o.exr") + " -q");
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("transfer_function.file"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.exr")));
+}
+
+// A plain 2-D NRRD (dimension 2, sizes 8 8, raw): vtkNrrdReader 9.1 takes the first axis of
+// 8 samples for vector components, is left with one dimension and reads through a stream it
+// never opened (SIGSEGV, `peakcast info` exit 139). Refused from the header now, naming the
+// file and the field.
+TEST(FuzzRegressions, TwoDimensionalNrrdIsRefusedBeforeVtkReadsIt) {
+  const std::string nrrd = kRegressions + "/nrrd/dimension_2_sizes_8x8.nrrd";
+  Expected<Volume> v = io::readVolume(nrrd, {}, "scene.json: volume.file");
+  ASSERT_FALSE(v);
+  EXPECT_EQ(v.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(v.status().message().find(nrrd), std::string::npos) << v.status().message();
+  EXPECT_NE(v.status().message().find("field 'dimension' is '2'"), std::string::npos) << v.status().message();
+
+  const test::CliResult r = test::runCli("info " + nrrd);
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("dimension"), std::string::npos) << r.output;
+}
+
+// Other NRRD headers vtkNrrdReader 9.1 crashes on (SIGSEGV: a wrong axis count, an empty
+// data file name, its printf-format file pattern), throws on (a negative size) or reads as
+// garbage (ASCII data): each a bad-input error naming the file and the field.
+TEST(FuzzRegressions, NrrdHeadersVtkMisreadsAreRefused) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"sizes_before_dimension.nrrd", "field 'sizes'"},
+      {"dimension_5.nrrd", "field 'dimension' is '5'"},
+      {"space_dimension_2_before_sizes.nrrd", "'space dimension'"},
+      {"sizes_negative.nrrd", "field 'sizes': '-3'"},
+      {"data_file_empty.nrrd", "field 'data file' is empty"},
+      {"data_file_format_pattern.nrrd", "field 'data file'"},
+      {"ascii_attached.nrrd", "field 'encoding' is 'ascii'"},
+  };
+  for (const auto& [name, field] : cases) {
+    SCOPED_TRACE(name);
+    const std::string nrrd = kRegressions + "/nrrd/" + name;
+    Expected<Volume> v = io::readVolume(nrrd, {}, "vol");
+    ASSERT_FALSE(v);
+    EXPECT_EQ(v.status().code(), ErrorCode::kBadInput);
+    EXPECT_NE(v.status().message().find(nrrd + ": NRRD header"), std::string::npos) << v.status().message();
+    EXPECT_NE(v.status().message().find(field), std::string::npos) << v.status().message();
+    const test::CliResult r = test::runCli("info " + nrrd);
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+  }
+}
+
+// A PNG cut off inside a chunk: libpng reads past the end of the file, and OpenImageIO 2.4's
+// read callback passes geterror()'s temporary string to png_chunk_error, which longjmps over
+// its destructor (LeakSanitizer: 31 bytes per read). readTfImage refuses such a file from its
+// chunk lengths before OpenImageIO opens it.
+TEST(FuzzRegressions, TruncatedPngIsRefusedBeforeOpenImageIO) {
+  const std::string png = kRegressions + "/tf_image/truncated_rgb_8x1.png";
+  Expected<io::TfImage> img = io::readTfImage(png, "scene.json: transfer_function.file");
+  ASSERT_FALSE(img);
+  EXPECT_EQ(img.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(img.status().message().find("truncated PNG (chunk 'tEXt' at byte 54"), std::string::npos)
+      << img.status().message();
+  EXPECT_TRUE(io::checkPngComplete(kRegressions + "/tf_image/png_ihdr_60000x60000.png", "tf"));
+
+  test::TempDir dir;
+  std::filesystem::copy_file(png, dir.file("cut.png"));
+  test::writeText(dir.file("s.json"), R"({"peakcast": 1, "volume": {"generator": "marschner-lobb", "dims": [8, 8, 8]},
+    "tf_space": [{"channel": "value", "range": [0, 1]}],
+    "transfer_function": {"type": "image", "file": "cut.png"},
+    "camera": {"eye": [20, 15, 12], "size": [4, 4]}})");
+  const test::CliResult r = test::runCli("render " + dir.file("s.json") + " -o " + dir.file("o.exr") + " -q");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("truncated PNG"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.file("o.exr")));
 }
 
