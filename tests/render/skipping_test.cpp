@@ -169,6 +169,22 @@ TEST(Skipping, ProbeMarksSkippedSegmentsAndMatchesThePixel) {
   EXPECT_GT(monotonic, 0);
 }
 
+// Under §1.2's half-texel box rays also cross the half-voxel shell outside the node hull,
+// where reconstruction clamps to the faces: the boundary macrocells cover it, and images stay
+// bit-identical, in both lanes and for peak-spline's stencil too.
+TEST(Skipping, HalfTexelBoxBitIdenticalOnAndOff) {
+  test::TempDir dir;
+  for (const std::string mode : {"postclass", "peak-chord", "peak-spline", "peak-wu"})
+    for (const char* precision : {"double", "float"}) {
+      const std::string file = shellScene(dir, mode, kShellTf);
+      const Json box{{"render", {{"volume_box", "opengl-half-texel"}, {"precision", precision}}}};
+      const Rendered off = renderWith(file, merged(box, skipping(false, false)));
+      const Rendered on = renderWith(file, merged(box, skipping(true, true, 4)));
+      EXPECT_EQ(bitDifferences(off.film, on.film), 0) << mode << " " << precision;
+      EXPECT_GT(on.stats.segmentsSkippedEmpty, 0u) << mode;
+    }
+}
+
 // Thread count and tile size do not change a skipped image either (I8 with I7).
 TEST(Skipping, DeterministicAcrossThreadsAndTiles) {
   test::TempDir dir;
