@@ -208,7 +208,8 @@ std::vector<std::string> splitWords(const std::string& s);
 ///    count: VTK sizes its axis list from the `dimension` / `space dimension` / `space` seen
 ///    before the line (none: zero axes, a crash; a negative count: an exception). Sizes of 0
 ///    or less become zero or negative component counts.
-///  * `data file` empty (VTK indexes its first word: a crash), a LIST or a file-name pattern
+///  * `data file` given twice (VTK then reads each file as 2-D slices, past the end of its
+///    list: SIGSEGV), empty (VTK indexes its first word: a crash), a LIST or a file-name pattern
 ///    (the pattern is VTK's printf format, unchecked, and a step of 0 never ends; VTK reads
 ///    several data files only as 2-D slices): peakcast reads one data file.
 ///  * `encoding: ascii` (or txt, text): VTK reads attached data from the start of the header,
@@ -223,6 +224,7 @@ std::string nrrdHeaderProblem(const std::string& header) {
   long long vtkAxes = 0;   // VTK's running axis count ("dimension", "space dimension", "space")
   long long sizesAxes = 0;  // ... when it read "sizes"
   bool spacingsBad = false;
+  int dataFileFields = 0;  // VTK appends each one's file to its list
   while (std::getline(in, line) && !line.empty()) {
     if (line[0] == '#') continue;
     const auto delim = line.find(": ");
@@ -247,6 +249,7 @@ std::string nrrdHeaderProblem(const std::string& header) {
       encoding = lower(value);
     } else if (field == "data file" || field == "datafile") {
       dataFile = value;
+      ++dataFileFields;
       if (value.rfind("LIST", 0) == 0) break;  // VTK takes the rest for file names: refused below
     }
   }
@@ -273,6 +276,10 @@ std::string nrrdHeaderProblem(const std::string& header) {
            "'sizes' must not change the axis count";
   }
   if (!type) return "has no 'type' field";
+  if (dataFileFields > 1) {
+    return "field 'data file' appears " + std::to_string(dataFileFields) +
+           " times (one data file only)";
+  }
   if (dataFile) {
     const std::vector<std::string> files = splitWords(*dataFile);
     if (files.empty()) return "field 'data file' is empty";

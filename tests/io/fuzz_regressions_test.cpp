@@ -56,7 +56,8 @@ TEST(FuzzRegressions, TwoDimensionalNrrdIsRefusedBeforeVtkReadsIt) {
 }
 
 // Other NRRD headers vtkNrrdReader 9.1 crashes on (SIGSEGV: a wrong axis count, an empty
-// data file name, its printf-format file pattern), throws on (a negative size) or reads as
+// data file name, its printf-format file pattern, two data file fields: fuzz_nrrd's second
+// find), throws on (a negative size) or reads as
 // garbage (ASCII data): each a bad-input error naming the file and the field.
 TEST(FuzzRegressions, NrrdHeadersVtkMisreadsAreRefused) {
   const std::vector<std::pair<std::string, std::string>> cases = {
@@ -65,6 +66,7 @@ TEST(FuzzRegressions, NrrdHeadersVtkMisreadsAreRefused) {
       {"space_dimension_2_before_sizes.nrrd", "'space dimension'"},
       {"sizes_negative.nrrd", "field 'sizes': '-3'"},
       {"data_file_empty.nrrd", "field 'data file' is empty"},
+      {"data_file_twice.nrrd", "field 'data file' appears 2 times"},
       {"data_file_format_pattern.nrrd", "field 'data file'"},
       {"ascii_attached.nrrd", "field 'encoding' is 'ascii'"},
   };
