@@ -15,8 +15,9 @@ packages=(
   xvfb xauth
   # Real data sets (data_gen/real/): data-only packages, no dependencies.
   mricron-data ferret-datasets
-  # The fuzz preset (tests/fuzz): clang and its runtimes (libFuzzer, ASan, UBSan).
-  clang-14 libclang-rt-14-dev
+  # The asan / fuzz preset (tests/fuzz): clang and its runtimes (libFuzzer, ASan, UBSan), and
+  # llvm-symbolizer (llvm-14, only a recommendation of clang-14) for readable sanitizer reports.
+  clang-14 libclang-rt-14-dev llvm-14
 )
 
 missing=()
