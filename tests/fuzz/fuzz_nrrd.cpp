@@ -1,6 +1,6 @@
 // Fuzz target: NRRD files (src/io/vtk_reader.cpp: peakcast's own header checks — the
-// vtkNrrdReader hang guard and the axis/kind parsing that undoes VTK's component guess —
-// around vtkNrrdReader). The input is written as "fuzz.nrrd" and read through readVolume();
+// vtkNrrdReader hang guard, nrrdHeaderProblem's refusal of what VTK would crash on or misread,
+// and the axis/kind parsing that undoes VTK's component guess — around vtkNrrdReader). The input is written as "fuzz.nrrd" and read through readVolume();
 // an accepted volume is rendered at 4×4.
 //
 // Fuzz-only guard (fuzz_common.h): a header whose "sizes" ask for more than kMaxVoxels, or
