@@ -24,16 +24,32 @@ std::optional<Precision> precisionOf() {
   return std::nullopt;
 }
 
+/// The mode's scene in lane L's precision on `threads` threads, or nullopt after reporting
+/// why to the benchmark (no such scene, or a lane render() cannot run).
 template <class L>
-void frameBenchmark(benchmark::State& state, std::string_view mode, int threads) {
+std::optional<Scene> frameScene(benchmark::State& state, std::string_view mode, int threads) {
   std::string error;
   const Scene* base = benchScene(sceneForMode(mode), mode, &error);
-  if (!base) return state.SkipWithError(error.c_str());
+  if (!base) {
+    state.SkipWithError(error.c_str());
+    return std::nullopt;
+  }
   const std::optional<Precision> precision = precisionOf<L>();
-  if (!precision) return state.SkipWithError("peakcast::render has no precision for this lane");
+  if (!precision) {
+    state.SkipWithError("peakcast::render has no precision for this lane");
+    return std::nullopt;
+  }
   Scene scene = *base;
   scene.render.precision = *precision;
   scene.render.threads = threads;
+  return scene;
+}
+
+template <class L>
+void frameBenchmark(benchmark::State& state, std::string_view mode, int threads) {
+  const std::optional<Scene> maybe = frameScene<L>(state, mode, threads);
+  if (!maybe) return;
+  const Scene& scene = *maybe;
 
   std::uint64_t samples = 0;
   double raySeconds = 0.0, tableSeconds = 0.0;
@@ -60,14 +76,9 @@ void frameBenchmark(benchmark::State& state, std::string_view mode, int threads)
 /// items/s compare across the four rows; counters give the skipped shares.
 template <class L>
 void skipBenchmark(benchmark::State& state, std::string_view mode, bool empty, bool monotonic) {
-  std::string error;
-  const Scene* base = benchScene(sceneForMode(mode), mode, &error);
-  if (!base) return state.SkipWithError(error.c_str());
-  const std::optional<Precision> precision = precisionOf<L>();
-  if (!precision) return state.SkipWithError("peakcast::render has no precision for this lane");
-  Scene scene = *base;
-  scene.render.precision = *precision;
-  scene.render.threads = 1;
+  std::optional<Scene> maybe = frameScene<L>(state, mode, 1);
+  if (!maybe) return;
+  Scene& scene = *maybe;
   Scene off = scene;
   off.render.skipping.empty = off.render.skipping.monotonic = false;
   RenderStats full;
