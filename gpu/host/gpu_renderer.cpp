@@ -239,6 +239,20 @@ bool modeHasPeaks(Mode m) {
          m == Mode::kPeakDda || m == Mode::kPeakWu || m == Mode::kPeakSlab;
 }
 
+/// The context's identity and the setup times, for GpuInfo (nothing when info is null).
+void fillGpuInfo(const GpuRenderer::Impl& impl, double compileSeconds, double uploadSeconds, GpuInfo* info) {
+  if (!info) return;
+  const GlContext& c = *impl.context;
+  info->platform = c.platform();
+  info->renderer = c.renderer();
+  info->version = c.version();
+  info->vendor = c.vendor();
+  info->glsl = c.glslVersion();
+  info->compileSeconds = compileSeconds;
+  info->uploadSeconds = uploadSeconds;
+  info->exactTrilinear = impl.options.exactTrilinear;
+}
+
 /// render() and probe(): one body, so a probe runs the render's program, tables and uploads
 /// (plus PC_PROBE). With `probe`, only its pixel is dispatched and the film stays empty.
 Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats* stats, GpuInfo* info,
@@ -263,14 +277,7 @@ Expected<Film> GpuRenderer::render(const Scene& scene, RenderStats* stats, GpuIn
 }
 
 Expected<ProbeResult> GpuRenderer::probe(const Scene& scene, int x, int y, int maxSegments, GpuInfo* info) {
-  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
-  if (x < 0 || y < 0 || x >= scene.camera.width || y >= scene.camera.height) {
-    std::ostringstream s;
-    s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
-      << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
-      << scene.camera.height - 1 << "], row 0 at the top)";
-    return Status::badInput(s.str());
-  }
+  if (Status st = checkProbePixel(scene, x, y); !st) return st;
   ProbeResult result;
   result.x = x;
   result.y = y;
@@ -698,17 +705,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
     r.samples = px.samples;
     r.solverIterations = px.solverIterations;
     r.terminatedEarly = (px.flags & PC_PIXEL_TERMINATED_EARLY) != 0;
-    if (info) {
-      const GlContext& c = *impl.context;
-      info->platform = c.platform();
-      info->renderer = c.renderer();
-      info->version = c.version();
-      info->vendor = c.vendor();
-      info->glsl = c.glslVersion();
-      info->compileSeconds = compileSeconds;
-      info->uploadSeconds = uploadSeconds;
-      info->exactTrilinear = impl.options.exactTrilinear;
-    }
+    fillGpuInfo(impl, compileSeconds, uploadSeconds, info);
     return Film{};
   }
   for (int y0 = 0; y0 < cam.height; y0 += tileH) {
@@ -756,16 +753,8 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   st.threads = 0;  // not a CPU thread count: the GL implementation schedules the invocations
   if (stats) *stats = st;
   if (info) {
-    const GlContext& c = *impl.context;
-    info->platform = c.platform();
-    info->renderer = c.renderer();
-    info->version = c.version();
-    info->vendor = c.vendor();
-    info->glsl = c.glslVersion();
-    info->compileSeconds = compileSeconds;
-    info->uploadSeconds = uploadSeconds;
+    fillGpuInfo(impl, compileSeconds, uploadSeconds, info);
     info->renderSeconds = renderSeconds;
-    info->exactTrilinear = impl.options.exactTrilinear;
   }
   return film;
 }

@@ -75,6 +75,9 @@ struct ProbeResult {
 /// the renderer's own code path. Fails with kBadInput when the scene does not validate or the
 /// pixel lies outside the image (the message names `pixel`).
 Expected<ProbeResult> probePixel(const Scene& scene, int x, int y);
+/// kBadInput naming the scene when pixel (x, y) lies outside its image (row 0 at the top);
+/// the check every probe (CPU and GLSL) makes first.
+Status checkProbePixel(const Scene& scene, int x, int y);
 
 /// Several pixels with one setup (the mode's tables are built once).
 Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::vector<std::array<int, 2>>& pixels);

@@ -377,17 +377,10 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
 }
 
 Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::vector<std::array<int, 2>>& pixels) {
-  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   std::vector<ProbeResult> results(pixels.size());
   for (std::size_t k = 0; k < pixels.size(); ++k) {
     const int x = pixels[k][0], y = pixels[k][1];
-    if (x < 0 || y < 0 || x >= scene.camera.width || y >= scene.camera.height) {
-      std::ostringstream s;
-      s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
-        << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
-        << scene.camera.height - 1 << "], row 0 at the top)";
-      return Status::badInput(s.str());
-    }
+    if (Status st = checkProbePixel(scene, x, y); !st) return st;
     results[k].x = x;
     results[k].y = y;
   }
@@ -410,6 +403,16 @@ Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::ve
   });
   if (!status) return status;
   return results;
+}
+
+Status checkProbePixel(const Scene& scene, int x, int y) {
+  if (x >= 0 && y >= 0 && x < scene.camera.width && y < scene.camera.height) return Status{};
+  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
+  std::ostringstream s;
+  s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
+    << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
+    << scene.camera.height - 1 << "], row 0 at the top)";
+  return Status::badInput(s.str());
 }
 
 Expected<ProbeResult> probePixel(const Scene& scene, int x, int y) {
