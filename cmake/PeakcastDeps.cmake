@@ -10,6 +10,8 @@ endmacro()
 
 peakcast_require(glm libglm-dev)
 peakcast_require(TBB libtbb-dev)
+# The packet lane (src/volume/sampler_packet.cpp): SIMD with runtime ISA dispatch.
+peakcast_require(hwy libhwy-dev)
 peakcast_require(nlohmann_json nlohmann-json3-dev)
 peakcast_require(CLI11 libcli11-dev)
 peakcast_require(OpenImageIO libopenimageio-dev)

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libglm-dev libvtk9-dev
-  libtbb-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libgtest-dev libosmesa6-dev libegl-dev
+  libtbb-dev libhwy-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libgtest-dev libosmesa6-dev libegl-dev
   # Sweep plots (eval/plot_sweep.py).
   python3 python3-matplotlib
   # The labels of sweep mosaics (OpenImageIO draws them with DejaVu Sans).

@@ -7,6 +7,7 @@ add_library(peakcast_core STATIC
   volume/volume.cpp
   volume/gradient_magnitude.cpp
   volume/macrocells.cpp
+  volume/sampler_packet.cpp
   tf/transfer_function.cpp
   tf/peak_table.cpp
   tf/preint_table.cpp
@@ -22,7 +23,7 @@ add_library(peakcast_core STATIC
   render/renderer.cpp
 )
 target_include_directories(peakcast_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(peakcast_core PUBLIC glm::glm TBB::tbb)
+target_link_libraries(peakcast_core PUBLIC glm::glm TBB::tbb PRIVATE hwy::hwy)
 target_compile_definitions(peakcast_core PUBLIC PEAKCAST_VERSION="${PROJECT_VERSION}")
 
 # peakcast_io: scene/volume/image files (nlohmann-json, OIIO, OpenEXR, VTK).

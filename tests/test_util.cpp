@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cstring>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -56,6 +57,17 @@ CliResult runCli(const std::string& args) {
   int status = ::pclose(pipe);
   r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+int filmBitDifferences(const Film& a, const Film& b) {
+  if (a.rgba.size() != b.rgba.size() || a.depth.size() != b.depth.size()) return -1;
+  int diff = 0;
+  for (std::size_t i = 0; i < a.depth.size(); ++i) {
+    bool same = std::memcmp(&a.depth[i], &b.depth[i], sizeof(double)) == 0;
+    for (int c = 0; c < 4; ++c) same = same && std::memcmp(&a.rgba[4 * i + c], &b.rgba[4 * i + c], sizeof(double)) == 0;
+    diff += same ? 0 : 1;
+  }
+  return diff;
 }
 
 int countFiles(const std::filesystem::path& dir) {

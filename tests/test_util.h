@@ -8,6 +8,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "peakcast/image.h"
+
 namespace peakcast::test {
 
 /// A fresh, empty directory under the system temp dir, removed when the object dies.
@@ -57,6 +59,10 @@ inline bool referenceSlab(const glm::dvec3& o, const glm::dvec3& d, const glm::d
   }
   return tOut > tIn;
 }
+
+/// Number of pixels whose RGBA or depth bits differ (== would merge ±0; this separates them),
+/// or −1 when the films differ in size.
+int filmBitDifferences(const Film& a, const Film& b);
 
 /// Number of regular files in `dir` (to check that a failed command left nothing behind).
 int countFiles(const std::filesystem::path& dir);

@@ -28,9 +28,28 @@ namespace peakcast::bench {
 template <class... Ts>
 struct TypeList {};
 
-/// The lanes every <Mode, Lane> benchmark runs over; benchmark names use LaneTraits<L>::kName.
-/// Adding a lane (the SIMD packet lane) is one entry here.
-using Lanes = TypeList<double, float>;
+/// The packet lane's entry in the lane list: float arithmetic (L = float) with breakpoints
+/// reconstructed kPacketWidth at a time in SIMD (RayContext::packet, precision `packet`).
+struct PacketLane {};
+
+/// What a lane entry runs: its arithmetic type L, whether breakpoints go in packets, and the
+/// name its benchmark rows carry (LaneTraits<L>::kName, or "packet").
+template <class T>
+struct BenchLane {
+  using L = T;
+  static constexpr bool kPacket = false;
+  static constexpr const char* kName = LaneTraits<T>::kName;
+};
+template <>
+struct BenchLane<PacketLane> {
+  using L = float;
+  static constexpr bool kPacket = true;
+  static constexpr const char* kName = "packet";
+};
+
+/// The lanes every <Mode, Lane> benchmark runs over; benchmark names use BenchLane<>::kName.
+/// Adding a lane is one entry here.
+using Lanes = TypeList<double, float, PacketLane>;
 
 /// Calls f.template operator()<L>() for every lane L of `Lanes`.
 template <class F, class... Ls>
@@ -101,6 +120,7 @@ std::string benchName(std::initializer_list<std::string_view> parts);
 // Registration, one function per kind (called by bench_main.cpp in this order).
 void registerSegmentBenchmarks();
 void registerMarchBenchmarks();
+void registerPacketTargetBenchmarks();
 void registerRooflineBenchmarks();
 void registerFrameBenchmarks();
 

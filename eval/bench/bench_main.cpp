@@ -11,6 +11,7 @@
 int main(int argc, char** argv) {
   peakcast::bench::registerSegmentBenchmarks();
   peakcast::bench::registerMarchBenchmarks();
+  peakcast::bench::registerPacketTargetBenchmarks();
   peakcast::bench::registerRooflineBenchmarks();
   peakcast::bench::registerFrameBenchmarks();
 

@@ -17,10 +17,11 @@ constexpr int kFrameThreads[] = {1, 2};
 
 /// The render.precision that runs lane L, or nullopt for a lane render() cannot run yet (its
 /// frame rows then report an error instead of timing the wrong lane).
-template <class L>
+template <class Lane>
 std::optional<Precision> precisionOf() {
-  if constexpr (std::is_same_v<L, double>) return Precision::kDouble;
-  if constexpr (std::is_same_v<L, float>) return Precision::kFloat;
+  if constexpr (std::is_same_v<Lane, double>) return Precision::kDouble;
+  if constexpr (std::is_same_v<Lane, float>) return Precision::kFloat;
+  if constexpr (std::is_same_v<Lane, PacketLane>) return Precision::kPacket;
   return std::nullopt;
 }
 
@@ -102,14 +103,14 @@ void skipBenchmark(benchmark::State& state, std::string_view mode, bool empty, b
 
 void registerFrameBenchmarks() {
   forEachDvrMode([](auto, std::string_view name) {
-    forEachLane(Lanes{}, [&]<class L>() {
+    forEachLane(Lanes{}, [&]<class L>() {  // L: a lane entry (double, float, PacketLane)
       const struct {
         const char* label;
         bool empty, monotonic;
       } kinds[] = {{"off", false, false}, {"empty", true, false}, {"monotonic", false, true}, {"both", true, true}};
       for (const auto& k : kinds)
         benchmark::RegisterBenchmark(
-            benchName({"skip", name, LaneTraits<L>::kName, std::string("skipping:") + k.label}).c_str(),
+            benchName({"skip", name, BenchLane<L>::kName, std::string("skipping:") + k.label}).c_str(),
             [name, k](benchmark::State& st) { skipBenchmark<L>(st, name, k.empty, k.monotonic); })
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
@@ -119,7 +120,7 @@ void registerFrameBenchmarks() {
     forEachLane(Lanes{}, [&]<class L>() {
       for (int threads : kFrameThreads)
         benchmark::RegisterBenchmark(
-            benchName({"frame", name, LaneTraits<L>::kName, "threads:" + std::to_string(threads)}).c_str(),
+            benchName({"frame", name, BenchLane<L>::kName, "threads:" + std::to_string(threads)}).c_str(),
             [name, threads](benchmark::State& st) { frameBenchmark<L>(st, name, threads); })
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();

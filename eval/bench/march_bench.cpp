@@ -5,6 +5,7 @@
 // trilinear gather at each, the second runs postclass' march on them. Items = TF samples;
 // for the roofline one gather is one sample, so the two item counts are equal and the ratio
 // of their items/s is postclass' fraction of the roofline.
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -20,8 +21,8 @@ namespace {
 constexpr int kMarchRayStride = 4;     // 32×32 rays of the 128² camera
 constexpr int kRooflineRayStride = 2;  // 64×64 rays of the 128² camera
 
-/// Runs ModeT's march over `rays` once per iteration; items = samples.
-template <class ModeT, class L>
+/// Runs ModeT's march over `rays` once per iteration in lane `Lane`; items = samples.
+template <class ModeT, class Lane>
 void marchRays(benchmark::State& state, const Scene& scene, const std::vector<BenchRay>& rays) {
   const TextureTf* tf = std::get_if<TextureTf>(&scene.tf);
   if (!tf) return state.SkipWithError("the bench scene's TF is not a texture");
@@ -30,6 +31,7 @@ void marchRays(benchmark::State& state, const Scene& scene, const std::vector<Be
   const MarchSetup setup(scene);
 
   using Tf = TextureTf;
+  using L = typename BenchLane<Lane>::L;
   const RenderOptions& opt = scene.render;
   const Vec3<L> background = Vec3<L>::from(opt.background);
   std::uint64_t samples = 0, segments = 0;
@@ -38,6 +40,7 @@ void marchRays(benchmark::State& state, const Scene& scene, const std::vector<Be
     for (const BenchRay& ray : rays) {
       RayContext<L, Tf> ctx{setup.sampler, *tf, setup.shader, Vec3<L>::from(ray.origin), Vec3<L>::from(ray.dir),
                             L(setup.dtRef), opt, setup.law, L(ray.texScale)};
+      ctx.packet = BenchLane<Lane>::kPacket && setup.sampler.packetCapable();
       const PixelResult<L> px = marchRay<ModeT, L, Tf>(ctx, *tables, ray.tIn, ray.tOut, opt.dt, background);
       samples += px.samples;
       segments += px.segments;
@@ -52,13 +55,13 @@ void marchRays(benchmark::State& state, const Scene& scene, const std::vector<Be
       state.iterations() ? double(samples) / double(state.iterations()) / double(rays.size()) : 0.0;
 }
 
-template <class ModeT, class L>
+template <class ModeT, class Lane>
 void marchBenchmark(benchmark::State& state, std::string_view mode) {
   std::string error;
   const Scene* scene = benchScene(sceneForMode(mode), mode, &error);
   if (!scene) return state.SkipWithError(error.c_str());
   static const std::vector<BenchRay> rays = benchRays(*scene, kMarchRayStride);  // one scene per ModeT
-  marchRays<ModeT, L>(state, *scene, rays);
+  marchRays<ModeT, Lane>(state, *scene, rays);
 }
 
 const std::vector<BenchRay>* rooflineRays(std::string* error) {
@@ -68,21 +71,24 @@ const std::vector<BenchRay>* rooflineRays(std::string* error) {
   return &rays;
 }
 
-template <class L>
+template <class Lane>
 void rooflinePostclass(benchmark::State& state) {
   std::string error;
   const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error);
   const std::vector<BenchRay>* rays = scene ? rooflineRays(&error) : nullptr;
   if (!rays) return state.SkipWithError(error.c_str());
-  marchRays<Postclass, L>(state, *scene, *rays);
+  marchRays<Postclass, Lane>(state, *scene, *rays);
 }
 
 /// The roofline: per ray the breakpoints b_1..b_n exactly as marchRay forms them (t_k = k·Δt
 /// rounded once to L, then t_out), p = o + t·d in L, and one trilinear gather of the raw
 /// channel (TrilinearCell, the renderer's own) at each; the values are summed so nothing is
-/// optimised away. No TF, no opacity, no compositing, no early termination.
-template <class L>
+/// optimised away. No TF, no opacity, no compositing, no early termination. The packet lane
+/// gathers 8 breakpoints at a time through the packet kernel (evalGridPacket on the raw
+/// channel: lo 0, range 1, so its normalising clamp is the only extra work).
+template <class Lane>
 void rooflineGather(benchmark::State& state) {
+  using L = typename BenchLane<Lane>::L;
   std::string error;
   const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error);
   const std::vector<BenchRay>* rays = scene ? rooflineRays(&error) : nullptr;
@@ -91,6 +97,18 @@ void rooflineGather(benchmark::State& state) {
   const GridView grid(vol);
   const float* data = vol.channels.at(0).data.data();
   const double dt = scene->render.dt;
+  PacketGrid packet;  // the raw channel for the packet kernel, u = clamp(f, 0, 1)
+  for (int m = 0; m < 3; ++m) {
+    packet.origin[m] = float(grid.origin[m]);
+    packet.invSpacing[m] = float(grid.invSpacing[m]);
+    packet.maxIndex[m] = float(grid.dims[m] - 1);
+    packet.lastCell[m] = grid.dims[m] - 2;
+  }
+  packet.stride[1] = std::int32_t(grid.strideY);
+  packet.stride[2] = std::int32_t(grid.strideZ);
+  packet.nAxes = 1;
+  packet.axes[0].data = data;
+  packet.axes[0].invRange = 1.0f;
   std::uint64_t samples = 0;
   L sink = L(0);
   for (auto _ : state) {
@@ -100,9 +118,23 @@ void rooflineGather(benchmark::State& state) {
       latticeRange(ray.tIn, ray.tOut, dt, kFirst, kLast);
       const std::int64_t n = kLast >= kFirst ? kLast - kFirst + 2 : 1;
       L acc = L(0);
-      for (std::int64_t i = 1; i <= n; ++i) {
-        const L t = i == n ? L(ray.tOut) : L(double(kFirst + i - 1) * dt);
-        acc += TrilinearCell<L>(grid, o + d * t).eval(grid, data);
+      if constexpr (BenchLane<Lane>::kPacket) {
+        const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
+        float ts[kPacketWidth], u[kPacketWidth][kMaxTfDims];
+        for (std::int64_t i0 = 1; i0 <= n; i0 += kPacketWidth) {
+          const int count = int(std::min<std::int64_t>(kPacketWidth, n - i0 + 1));
+          for (int j = 0; j < count; ++j) {
+            const std::int64_t i = i0 + j;
+            ts[j] = i == n ? L(ray.tOut) : L(double(kFirst + i - 1) * dt);
+          }
+          evalGridPacket(packet, of, df, ts, count, &u[0][0]);
+          for (int j = 0; j < count; ++j) acc += u[j][0];
+        }
+      } else {
+        for (std::int64_t i = 1; i <= n; ++i) {
+          const L t = i == n ? L(ray.tOut) : L(double(kFirst + i - 1) * dt);
+          acc += TrilinearCell<L>(grid, o + d * t).eval(grid, data);
+        }
       }
       sink += acc;
       samples += std::uint64_t(n);
@@ -120,21 +152,39 @@ void rooflineGather(benchmark::State& state) {
 void registerMarchBenchmarks() {
   forEachDvrMode([](auto mode, std::string_view name) {
     using ModeT = decltype(mode);
-    forEachLane(Lanes{}, [&]<class L>() {
-      benchmark::RegisterBenchmark(benchName({"march", name, LaneTraits<L>::kName}).c_str(),
-                                   [name](benchmark::State& st) { marchBenchmark<ModeT, L>(st, name); })
+    forEachLane(Lanes{}, [&]<class Lane>() {
+      benchmark::RegisterBenchmark(benchName({"march", name, BenchLane<Lane>::kName}).c_str(),
+                                   [name](benchmark::State& st) { marchBenchmark<ModeT, Lane>(st, name); })
           ->Unit(benchmark::kMillisecond);
     });
   });
 }
 
+void registerPacketTargetBenchmarks() {
+  // packet-isa/<mode>/<target>: the packet lane's march rows pinned to each ISA compiled in
+  // that this CPU runs (setSimdTarget), so one binary times every dispatch path.
+  for (const std::string& target : simdTargets()) {
+    forEachDvrMode([&](auto mode, std::string_view name) {
+      using ModeT = decltype(mode);
+      if (name != "postclass" && name != "peak-chord") return;
+      benchmark::RegisterBenchmark(benchName({"packet-isa", name, target}).c_str(),
+                                   [name, target](benchmark::State& st) {
+                                     (void)setSimdTarget(target);
+                                     marchBenchmark<ModeT, PacketLane>(st, name);
+                                     (void)setSimdTarget("auto");
+                                   })
+          ->Unit(benchmark::kMillisecond);
+    });
+  }
+}
+
 void registerRooflineBenchmarks() {
-  forEachLane(Lanes{}, []<class L>() {
-    benchmark::RegisterBenchmark(benchName({"roofline", "trilinear-gather", LaneTraits<L>::kName}).c_str(),
-                                 [](benchmark::State& st) { rooflineGather<L>(st); })
+  forEachLane(Lanes{}, []<class Lane>() {
+    benchmark::RegisterBenchmark(benchName({"roofline", "trilinear-gather", BenchLane<Lane>::kName}).c_str(),
+                                 [](benchmark::State& st) { rooflineGather<Lane>(st); })
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(benchName({"roofline", "postclass", LaneTraits<L>::kName}).c_str(),
-                                 [](benchmark::State& st) { rooflinePostclass<L>(st); })
+    benchmark::RegisterBenchmark(benchName({"roofline", "postclass", BenchLane<Lane>::kName}).c_str(),
+                                 [](benchmark::State& st) { rooflinePostclass<Lane>(st); })
         ->Unit(benchmark::kMillisecond);
   });
 }

@@ -10,7 +10,9 @@ Every ratio is between rows of the same run (items = TF samples in every row):
     over the same rays: how much longer the mode takes);
   * float / double per mode: items/s of the float row over the double row (segment, march,
     frame at 1 thread);
-  * 2 threads / 1 thread per mode and lane: items/s of the frame rows.
+  * 2 threads / 1 thread per mode and lane: items/s of the frame rows;
+  * packet / float per mode (march, frame at 1 thread, roofline) and per ISA (packet-isa
+    rows over march/<mode>/float): the packet lane's speed-up on one core.
 Rows repeated with --benchmark_repetitions are summarised by their median. Python 3 standard
 library only.
 """
@@ -126,6 +128,22 @@ def main(argv):
                 r = s.get(f"{kind}/{mode}/{l}{suffix}")
                 cells.append(f"{ratio(r['ips'], d['ips']):16.3f}" if r else f"{'-':>16s}")
             print(f"    {mode:16s}" + "".join(cells))
+
+    print("\n## packet / float (samples/s, one core)")
+    for kind, suffix in (("march", ""), ("frame", "/threads:1")):
+        for mode in modes_of(s, kind):
+            f, p = s.get(f"{kind}/{mode}/float{suffix}"), s.get(f"{kind}/{mode}/packet{suffix}")
+            if f and p:
+                print(f"    {kind:8s} {mode:16s} x{ratio(p['ips'], f['ips']):.3f}")
+    for row in ("trilinear-gather", "postclass"):
+        f, p = s.get(f"roofline/{row}/float"), s.get(f"roofline/{row}/packet")
+        if f and p:
+            print(f"    roofline {row:16s} x{ratio(p['ips'], f['ips']):.3f}")
+    for name in sorted(n for n in s if n.startswith("packet-isa/")):
+        _, mode, target = name.split("/")[:3]
+        f = s.get(f"march/{mode}/float")
+        if f:
+            print(f"    packet-isa {mode:12s} {target:8s} x{ratio(s[name]['ips'], f['ips']):.3f}")
 
     print("\n## 2 threads / 1 thread, frame rows (samples/s)")
     for lane in lanes_of(s, "frame"):

@@ -23,6 +23,8 @@ template <class L>
 struct SegmentRay {
   Vec3<L> origin, dir;
   L texScale;
+  double tIn, tOut;
+  std::int64_t kFirst;
   std::vector<L> t;
   std::vector<L> f;
 };
@@ -39,9 +41,9 @@ SegmentSet<L> buildSegments(const Scene& scene, const MarchSetup& setup) {
   const int M = scene.tfSpace.dims();
   const double dt = scene.render.dt;
   for (const BenchRay& br : benchRays(scene, kSegmentRayStride)) {
-    SegmentRay<L> r{Vec3<L>::from(br.origin), Vec3<L>::from(br.dir), L(br.texScale), {}, {}};
     std::int64_t kFirst, kLast;
     latticeRange(br.tIn, br.tOut, dt, kFirst, kLast);
+    SegmentRay<L> r{Vec3<L>::from(br.origin), Vec3<L>::from(br.dir), L(br.texScale), br.tIn, br.tOut, kFirst, {}, {}};
     const std::int64_t n = kLast >= kFirst ? kLast - kFirst + 2 : 1;
     for (std::int64_t i = 0; i <= n; ++i)
       r.t.push_back(i == 0 ? L(br.tIn) : (i == n ? L(br.tOut) : L(double(kFirst + i - 1) * dt)));
@@ -75,18 +77,13 @@ void segmentBenchmark(benchmark::State& state, std::string_view mode) {
       RayContext<L, Tf> ctx{setup.sampler, *tf, setup.shader, ray.origin, ray.dir, L(setup.dtRef), opt, setup.law,
                             ray.texScale};
       const std::int64_t n = std::int64_t(ray.t.size()) - 1;
-      L ghostPrev[kMaxTfDims], ghostNext[kMaxTfDims];  // the linear ghosts at the ray's ends (§9)
+      // Every breakpoint value is precomputed and installed just before the first segment that
+      // reads it (b_{i+2} for segment i); only a ghost at the ray's ends is formed on demand.
+      BreakpointCache<L, Tf> cache(ctx, ray.tIn, ray.tOut, opt.dt, ray.kFirst, n);
+      for (std::int64_t k = 0; k <= std::min<std::int64_t>(n, 1); ++k) cache.hold(k, &ray.f[std::size_t(k) * M]);
       for (std::int64_t i = 0; i < n; ++i) {
-        // Every breakpoint value is precomputed; only a ghost at the ray's ends is formed on demand.
-        const bool hasPrev = i > 0, hasNext = i + 2 <= n;
-        bool have0 = true, have1 = true, havePrev = hasPrev, haveNext = hasNext;
-        Segment<L, Tf> seg(ctx, ray.t[i], ray.t[i + 1], i + 1 == n, &ray.f[std::size_t(i) * M], &have0,
-                           &ray.f[std::size_t(i + 1) * M], &have1);
-        if constexpr (requires { ModeT::kUsesStencil; }) {
-          seg.setStencil(hasPrev, hasPrev ? ray.t[i - 1] : L(0), hasPrev ? &ray.f[std::size_t(i - 1) * M] : ghostPrev,
-                         &havePrev, hasNext, hasNext ? ray.t[i + 2] : L(0),
-                         hasNext ? &ray.f[std::size_t(i + 2) * M] : ghostNext, &haveNext);
-        }
+        if (i + 2 <= n) cache.hold(i + 2, &ray.f[std::size_t(i + 2) * M]);
+        Segment<L, Tf> seg(cache, ctx, i);
         const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, *tables);
         sink += r.alpha + r.color.x;
       }
@@ -106,8 +103,12 @@ void segmentBenchmark(benchmark::State& state, std::string_view mode) {
 void registerSegmentBenchmarks() {
   forEachDvrMode([](auto mode, std::string_view name) {
     using ModeT = decltype(mode);
-    forEachLane(Lanes{}, [&]<class L>() {
-      benchmark::RegisterBenchmark(benchName({"segment", name, LaneTraits<L>::kName}).c_str(),
+    forEachLane(Lanes{}, [&]<class Lane>() {
+      // Breakpoint values are precomputed here, so the packet lane's rows would repeat the
+      // float lane's: it has none.
+      if constexpr (BenchLane<Lane>::kPacket) return;
+      using L = typename BenchLane<Lane>::L;
+      benchmark::RegisterBenchmark(benchName({"segment", name, BenchLane<Lane>::kName}).c_str(),
                                    [name](benchmark::State& st) { segmentBenchmark<ModeT, L>(st, name); })
           ->Unit(benchmark::kMillisecond);
     });

@@ -141,7 +141,8 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
       spec.tfRes.push_back(int(v.get<long long>()));
     }
     for (const Json& v : listOf(o, "precision", Json::array({"double"}))) {
-      if (!v.is_string() || (v != "double" && v != "float")) o.fail("precision", "must be \"double\" or \"float\"");
+      if (!v.is_string() || (v != "double" && v != "float" && v != "packet"))
+        o.fail("precision", "must be \"double\", \"float\" or \"packet\"");
       spec.precision.push_back(v.get<std::string>());
     }
     for (const Json& v : listOf(o, "peak_opacity", Json::array({"constant"}))) {

@@ -21,7 +21,10 @@ enum class TagRule { kBack, kMid };
 /// [S, default]; `pow` evaluates 1 − (1 − a)^{ℓ/dt_ref} literally; `none` uses a unchanged
 /// (an uncorrected Riemann sum, for comparison with renderers that do not correct).
 enum class OpacityCorrection { kExact, kPow, kNone };
-enum class Precision { kDouble, kFloat };
+/// The lane (DESIGN.md "Lanes"): `double`, the exact reference; `float`, the scalar fast path;
+/// `packet`, the float lane with breakpoints reconstructed kPacketWidth at a time in SIMD
+/// (volume/sampler_packet.h), bit-identical to `float`.
+enum class Precision { kDouble, kFloat, kPacket };
 /// Whose per-step opacity rule to apply (`render.opacity_law`): peakcast's own (§1.5) or a
 /// peer renderer's, for validating that renderer's images (src/core/opacity.h cites each).
 enum class OpacityLawKind { kNative, kVtk, kOspray, kVoreen, kInviwo };
@@ -202,6 +205,9 @@ struct RenderOptions {
   int bisectionSteps = 8;
   double ert = 0.0;                 ///< early-termination threshold on T, in [0, 1); 0 = off
   Precision precision = Precision::kDouble;
+  /// `render.packet_width` (packet lane only): breakpoints per SIMD call, 1–8 (default 8).
+  /// Work only, never a pixel; lets tests run every active-lane count.
+  int packetWidth = 8;
   glm::dvec3 background{0.0};       ///< composited behind the volume, each in [0, 1]
   /// n_max of §14.2: the most TF-space samples one segment may take (chord and quadrature
   /// modes). Hits are counted in the stats and warned about.

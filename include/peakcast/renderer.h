@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "peakcast/image.h"
 #include "peakcast/scene.h"
@@ -27,6 +28,9 @@ struct RenderStats {
   /// The skipping that ran (render.skipping as the mode allows it; §14.4) and the macrocell size.
   bool skipEmptyActive = false, skipMonotonicActive = false;
   int macrocellSize = 0;
+  /// The packet lane's ISA (Highway's name, e.g. "AVX2"); empty for the scalar lanes or when
+  /// the volume has no grid channel (the packet lane then runs as `float`).
+  std::string simdTarget;
   double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
   double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "io/atomic_file.h"
+#include "volume/sampler_packet.h"
 #include "io/image_io.h"
 #include "io/scene_io.h"
 #include "io/volume_io.h"
@@ -57,8 +58,12 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
     r["tile"] = *o.tile;
   }
   if (o.precision) {
-    if (*o.precision != "double" && *o.precision != "float") return Status::badInput("--precision: must be double or float");
+    if (*o.precision != "double" && *o.precision != "float" && *o.precision != "packet")
+      return Status::badInput("--precision: '" + *o.precision + "' must be double, float or packet");
     r["precision"] = *o.precision;
+  }
+  if (o.simd) {  // not a scene field: it picks how the packet lane runs, never a pixel
+    if (Status st = setSimdTarget(*o.simd); !st) return Status::badInput("--simd: " + st.message());
   }
   if (o.volumeBox) {
     if (*o.volumeBox != "node" && *o.volumeBox != "opengl-half-texel")
@@ -98,6 +103,7 @@ Json statsJson(const RenderStats& s) {
               {"segments_skipped_empty", s.segmentsSkippedEmpty},
               {"segments_skipped_monotonic", s.segmentsSkippedMonotonic},
               {"skipping", {{"empty", s.skipEmptyActive}, {"monotonic", s.skipMonotonicActive}, {"macrocell", s.macrocellSize}}},
+              {"simd_target", s.simdTarget.empty() ? Json() : Json(s.simdTarget)},
               {"table_seconds", s.tableSeconds},
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},

@@ -14,6 +14,8 @@ namespace peakcast::cli {
 struct RenderOverrides {
   std::optional<std::string> mode, precision, size;
   std::optional<std::string> volumeBox;  ///< render.volume_box: node or opengl-half-texel (§1.2)
+  /// --simd: the packet lane's ISA (process-wide, work only; stats record the one used).
+  std::optional<std::string> simd;
   std::optional<double> dt, ds;
   std::optional<int> tfRes, threads, tile;
 };

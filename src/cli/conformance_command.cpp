@@ -82,8 +82,8 @@ ConformanceCommands addConformanceCommand(CLI::App& app, ConformanceArgs& args) 
   addSuiteOptions(cmds.check, args);
   cmds.render = c->add_subcommand("render", "Render the suite's scenes into DIR/NAME.exr (double: the references)");
   cmds.render->add_option("dir", args.dir, "Output folder (created if missing)")->required();
-  cmds.render->add_option("--precision", args.precision, "double (the references) or float")
-      ->check(CLI::IsMember({"double", "float"}));
+  cmds.render->add_option("--precision", args.precision, "double (the references), float or packet")
+      ->check(CLI::IsMember({"double", "float", "packet"}));
   cmds.render->add_option("--threads", args.threads, "Threads (0: all cores); the images do not depend on it");
   cmds.render->add_option("--backend", args.backend, "cpu (default) or gpu: the GLSL path, always float (gpu/README.md)")
       ->check(CLI::IsMember({"cpu", "gpu"}));
@@ -126,7 +126,9 @@ int runConformanceRender(const ConformanceArgs& args) {
   if (args.threads < 0) return badInput("--threads: must be >= 0");
   eval::ConformanceRenderOptions options;
   options.only = args.only;
-  options.precision = args.precision == "float" ? Precision::kFloat : Precision::kDouble;
+  options.precision = args.precision == "float"    ? Precision::kFloat
+                      : args.precision == "packet" ? Precision::kPacket
+                                                   : Precision::kDouble;
   options.threads = args.threads;
   options.command = args.commandLine;
   options.backend = args.backend;

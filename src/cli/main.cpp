@@ -15,6 +15,7 @@
 #include "cli/sweep_command.h"
 #include "core/interrupt.h"
 #include "core/memory_budget.h"
+#include "volume/sampler_packet.h"
 #include "peakcast/modes.h"
 
 using namespace peakcast::cli;
@@ -30,7 +31,14 @@ void addOverrides(CLI::App* cmd, RenderOverrides& o) {
   cmd->add_option("--size", o.size, "Image size WxH, e.g. 512x512 (default: the scene's, else 512x512)");
   cmd->add_option("--threads", o.threads, "Worker threads, 0 = all cores (default: the scene's, else 0)");
   cmd->add_option("--tile", o.tile, "Tile edge in pixels (default: the scene's, else 16)");
-  cmd->add_option("--precision", o.precision, "Lane type: double (exact reference) or float (default: the scene's, else double)");
+  cmd->add_option("--precision", o.precision,
+                  "Lane type: double (exact reference), float (scalar fast path) or packet (float with SIMD "
+                  "breakpoints, bit-identical to float) (default: the scene's, else double)");
+  std::string targets;
+  for (const std::string& t : peakcast::simdTargets()) targets += (targets.empty() ? "" : ", ") + t;
+  cmd->add_option("--simd", o.simd,
+                  "ISA of the packet lane (--precision packet): auto (the best, default) or one of " + targets +
+                      "; the image does not depend on it");
   cmd->add_option("--volume-box", o.volumeBox,
                   "Volume box (render.volume_box): node (the node hull, default) or opengl-half-texel (OpenGL's "
                   "[-1/2, N-1/2] voxels with clamp-to-edge, a compatibility option for GPU comparisons)");

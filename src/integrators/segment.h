@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "core/opacity.h"
 #include "core/vec.h"
@@ -49,6 +50,10 @@ struct RayContext {
   const TfBound* peakBound = nullptr;
   TfFootprint peakFootprint = TfFootprint::kFilter;
   std::uint64_t monotonicSkips = 0;
+  /// The packet lane (precision `packet`, L = float only): breakpoints are reconstructed
+  /// `packetWidth` at a time by TfSpaceSampler::evalPacket (BreakpointCache).
+  bool packet = false;
+  int packetWidth = kPacketWidth;
 
   /// Records a composited peak for a probe trace (s along the segment, ray parameter t,
   /// ρ, TF point u); a no-op when not probing. Never changes a computed value.
@@ -112,93 +117,140 @@ struct NoTables {
   }
 };
 
-/// One segment [t0, t1] of a ray, with f(R(t0)) and f(R(t1)) evaluated on demand and shared
-/// with the neighbouring segments by the march loop (§1.6: each breakpoint once).
+/// The breakpoint values of one ray (§1.6: each breakpoint is reconstructed once, whichever
+/// segments and stencils touch it). Breakpoint k lives in slot k mod kSlots while segments
+/// k − 2 … k + 1 can ask for it. In the scalar lanes a value is computed when first asked
+/// for; in the packet lane the first request for b_k reconstructs b_k … b_{k+w−1} (those not
+/// yet held, up to b_n) in one SIMD call. A breakpoint's value depends on its t alone, so
+/// when it is computed never changes it: packet and float renders are bit-identical.
+template <class L, class Tf>
+class BreakpointCache {
+ public:
+  /// Segment i reads b_{i−1} … b_{i+2}; a packet filled at k ≤ i + 2 writes up to b_{k+7}:
+  /// 11 live slots, so 16 never evict a value still in use.
+  static constexpr int kSlots = 16;
+
+  /// Breakpoints b_0 = t_in, b_i = (k_first + i − 1)·Δt, b_n = t_out, rounded once to L.
+  BreakpointCache(RayContext<L, Tf>& ctx, double tIn, double tOut, double dt, std::int64_t kFirst,
+                  std::int64_t nSegments)
+      : ctx_(ctx), tIn_(tIn), tOut_(tOut), dt_(dt), kFirst_(kFirst), n_(nSegments) {
+    for (std::int64_t& k : key_) k = -1;
+  }
+
+  L t(std::int64_t i) const {
+    if (i == 0) return L(tIn_);
+    if (i == n_) return L(tOut_);
+    return L(double(kFirst_ + i - 1) * dt_);
+  }
+  std::int64_t segments() const { return n_; }
+
+  /// Installs a precomputed f(R(b_i)) (the segment benchmark, which times integrators on
+  /// values computed outside its loop).
+  void hold(std::int64_t i, const L* u) {
+    for (int m = 0; m < ctx_.tf.dims; ++m) f_[slot(i)][m] = u[m];
+    key_[slot(i)] = i;
+  }
+
+  /// f(R(b_i)), 0 ≤ i ≤ n.
+  const L* f(std::int64_t i) {
+    const int s = slot(i);
+    if (key_[s] != i) fill(i);
+    return f_[s];
+  }
+
+ private:
+  static int slot(std::int64_t i) { return int(i & (kSlots - 1)); }
+
+  void fill(std::int64_t i) {
+    if constexpr (std::is_same_v<L, float>) {
+      if (ctx_.packet) {
+        fillPacket(i);
+        return;
+      }
+    }
+    ctx_.point(t(i), f_[slot(i)]);
+    key_[slot(i)] = i;
+  }
+
+  /// b_i … b_{i+w−1} in one call, stopping at b_n or at a value already held.
+  void fillPacket(std::int64_t i) {
+    float ts[kPacketWidth];
+    float u[kPacketWidth][kMaxTfDims];
+    int count = 0;
+    const int width = std::clamp(ctx_.packetWidth, 1, kPacketWidth);
+    for (std::int64_t k = i; k <= n_ && count < width && (k == i || key_[slot(k)] != k); ++k) ts[count++] = t(k);
+    ctx_.sampler.evalPacket(ctx_.origin, ctx_.dir, ts, count, u);
+    const int M = ctx_.tf.dims;
+    for (int j = 0; j < count; ++j) {
+      const int s = slot(i + j);
+      for (int m = 0; m < M; ++m) f_[s][m] = u[j][m];
+      key_[s] = i + j;
+    }
+  }
+
+  RayContext<L, Tf>& ctx_;
+  double tIn_, tOut_, dt_;
+  std::int64_t kFirst_, n_;
+  L f_[kSlots][kMaxTfDims];
+  std::int64_t key_[kSlots];
+};
+
+/// One segment [t0, t1] = [b_i, b_{i+1}] of a ray, with f(R(t0)) and f(R(t1)) read on demand
+/// from the ray's BreakpointCache (so shared with the neighbouring segments, §1.6).
 template <class L, class Tf>
 class Segment {
  public:
   L t0, t1, ell;
   bool isLast;  ///< the ray's last segment (C5: it owns its back endpoint)
 
-  Segment(RayContext<L, Tf>& ctx, L a, L b, bool last, L* f0, bool* have0, L* f1, bool* have1)
-      : t0(a), t1(b), ell(b - a), isLast(last), ctx_(ctx), f0_(f0), f1_(f1), have0_(have0), have1_(have1) {}
+  Segment(BreakpointCache<L, Tf>& cache, RayContext<L, Tf>& ctx, std::int64_t i)
+      : t0(cache.t(i)), t1(cache.t(i + 1)), ell(t1 - t0), isLast(i + 1 == cache.segments()), ctx_(ctx),
+        cache_(cache), i_(i) {}
 
-  const L* f0() {
-    if (!*have0_) {
-      ctx_.point(t0, f0_);
-      *have0_ = true;
-    }
-    return f0_;
-  }
-  const L* f1() {
-    if (!*have1_) {
-      ctx_.point(t1, f1_);
-      *have1_ = true;
-    }
-    return f1_;
-  }
+  const L* f0() { return cache_.f(i_); }
+  const L* f1() { return cache_.f(i_ + 1); }
   RayContext<L, Tf>& ctx() { return ctx_; }
 
-  /// The spline stencil's outer breakpoints (§1.4, §9), set by the march loop: b_{i−1} and
-  /// b_{i+2} with their shared value caches, or `has… = false` at the ray's ends. Their values
-  /// are evaluated only when a mode asks (fm1()/f2()), so other modes pay nothing.
-  void setStencil(bool hasPrev, L tPrev, L* fPrev, bool* havePrev, bool hasNext, L tNext, L* fNext,
-                  bool* haveNext) {
-    hasPrev_ = hasPrev;
-    hasNext_ = hasNext;
-    tPrev_ = tPrev;
-    tNext_ = tNext;
-    fm1_ = fPrev;
-    f2_ = fNext;
-    havem1_ = havePrev;
-    have2_ = haveNext;
-  }
+  /// The spline stencil's outer breakpoints (§1.4, §9): b_{i−1} and b_{i+2}, or the linear
+  /// ghosts at the ray's ends. Their values are read only when a mode asks (fm1()/f2()), so
+  /// other modes pay nothing.
+  bool hasPrev() const { return i_ > 0; }
+  bool hasNext() const { return i_ + 2 <= cache_.segments(); }
   /// t_{−1} = b_{i−1}, or the linear ghost's t0 − ℓ at the ray's front (§9).
-  L tm1() const { return hasPrev_ ? tPrev_ : t0 - ell; }
+  L tm1() const { return hasPrev() ? cache_.t(i_ - 1) : t0 - ell; }
   /// t_2 = b_{i+2}, or the linear ghost's t1 + ℓ at the ray's back (§9).
-  L t2() const { return hasNext_ ? tNext_ : t1 + ell; }
+  L t2() const { return hasNext() ? cache_.t(i_ + 2) : t1 + ell; }
   /// f_{−1} = f(R(b_{i−1})), or the linear ghost 2f0 − f1 (the field is never evaluated
   /// outside the box).
   const L* fm1() {
-    if (!*havem1_) {
-      if (hasPrev_) {
-        ctx_.point(tPrev_, fm1_);
-      } else {
-        const L* a = f0();
-        const L* b = f1();
-        for (int m = 0; m < ctx_.tf.dims; ++m) fm1_[m] = L(2) * a[m] - b[m];
-      }
-      *havem1_ = true;
+    if (hasPrev()) return cache_.f(i_ - 1);
+    if (!haveGhostPrev_) {
+      const L* a = f0();
+      const L* b = f1();
+      for (int m = 0; m < ctx_.tf.dims; ++m) ghostPrev_[m] = L(2) * a[m] - b[m];
+      haveGhostPrev_ = true;
     }
-    return fm1_;
+    return ghostPrev_;
   }
   /// f_2 = f(R(b_{i+2})), or the linear ghost 2f1 − f0.
   const L* f2() {
-    if (!*have2_) {
-      if (hasNext_) {
-        ctx_.point(tNext_, f2_);
-      } else {
-        const L* a = f0();
-        const L* b = f1();
-        for (int m = 0; m < ctx_.tf.dims; ++m) f2_[m] = L(2) * b[m] - a[m];
-      }
-      *have2_ = true;
+    if (hasNext()) return cache_.f(i_ + 2);
+    if (!haveGhostNext_) {
+      const L* a = f0();
+      const L* b = f1();
+      for (int m = 0; m < ctx_.tf.dims; ++m) ghostNext_[m] = L(2) * b[m] - a[m];
+      haveGhostNext_ = true;
     }
-    return f2_;
+    return ghostNext_;
   }
 
  private:
   RayContext<L, Tf>& ctx_;
-  L* f0_;
-  L* f1_;
-  bool* have0_;
-  bool* have1_;
-  bool hasPrev_ = false, hasNext_ = false;
-  L tPrev_ = L(0), tNext_ = L(0);
-  L* fm1_ = nullptr;
-  L* f2_ = nullptr;
-  bool* havem1_ = nullptr;
-  bool* have2_ = nullptr;
+  BreakpointCache<L, Tf>& cache_;
+  std::int64_t i_;
+  L ghostPrev_[kMaxTfDims];
+  L ghostNext_[kMaxTfDims];
+  bool haveGhostPrev_ = false, haveGhostNext_ = false;
 };
 
 }  // namespace peakcast

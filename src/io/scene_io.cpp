@@ -716,8 +716,12 @@ struct SceneParser {
       r.bisectionSteps = int(o.integer("bisection_steps", 8, 1, 60));
     }
     r.ert = o.number("ert", 0.0);
-    r.precision = o.choice("precision", {"double", "float"}, std::string("double")) == "double" ? Precision::kDouble
-                                                                                           : Precision::kFloat;
+    {
+      const std::string p = o.choice("precision", {"double", "float", "packet"}, std::string("double"));
+      r.precision = p == "double" ? Precision::kDouble : p == "float" ? Precision::kFloat : Precision::kPacket;
+    }
+    // Work only (the packet lane's SIMD width; never a pixel): read when given.
+    if (o.has("packet_width")) r.packetWidth = int(o.integer("packet_width", 8, 1, 8));
     r.background = o.vec3("background", glm::dvec3(0.0));
     r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));

@@ -111,36 +111,17 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   Vec3<L> C(L(0));
   L T = L(1);
   // Breakpoint values, shared by the segments (and spline stencils, §9) that touch each
-  // breakpoint (§1.6): a ring of four, breakpoint k in slot k mod 4; b_{i−1} … b_{i+2} are
-  // live during segment i. A value is computed only when a mode asks for it.
-  L fRing[4][kMaxTfDims];
-  bool haveRing[4] = {false, false, false, false};
-
-  // Breakpoints b_0 = t_in, b_i = (k_first + i − 1)·Δt, b_n = t_out; rounded once to L.
-  auto breakpoint = [&](std::int64_t i) -> L {
-    if (i == 0) return L(tIn);
-    if (i == nSegments) return L(tOut);
-    return L(double(kFirst + i - 1) * dt);
-  };
-  L t0 = breakpoint(0);
+  // breakpoint (§1.6); a value is computed only when a mode asks for it.
+  BreakpointCache<L, Tf> cache(ctx, tIn, tOut, dt, kFirst, nSegments);
   for (std::int64_t i = 0; i < nSegments; ++i) {
-    const L t1 = breakpoint(i + 1);
-    const bool last = i + 1 == nSegments;
-    // Slot (i + 2) mod 4 held b_{i−2}, which no later segment touches: it now holds b_{i+2}.
-    haveRing[(i + 2) & 3] = false;
-    const int s0 = int(i & 3), s1 = int((i + 1) & 3), sm = int((i + 3) & 3), s2 = int((i + 2) & 3);
-    (void)sm;
-    (void)s2;
-    Segment<L, Tf> seg(ctx, t0, t1, last, fRing[s0], &haveRing[s0], fRing[s1], &haveRing[s1]);
-    if constexpr (requires { ModeT::kUsesStencil; }) {  // only spline modes read b_{i−1}, b_{i+2}
-      seg.setStencil(i > 0, i > 0 ? breakpoint(i - 1) : L(0), fRing[sm], &haveRing[sm], i + 2 <= nSegments,
-                     i + 2 <= nSegments ? breakpoint(i + 2) : L(0), fRing[s2], &haveRing[s2]);
-    }
+    Segment<L, Tf> seg(cache, ctx, i);
+    const L t1 = seg.t1;
+    const bool last = seg.isLast;
     if (skip != nullptr) {
-      double lo = double(t0), hi = double(t1);
+      double lo = double(seg.t0), hi = double(t1);
       if constexpr (requires { ModeT::kUsesStencil; }) {  // the whole 4-point stencil (§14.4)
-        if (i > 0) lo = double(breakpoint(i - 1));
-        if (i + 2 <= nSegments) hi = double(breakpoint(i + 2));
+        if (seg.hasPrev()) lo = double(seg.tm1());
+        if (seg.hasNext()) hi = double(seg.t2());
       }
       if (skip->skips(lo, hi)) {
         ++skip->skippedEmpty;
@@ -150,7 +131,6 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
           recordProbeSegment<ModeT>(skipped, ctx, seg, SegmentResult<L>{}, i, C, T, 0, false, 0);
           skipped.skipped = "empty";
         }
-        t0 = t1;
         continue;
       }
     }
@@ -173,7 +153,6 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
                                 ctx.solverIterations - iters0);
       if (ctx.monotonicSkips != mono0) ps->skipped = "monotonic";
     }
-    t0 = t1;
     if (r.alpha != L(0) && T <= L(ctx.options.ert)) {
       px.terminatedEarly = !last;
       break;

@@ -34,7 +34,14 @@ const char* shadingNormalName(ShadingNormal n) {
   }
   return "?";
 }
-const char* precisionName(Precision p) { return p == Precision::kDouble ? "double" : "float"; }
+const char* precisionName(Precision p) {
+  switch (p) {
+    case Precision::kDouble: return "double";
+    case Precision::kFloat: return "float";
+    case Precision::kPacket: return "packet";
+  }
+  return "?";
+}
 
 Status validateOptions(const RenderOptions& o, const std::string& where) {
   std::ostringstream s;

@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -46,6 +47,7 @@ struct RenderSetup {
   OpacityLaw law;
   glm::dvec3 texExtent;  ///< N ⊙ h: the peers' texture space (opacity laws voreen, inviwo)
   const SkipContext* skip = nullptr;  ///< §14.4; set per mode once its policy is known
+  bool packet = false;  ///< precision `packet` and a grid channel to run it on
 };
 
 /// One pixel's ray, the same code for render() and probePixel() (so a probe is the pixel).
@@ -74,6 +76,10 @@ PixelResult<L> tracePixel(const RenderSetup& s, const Tf& tf, const typename Mod
     const double texScale = s.law.needsTexScale() ? glm::length(d / s.texExtent) : 1.0;
     RayContext<L, Tf> ctx{s.sampler, tf, s.shader, Vec3<L>::from(o), Vec3<L>::from(d),
                           L(s.dtRef), opt, s.law, L(texScale)};
+    if constexpr (std::is_same_v<L, float>) {  // the packet lane: float with SIMD breakpoints
+      ctx.packet = s.packet;
+      ctx.packetWidth = opt.packetWidth;
+    }
     // Skipping (§14.4) never changes a pixel (I7); a probe skips exactly as the render does
     // and marks the segments it skipped, so its counts are the render's.
     const SkipContext* sk = s.skip;
@@ -271,8 +277,9 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
   law.dtRef = scene.dtRef();
   law.unitDistance = opt.vtkUnitDistance;
   law.densityScale = opt.osprayDensityScale;
-  const RenderSetup setup{scene, sampler, shader, boxLo, boxHi, scene.dtRef(), law,
-                          glm::dvec3(vol.dims) * vol.spacing};
+  RenderSetup setup{scene, sampler, shader, boxLo, boxHi, scene.dtRef(), law,
+                    glm::dvec3(vol.dims) * vol.spacing};
+  setup.packet = opt.precision == Precision::kPacket && sampler.packetCapable();
   Status status;
   dispatchMode(opt.mode, [&](auto mode) {
     using ModeT = decltype(mode);
@@ -321,7 +328,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
   tbb::task_arena arena(threads);
   Status status;
   double tableSeconds = 0.0, seconds = 0.0;
-  bool skipEmpty = false, skipMonotonic = false;
+  bool skipEmpty = false, skipMonotonic = false, packet = false;
   arena.execute([&] {
     const std::uint64_t pixels = std::uint64_t(std::max(0, scene.camera.width)) * std::uint64_t(std::max(0, scene.camera.height));
     status = withRenderSetup(scene, &tableSeconds, pixels,
@@ -335,6 +342,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
                                const auto t1 = std::chrono::steady_clock::now();
                                skipEmpty = setup.skip != nullptr && setup.skip->emptyEnabled();
                                skipMonotonic = setup.skip != nullptr && setup.skip->monotonicEnabled();
+                               packet = setup.packet;
                                TileProgress tileProgress(progress, tiles.size());
                                renderAll<ModeT, L, Tf>(setup, tf, tables, film, tiles, tile, tilesX, tilesY, tileProgress);
                                if (!interruptRequested()) tileProgress.finish();
@@ -367,6 +375,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
     st.skipEmptyActive = skipEmpty;
     st.skipMonotonicActive = skipMonotonic;
     st.macrocellSize = opt.skipping.macrocell;
+    if (packet) st.simdTarget = simdTarget();
     st.tableSeconds = tableSeconds;
     st.wallSeconds = seconds;
     st.samplesPerSecond = seconds > 0.0 ? double(st.samples) / seconds : 0.0;

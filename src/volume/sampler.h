@@ -11,6 +11,7 @@
 #include "peakcast/transfer_function.h"
 #include "peakcast/volume.h"
 #include "volume/analytic.h"
+#include "volume/sampler_packet.h"
 
 namespace peakcast {
 
@@ -182,10 +183,31 @@ class TfSpaceSampler {
       axes_.push_back(a);
     }
     dims_ = space.dims();
+    initPacket();
   }
 
   int dims() const { return dims_; }
   const GridView& grid() const { return grid_; }
+  /// Whether evalPacket() runs the SIMD kernel: some axis reads a grid channel, and every
+  /// node offset fits 32 bits.
+  bool packetCapable() const { return packetCapable_; }
+
+  /// The packet lane (volume/sampler_packet.h): u_j = f(origin + dir·t_j) for j < n ≤
+  /// kPacketWidth, each bit-identical to eval<float>(origin + dir·t_j): grid axes in the SIMD
+  /// kernel, analytic and derived axes (rare in a packet scene) lane by lane in scalar float.
+  void evalPacket(const Vec3<float>& origin, const Vec3<float>& dir, const float* t, int n,
+                  float (*u)[kMaxTfDims]) const {
+    const float o[3] = {origin.x, origin.y, origin.z}, d[3] = {dir.x, dir.y, dir.z};
+    evalGridPacket(packet_, o, d, t, n, &u[0][0]);
+    if (!packetScalarAxes_) return;
+    for (int j = 0; j < n; ++j) {
+      const Vec3<float> p = origin + dir * t[j];
+      for (const AxisView& a : axes_)
+        if (!a.channel.data)
+          u[j][a.out] = normalise(a.lo, a.invRange, a.channel.analytic.template eval<float>(grid_.analyticPoint(p)));
+      if (!derived_.empty()) evalDerived(p, u[j]);
+    }
+  }
   bool hasDerivedAxes() const { return !derived_.empty(); }
 
   /// u = clamp((q − lo)/(hi − lo), 0, 1) per axis, after interpolation (§1.2); hi = lo → 0.
@@ -238,11 +260,44 @@ class TfSpaceSampler {
     return std::clamp((f - L(lo)) * L(invRange), L(0), L(1));
   }
 
+  /// The packet kernel's view of the grid axes: the same float roundings as TrilinearCell
+  /// and normalise() (L(origin), L(1/h), L(N − 1), L(lo), L(1/(hi − lo))).
+  void initPacket() {
+    const std::int64_t nodes = std::int64_t(grid_.dims.x) * grid_.dims.y * grid_.dims.z;
+    packetCapable_ = anyGrid_ && nodes < (std::int64_t(1) << 31);
+    if (!packetCapable_) return;
+    for (int m = 0; m < 3; ++m) {
+      packet_.origin[m] = float(grid_.origin[m]);
+      packet_.invSpacing[m] = float(grid_.invSpacing[m]);
+      packet_.maxIndex[m] = float(grid_.dims[m] - 1);
+      packet_.lastCell[m] = grid_.dims[m] - 2;
+    }
+    packet_.stride[0] = 1;
+    packet_.stride[1] = std::int32_t(grid_.strideY);
+    packet_.stride[2] = std::int32_t(grid_.strideZ);
+    for (const AxisView& a : axes_) {
+      if (!a.channel.data) {
+        packetScalarAxes_ = true;
+        continue;
+      }
+      PacketAxis& p = packet_.axes[packet_.nAxes++];
+      p.data = a.channel.data;
+      p.out = a.out;
+      p.lo = float(a.lo);
+      p.invRange = float(a.invRange);
+      p.zeroRange = a.invRange == 0.0;
+    }
+    packetScalarAxes_ = packetScalarAxes_ || !derived_.empty();
+  }
+
   GridView grid_;
   std::vector<AxisView> axes_;
   std::vector<DerivedView> derived_;
   bool anyGrid_ = false;
   int dims_ = 0;
+  PacketGrid packet_;
+  bool packetCapable_ = false;
+  bool packetScalarAxes_ = false;  ///< analytic or derived axes, evaluated lane by lane
 };
 
 }  // namespace peakcast

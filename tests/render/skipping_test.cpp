@@ -54,18 +54,7 @@ Rendered renderWith(const std::string& file, const Json& overrides) {
   return r;
 }
 
-/// Number of pixels whose RGBA or depth bits differ (NaN-free films: == is bitwise here,
-/// except ±0, which the check also separates).
-int bitDifferences(const Film& a, const Film& b) {
-  if (a.rgba.size() != b.rgba.size() || a.depth.size() != b.depth.size()) return -1;
-  int diff = 0;
-  for (std::size_t i = 0; i < a.depth.size(); ++i) {
-    bool same = std::memcmp(&a.depth[i], &b.depth[i], sizeof(double)) == 0;
-    for (int c = 0; c < 4; ++c) same = same && std::memcmp(&a.rgba[4 * i + c], &b.rgba[4 * i + c], sizeof(double)) == 0;
-    diff += same ? 0 : 1;
-  }
-  return diff;
-}
+int bitDifferences(const Film& a, const Film& b) { return test::filmBitDifferences(a, b); }
 
 // I7 on every conformance scene, both lanes: skipping on (both kinds, macrocells of 4 so that
 // the small volumes have many) against off, bit for bit. Skipping must also actually happen:
