@@ -133,10 +133,11 @@ std::string csvRow(const Row& r) {
   return s.str();
 }
 
-std::string markdown(const std::string& command, const std::vector<Row>& rows, bool checked) {
+std::string markdown(const std::string& command, const std::string& precision, const std::vector<Row>& rows, bool checked) {
   std::ostringstream s;
   s << "# peakcast vs VTK 9 peers\n\n"
     << "Command: `" << command << "`\n\n"
+    << "peakcast lane: `" << precision << "`\n\n"
     << "peakcast `postclass` under opacity law `vtk` (unit distance 1, ε_ert = 255/32767 as VTK FixedPoint's fixed early "
        "termination) against `vtkFixedPointVolumeRayCastMapper` (its own 15-bit ray-cast image: `vtk-fixedpoint`; the "
        "same image as it reaches the 8-bit framebuffer: `vtk-fixedpoint-fb`) and `vtkGPUVolumeRayCastMapper` (8-bit "
@@ -197,6 +198,11 @@ int main(int argc, char** argv) {
                "Skip the double-precision model of VTK FixedPoint's sampling (default: rendered, except for perf)");
   app.add_option("--threshold", threshold, "A pixel is above when some RGBA value differs by more (default: 0.01)");
   app.add_flag("--check", check, "Exit 3 unless every vtk-fixedpoint image is within the stated tolerance");
+  std::string precision = "double";
+  app.add_option("--precision", precision,
+                 "peakcast's lane: double (default, the reference), float or packet (float with SIMD breakpoints); "
+                 "peers.md and peers.json record it")
+      ->check(CLI::IsMember({"double", "float", "packet"}));
   CLI11_PARSE(app, argc, argv);
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
@@ -217,6 +223,8 @@ int main(int argc, char** argv) {
     std::cerr << "peakcast_peers: " << outDir << ": cannot create: " << ec.message() << "\n";
     return 1;
   }
+
+  for (peers::PeerCase& pc : *cases) pc.overrides.merge_patch(Json{{"render", {{"precision", precision}}}});
 
   MetricOptions mopt;
   mopt.threshold = threshold;
@@ -356,13 +364,14 @@ int main(int argc, char** argv) {
     Json j = Json::array();
     for (const Row& r : rows) j.push_back(rowJson(r));
     std::ofstream(out / "peers.json") << Json{{"command", command},
+                                              {"precision", precision},
                                               {"tolerance", {{"rmse", kTolRmse}, {"max_abs", kTolMax},
                                                              {"model_rmse", kTolModelRmse}, {"model_max_abs", kTolModelMax}}},
                                               {"rows", j}}
                                              .dump(2)
                                       << "\n";
   }
-  std::ofstream(out / "peers.md") << markdown(command, rows, check);
+  std::ofstream(out / "peers.md") << markdown(command, precision, rows, check);
   std::cout << "wrote " << (out / "peers.md").string() << ", peers.csv, peers.json, images/\n";
   if (check && !allPass) {
     std::cerr << "peakcast_peers: --check: a vtk-fixedpoint image lies outside the stated tolerance (vs peakcast: RMSE <= "

@@ -1,9 +1,13 @@
 // peakcast — lane traits (STYLE.md "Scalar-exact and SIMD share one definition").
 //
-// Kernels are templates over a lane type L: `double` (the exact reference), `float` (the
-// scalar fast path) and, later, an 8-wide packet. Divergent control flow is written with the
-// helpers below (masks, select, any/all) so that a packet type only has to provide
-// overloads of them; the scalar versions compile to plain branches.
+// Kernels are templates over a lane type L: `double` (the exact reference) and `float` (the
+// scalar fast path). The packet lane (precision `packet`) is L = float with the breakpoints
+// of a ray reconstructed kPacketWidth at a time in SIMD (volume/sampler_packet.h): across a
+// ray's regular breakpoint lattice rather than across rays, so nothing diverges (TF-space
+// searches, early termination and skipping stay per ray and scalar) and every mode gets it
+// bit-identical to `float`. Divergent control flow in the kernels is written with the helpers
+// below (masks, select, any/all) so that a ray-packet type would only have to overload them;
+// the scalar versions compile to plain branches.
 #pragma once
 
 #include <cmath>

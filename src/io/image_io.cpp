@@ -84,6 +84,16 @@ Status writeExrChannels(const std::string& path, int width, int height, const st
 
 Expected<Film> readExr(const std::string& path, std::map<std::string, std::string>* metadata,
                        ExrChannels* channels) {
+  // The OpenEXR magic number first: OIIO would otherwise open any image format it knows, and
+  // its PNG reader leaks on a truncated file (checkPngComplete) before we could refuse it.
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) return Status::badInput(path + ": cannot open image: no such file or not readable");
+    unsigned char magic[4] = {0, 0, 0, 0};
+    static const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+    if (!probe.read(reinterpret_cast<char*>(magic), 4) || !std::equal(magic, magic + 4, kExrMagic))
+      return Status::badInput(path + ": not an OpenEXR file (it does not start with the EXR magic number 76 2f 31 01)");
+  }
   auto in = ImageInput::open(path);
   if (!in) return Status::badInput(path + ": cannot open image: " + OIIO::geterror());
   if (std::string(in->format_name()) != "openexr")
@@ -96,6 +106,15 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
     if (idx[c] < 0)
       return Status::badInput(path + ": the EXR has no channel " + std::string(1, "RGB"[c]) +
                               " (it needs R, G and B; A, Z are optional)");
+  // A small file may declare a huge image: its float buffer and the film (the film's
+  // doubles, ≤ 96 bytes a pixel with normals) are checked against the memory budget first.
+  if (Status st = memory::check(memory::checkedProduct({std::uint64_t(std::max(0, spec.width)),
+                                                        std::uint64_t(std::max(0, spec.height)),
+                                                        std::uint64_t(std::max(0, spec.nchannels)) * 4 + 96}),
+                                path + ": the EXR's data window (" + std::to_string(spec.width) + "x" +
+                                    std::to_string(spec.height) + ", " + std::to_string(spec.nchannels) + " channels)");
+      !st)
+    return st;
   std::vector<float> pixels(std::size_t(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, TypeDesc::FLOAT, pixels.data()))
     return Status::badInput(path + ": cannot read image: " + in->geterror());

@@ -31,6 +31,7 @@
 #include <vtkAlgorithm.h>
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
+#include <vtkDataSetAttributes.h>
 #include <vtkDataSetReader.h>
 #include <vtkErrorCode.h>
 #include <vtkImageAlgorithm.h>
@@ -526,11 +527,22 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     int e[6];
     info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), e);
     if (e[1] >= e[0] && e[3] >= e[2] && e[5] >= e[4]) {
+      // Per node: every component (a NRRD's vector axis, a VTK file's multi-component
+      // scalars) in VTK's own array type, plus the float channel peakcast converts each to.
+      std::uint64_t components = 1, typeBytes = sizeof(float);
+      if (vtkInformation* field = vtkDataObject::GetActiveFieldInformation(
+              info, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS)) {
+        if (field->Has(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS()))
+          components = std::uint64_t(std::max(1, field->Get(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS())));
+        if (field->Has(vtkDataObject::FIELD_ARRAY_TYPE()))
+          typeBytes = std::uint64_t(std::max(1, vtkDataArray::GetDataTypeSize(field->Get(vtkDataObject::FIELD_ARRAY_TYPE()))));
+      }
       const std::optional<std::uint64_t> bytes = memory::checkedProduct(
           {std::uint64_t(std::int64_t(e[1]) - e[0] + 1), std::uint64_t(std::int64_t(e[3]) - e[2] + 1),
-           std::uint64_t(std::int64_t(e[5]) - e[4] + 1), sizeof(float)});
+           std::uint64_t(std::int64_t(e[5]) - e[4] + 1), components, typeBytes + sizeof(float)});
       const std::string what = path + ": extent " + std::to_string(e[1] - e[0] + 1) + "×" +
-                               std::to_string(e[3] - e[2] + 1) + "×" + std::to_string(e[5] - e[4] + 1) + " nodes";
+                               std::to_string(e[3] - e[2] + 1) + "×" + std::to_string(e[5] - e[4] + 1) + " nodes" +
+                               (components > 1 ? " × " + std::to_string(components) + " components" : std::string());
       if (Status st = memory::check(bytes, what); !st) return Status::badInput(prefixed(where, st.message()));
     }
   }

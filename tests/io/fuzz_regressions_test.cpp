@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/memory_budget.h"
 #include "io/image_io.h"
 #include "io/volume_io.h"
 #include "test_util.h"
@@ -106,6 +107,35 @@ TEST(FuzzRegressions, TruncatedPngIsRefusedBeforeOpenImageIO) {
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("truncated PNG"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.file("o.exr")));
+}
+
+// The truncated PNG renamed .exr: `compare` and `conformance check` read EXRs through the
+// same OpenImageIO open, which took any format it knows and so reached the PNG reader's leak.
+// readExr now checks the EXR magic number first; and an EXR's declared size is held to the
+// memory budget before its pixels are allocated.
+TEST(FuzzRegressions, ExrReaderRefusesOtherFormatsAndHugeImages) {
+  test::TempDir dir;
+  std::filesystem::copy_file(kRegressions + "/tf_image/truncated_rgb_8x1.png", dir.file("cut.exr"));
+  Expected<Film> notExr = io::readExr(dir.file("cut.exr"));
+  ASSERT_FALSE(notExr);
+  EXPECT_EQ(notExr.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(notExr.status().message().find("not an OpenEXR file"), std::string::npos) << notExr.status().message();
+  const test::CliResult r = test::runCli("compare " + dir.file("cut.exr") + " " + dir.file("cut.exr") + " -q");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("cut.exr: not an OpenEXR file"), std::string::npos) << r.output;
+
+  Film film;
+  film.resize(64, 32);
+  ASSERT_TRUE(io::writeExr(film, dir.file("f.exr"), {}));
+  ASSERT_TRUE(io::readExr(dir.file("f.exr")));
+  const std::uint64_t budget = memory::budget();
+  memory::setBudget(64 * 32 * 8);  // below the 64×32 image's floats and film
+  Expected<Film> tooBig = io::readExr(dir.file("f.exr"));
+  memory::setBudget(budget);
+  ASSERT_FALSE(tooBig);
+  EXPECT_EQ(tooBig.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(tooBig.status().message().find("64x32"), std::string::npos) << tooBig.status().message();
+  EXPECT_NE(tooBig.status().message().find("memory budget"), std::string::npos) << tooBig.status().message();
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkXMLImageDataWriter.h>
 
+#include "core/memory_budget.h"
 #include "io/volume_io.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
@@ -363,6 +364,27 @@ TEST(VtkReader, NrrdWideFirstAxisAndVectorAxis) {
     expectValues(v->channels[1], v->dims,
                  [](int i, int j, int k) { return pattern(i, j, k) + 1000.0; }, 1000.0, 1234.0);
   }
+}
+
+// The memory budget counts every component of a vector NRRD (and VTK's array beside
+// peakcast's float channels), not the nodes alone: a 3-vector of 40³ floats needs
+// 40³·3·(4 + 4) = 1.5 MB, refused under a 1 MiB budget that 40³·4 bytes of nodes would pass.
+TEST(VtkReader, MemoryBudgetCountsVectorComponents) {
+  TempDir dir;
+  const std::string path = dir.file("vec3.nrrd");
+  writeBytes(path, "NRRD0004\ntype: float\ndimension: 4\nsizes: 3 40 40 40\nkinds: vector domain domain domain\n"
+                   "encoding: raw\nendian: little\n\n" + std::string(std::size_t(3) * 40 * 40 * 40 * 4, '\0'));
+  const std::uint64_t budget = memory::budget();
+  memory::setBudget(std::uint64_t(1) << 20);
+  auto refused = readVtkVolume(path, {}, "vol");
+  memory::setBudget(budget);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(refused.status().message().find("× 3 components"), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("memory budget"), std::string::npos) << refused.status().message();
+  auto ok = readVtkVolume(path, {}, "vol");
+  ASSERT_TRUE(ok) << ok.status().message();
+  EXPECT_EQ(ok->channels.size(), 3u);
 }
 
 TEST(VtkReader, MetaImageWithSeparateRawFile) {
