@@ -8,6 +8,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/interrupt.h"
 #include "core/opacity.h"
 #include "tf/tf_eval.h"
 
@@ -173,6 +174,7 @@ Expected<PreintTable> buildPreintTable(const TransferFunction& tf, const PreintT
     tbb::parallel_for(tbb::blocked_range<int>(1, W), [&](const tbb::blocked_range<int>& r) {
       std::vector<Over> fwd(static_cast<std::size_t>(L)), bwd(static_cast<std::size_t>(L)), S, P;
       for (int k = r.begin(); k != r.end(); ++k) {
+        if (interruptRequested()) return;  // polled per diagonal: a large table stops within one
         const std::int64_t K = q * k;
         const double sub = p.dt / double(K);
         for (std::int64_t m = 0; m < L; ++m) {
@@ -202,6 +204,7 @@ Expected<PreintTable> buildPreintTable(const TransferFunction& tf, const PreintT
         }
       }
     });
+    if (interruptRequested()) return interruptedStatus();
     return table;
   }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -11,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/interrupt.h"
 #include "peakcast/transfer_function.h"
 #include "render/scene_builders.h"
 #include "tf/preint_table.h"
@@ -59,6 +61,19 @@ double entryDiff(const PreintEntry& a, const PreintEntry& b) {
   double d = std::abs(a.alpha - b.alpha);
   for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(a.color[c] - b.color[c]));
   return d;
+}
+
+// A table build polls the interrupt flag per diagonal: with SIGINT pending it stops and says
+// so (exit 130 from the CLI) instead of finishing the table; cleared, the same build succeeds.
+TEST(PreintTable, BuildStopsWhenInterrupted) {
+  const TransferFunction tf = pwl(sharpPoints(), 64, TfFilter::kLinear);
+  requestInterrupt(SIGINT);
+  Expected<PreintTable> t = buildPreintTable(tf, params(256, 4, 1.0), "test: render");
+  clearInterrupt();
+  ASSERT_FALSE(t);
+  EXPECT_EQ(t.status().code(), ErrorCode::kInterrupted);
+  EXPECT_NE(t.status().message().find("interrupted by SIGINT"), std::string::npos) << t.status().message();
+  EXPECT_TRUE(buildPreintTable(tf, params(256, 4, 1.0), "test: render"));
 }
 
 // I15: the sliding-window (van Herk / Gil–Werman) table equals the brute-force table within
