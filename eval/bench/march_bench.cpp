@@ -85,7 +85,7 @@ void rooflinePostclass(benchmark::State& state) {
 /// channel (TrilinearCell, the renderer's own) at each; the values are summed so nothing is
 /// optimised away. No TF, no opacity, no compositing, no early termination. The packet lane
 /// gathers 8 breakpoints at a time through the packet kernel (evalGridPacket on the raw
-/// channel: lo 0, range 1, so its normalising clamp is the only extra work).
+/// channel, not normalised: the same work as TrilinearCell::eval).
 template <class Lane>
 void rooflineGather(benchmark::State& state) {
   using L = typename BenchLane<Lane>::L;
@@ -97,18 +97,11 @@ void rooflineGather(benchmark::State& state) {
   const GridView grid(vol);
   const float* data = vol.channels.at(0).data.data();
   const double dt = scene->render.dt;
-  PacketGrid packet;  // the raw channel for the packet kernel, u = clamp(f, 0, 1)
-  for (int m = 0; m < 3; ++m) {
-    packet.origin[m] = float(grid.origin[m]);
-    packet.invSpacing[m] = float(grid.invSpacing[m]);
-    packet.maxIndex[m] = float(grid.dims[m] - 1);
-    packet.lastCell[m] = grid.dims[m] - 2;
-  }
-  packet.stride[1] = std::int32_t(grid.strideY);
-  packet.stride[2] = std::int32_t(grid.strideZ);
+  PacketGrid packet;  // the raw channel for the packet kernel, as TrilinearCell::eval
+  if (!packetGridOf(grid, packet)) return state.SkipWithError("the roofline volume needs 64-bit offsets");
   packet.nAxes = 1;
   packet.axes[0].data = data;
-  packet.axes[0].invRange = 1.0f;
+  packet.axes[0].raw = true;
   std::uint64_t samples = 0;
   L sink = L(0);
   for (auto _ : state) {

@@ -49,6 +49,25 @@ struct GridView {
   }
 };
 
+/// The packet kernel's view of a grid (volume/sampler_packet.h), no axes yet: each double
+/// rounded to float as TrilinearCell<float> rounds it (L(origin), L(1/h), L(N − 1)). False
+/// when a node offset would not fit 32 bits (the packet lane then runs as float).
+inline bool packetGridOf(const GridView& g, PacketGrid& out) {
+  const std::int64_t nodes = std::int64_t(g.dims.x) * g.dims.y * g.dims.z;
+  if (nodes >= (std::int64_t(1) << 31)) return false;
+  for (int m = 0; m < 3; ++m) {
+    out.origin[m] = float(g.origin[m]);
+    out.invSpacing[m] = float(g.invSpacing[m]);
+    out.maxIndex[m] = float(g.dims[m] - 1);
+    out.lastCell[m] = g.dims[m] - 2;
+  }
+  out.stride[0] = 1;
+  out.stride[1] = std::int32_t(g.strideY);
+  out.stride[2] = std::int32_t(g.strideZ);
+  out.nAxes = 0;
+  return true;
+}
+
 /// Trilinear weights of a world point (§1.2: i0 = min(⌊x⌋, N−2), w = x − i0; the index x is
 /// first clamped to [0, N − 1], so rounding at the faces never extrapolates — and, under
 /// `render.volume_box` `opengl-half-texel`, this clamp is the clamp-to-edge of the shell).
@@ -125,19 +144,46 @@ class ChannelSampler {
   /// h_m, so in normalised value per voxel.
   template <class L>
   L gradientMagnitudePerVoxel(const Vec3<L>& p) const {
+    Vec3<L> a[3], b[3];
+    L va[3], vb[3];
+    differencePoints(p, a, b);
+    for (int m = 0; m < 3; ++m) {
+      va[m] = value(a[m]);
+      vb[m] = value(b[m]);
+    }
+    return magnitudeFromValues(p, a, b, va, vb);
+  }
+
+  /// gradientMagnitudePerVoxel's six points: a_m = p + h_m e_m, b_m = p − h_m e_m, each
+  /// clamped into the box.
+  template <class L>
+  void differencePoints(const Vec3<L>& p, Vec3<L> a[3], Vec3<L> b[3]) const {
+    for (int m = 0; m < 3; ++m) {
+      const L h = L(grid_.spacing[m]);
+      a[m] = p;
+      b[m] = p;
+      a[m][m] = std::min(p[m] + h, L(grid_.boxHi[m]));
+      b[m][m] = std::max(p[m] - h, L(grid_.boxLo[m]));
+    }
+  }
+  /// gradientMagnitudePerVoxel from the values at its six points (the packet lane gathers
+  /// them in SIMD, TfSpaceSampler::evalPacket).
+  template <class L>
+  L magnitudeFromValues(const Vec3<L>& p, const Vec3<L> a[3], const Vec3<L> b[3], const L va[3], const L vb[3]) const {
     using std::sqrt;
+    (void)p;
     L g2 = L(0);
     for (int m = 0; m < 3; ++m) {
       const L h = L(grid_.spacing[m]);
-      Vec3<L> a = p, b = p;
-      a[m] = std::min(p[m] + h, L(grid_.boxHi[m]));
-      b[m] = std::max(p[m] - h, L(grid_.boxLo[m]));
-      const L span = a[m] - b[m];
-      const L d = span > L(0) ? (value(a) - value(b)) * (h / span) * L(invRange_) : L(0);
+      const L span = a[m][m] - b[m][m];
+      const L d = span > L(0) ? (va[m] - vb[m]) * (h / span) * L(invRange_) : L(0);
       g2 += d * d;
     }
     return sqrt(g2);
   }
+
+  const GridView& grid() const { return grid_; }
+  const float* gridData() const { return data_; }
 
  private:
   GridView grid_;
@@ -200,13 +246,14 @@ class TfSpaceSampler {
     const float o[3] = {origin.x, origin.y, origin.z}, d[3] = {dir.x, dir.y, dir.z};
     evalGridPacket(packet_, o, d, t, n, &u[0][0]);
     if (!packetScalarAxes_) return;
+    Vec3<float> p[kPacketWidth];
     for (int j = 0; j < n; ++j) {
-      const Vec3<float> p = origin + dir * t[j];
+      p[j] = origin + dir * t[j];
       for (const AxisView& a : axes_)
         if (!a.channel.data)
-          u[j][a.out] = normalise(a.lo, a.invRange, a.channel.analytic.template eval<float>(grid_.analyticPoint(p)));
-      if (!derived_.empty()) evalDerived(p, u[j]);
+          u[j][a.out] = normalise(a.lo, a.invRange, a.channel.analytic.template eval<float>(grid_.analyticPoint(p[j])));
     }
+    if (!derived_.empty()) evalDerivedPacket(p, n, u);
   }
   bool hasDerivedAxes() const { return !derived_.empty(); }
 
@@ -237,6 +284,8 @@ class TfSpaceSampler {
     double lo = 0.0, invRange = 0.0;
     bool inverse = false;
     bool reusePrevious = false;  // same base channel and range as the previous derived axis
+    PacketGrid packet;           // the base channel, raw, for the packet lane (grid bases only)
+    bool packetGrid = false;
   };
 
   template <class L>
@@ -246,6 +295,36 @@ class TfSpaceSampler {
       if (!d.reusePrevious) g = d.gradient.gradientMagnitudePerVoxel(p);
       const L gHat = normalise(d.lo, d.invRange, g);
       u[d.out] = d.inverse ? L(1) - gHat : gHat;
+    }
+  }
+
+  /// evalDerived for the packet lane: the six difference points of every lane go through
+  /// the SIMD kernel together (6n points), then each lane finishes as evalDerived<float>.
+  void evalDerivedPacket(const Vec3<float>* p, int n, float (*u)[kMaxTfDims]) const {
+    float g[kPacketWidth] = {};
+    for (const DerivedView& d : derived_) {
+      if (!d.reusePrevious) {
+        if (d.packetGrid) {
+          Vec3<float> a[kPacketWidth][3], b[kPacketWidth][3];
+          float xyz[kPacketWidth * 6 * 3], v[kPacketWidth * 6];
+          for (int j = 0; j < n; ++j) {
+            d.gradient.differencePoints(p[j], a[j], b[j]);
+            for (int m = 0; m < 3; ++m)
+              for (int c = 0; c < 3; ++c) {
+                xyz[(j * 6 + m) * 3 + c] = a[j][m][c];
+                xyz[(j * 6 + 3 + m) * 3 + c] = b[j][m][c];
+              }
+          }
+          evalGridPoints(d.packet, xyz, 6 * n, 1, v);
+          for (int j = 0; j < n; ++j) g[j] = d.gradient.magnitudeFromValues(p[j], a[j], b[j], &v[j * 6], &v[j * 6 + 3]);
+        } else {
+          for (int j = 0; j < n; ++j) g[j] = d.gradient.gradientMagnitudePerVoxel(p[j]);
+        }
+      }
+      for (int j = 0; j < n; ++j) {
+        const float gHat = normalise(d.lo, d.invRange, g[j]);
+        u[j][d.out] = d.inverse ? 1.0f - gHat : gHat;
+      }
     }
   }
 
@@ -263,18 +342,15 @@ class TfSpaceSampler {
   /// The packet kernel's view of the grid axes: the same float roundings as TrilinearCell
   /// and normalise() (L(origin), L(1/h), L(N − 1), L(lo), L(1/(hi − lo))).
   void initPacket() {
-    const std::int64_t nodes = std::int64_t(grid_.dims.x) * grid_.dims.y * grid_.dims.z;
-    packetCapable_ = anyGrid_ && nodes < (std::int64_t(1) << 31);
+    packetCapable_ = anyGrid_ && packetGridOf(grid_, packet_);
     if (!packetCapable_) return;
-    for (int m = 0; m < 3; ++m) {
-      packet_.origin[m] = float(grid_.origin[m]);
-      packet_.invSpacing[m] = float(grid_.invSpacing[m]);
-      packet_.maxIndex[m] = float(grid_.dims[m] - 1);
-      packet_.lastCell[m] = grid_.dims[m] - 2;
+    for (DerivedView& d : derived_) {
+      if (!d.gradient.gridData() || !packetGridOf(d.gradient.grid(), d.packet)) continue;
+      d.packet.nAxes = 1;
+      d.packet.axes[0].data = d.gradient.gridData();
+      d.packet.axes[0].raw = true;
+      d.packetGrid = true;
     }
-    packet_.stride[0] = 1;
-    packet_.stride[1] = std::int32_t(grid_.strideY);
-    packet_.stride[2] = std::int32_t(grid_.strideZ);
     for (const AxisView& a : axes_) {
       if (!a.channel.data) {
         packetScalarAxes_ = true;

@@ -22,12 +22,52 @@ HWY_INLINE V clampLikeStd(V x, V lo, V hi) {
   return hn::IfThenElse(x < lo, lo, hn::IfThenElse(hi < x, hi, x));
 }
 
+/// One vector of points (px, py, pz), `active` ≤ Lanes of them real: TrilinearCell<float>
+/// (sampler.h) — x = clamp((p − o)·(1/h), 0, N − 1), i0 = min(⌊x⌋, N − 2), w = x − i0 — and
+/// each axis' trilinear value, normalised unless the axis is raw; lane j goes to
+/// out[(j0 + j)·stride + axis.out].
+template <class DF, class VF = hn::Vec<DF>>
+HWY_INLINE void evalChunk(DF df, const PacketGrid& g, const VF p[3], int active, int j0, int stride,
+                          float* HWY_RESTRICT out, float* HWY_RESTRICT buf) {
+  const hn::RebindToSigned<DF> di;
+  using VI = hn::Vec<decltype(di)>;
+  VF w[3];
+  VI base = hn::Zero(di);
+  for (int m = 0; m < 3; ++m) {
+    const VF x = clampLikeStd(hn::Mul(hn::Sub(p[m], hn::Set(df, g.origin[m])), hn::Set(df, g.invSpacing[m])),
+                              hn::Zero(df), hn::Set(df, g.maxIndex[m]));
+    const VI i0 = hn::Min(hn::ConvertTo(di, hn::Floor(x)), hn::Set(di, g.lastCell[m]));
+    w[m] = hn::Sub(x, hn::ConvertTo(df, i0));
+    base = hn::Add(base, hn::Mul(i0, hn::Set(di, g.stride[m])));
+  }
+  const std::int32_t sy = g.stride[1], sz = g.stride[2];
+  for (int a = 0; a < g.nAxes; ++a) {
+    const PacketAxis& ax = g.axes[a];
+    VF u;
+    if (ax.zeroRange) {
+      u = hn::Zero(df);
+    } else {
+      auto at = [&](std::int32_t off) { return hn::GatherIndex(df, ax.data + off, base); };
+      auto lerp = [](VF a0, VF a1, VF wt) { return hn::Add(a0, hn::Mul(wt, hn::Sub(a1, a0))); };
+      // TrilinearCell::eval's order: x within each of the four edges, then y, then z.
+      const VF c00 = lerp(at(0), at(1), w[0]);
+      const VF c10 = lerp(at(sy), at(sy + 1), w[0]);
+      const VF c01 = lerp(at(sz), at(sz + 1), w[0]);
+      const VF c11 = lerp(at(sy + sz), at(sy + sz + 1), w[0]);
+      u = lerp(lerp(c00, c10, w[1]), lerp(c01, c11, w[1]), w[2]);
+      if (!ax.raw)
+        u = clampLikeStd(hn::Mul(hn::Sub(u, hn::Set(df, ax.lo)), hn::Set(df, ax.invRange)), hn::Zero(df),
+                         hn::Set(df, 1.0f));
+    }
+    hn::Store(u, df, buf);
+    for (int j = 0; j < active; ++j) out[(j0 + j) * stride + ax.out] = buf[j];
+  }
+}
+
 void EvalGridPacket(const PacketGrid& g, const float* HWY_RESTRICT origin, const float* HWY_RESTRICT dir,
                     const float* HWY_RESTRICT t, int n, float* HWY_RESTRICT out) {
   const hn::CappedTag<float, kPacketWidth> df;
-  const hn::RebindToSigned<decltype(df)> di;
   using VF = hn::Vec<decltype(df)>;
-  using VI = hn::Vec<decltype(di)>;
   const int lanes = int(hn::Lanes(df));
   HWY_ALIGN float buf[kPacketWidth];
   for (int j0 = 0; j0 < n; j0 += lanes) {
@@ -35,39 +75,25 @@ void EvalGridPacket(const PacketGrid& g, const float* HWY_RESTRICT origin, const
     // Lanes past n repeat the last point: they read a valid cell and are stored nowhere.
     for (int j = 0; j < lanes; ++j) buf[j] = t[j0 + std::min(j, active - 1)];
     const VF tv = hn::Load(df, buf);
-    // TrilinearCell<float> (sampler.h): x = clamp((p − o)·(1/h), 0, N − 1),
-    // i0 = min(⌊x⌋, N − 2), w = x − i0; p = origin + dir·t as RayContext::position.
-    VF w[3];
-    VI base = hn::Zero(di);
+    VF p[3];  // p = origin + dir·t, as RayContext::position
+    for (int m = 0; m < 3; ++m) p[m] = hn::Add(hn::Set(df, origin[m]), hn::Mul(hn::Set(df, dir[m]), tv));
+    evalChunk(df, g, p, active, j0, kMaxTfDims, out, buf);
+  }
+}
+
+void EvalGridPoints(const PacketGrid& g, const float* HWY_RESTRICT xyz, int n, int stride, float* HWY_RESTRICT out) {
+  const hn::CappedTag<float, kPacketWidth> df;
+  using VF = hn::Vec<decltype(df)>;
+  const int lanes = int(hn::Lanes(df));
+  HWY_ALIGN float buf[kPacketWidth];
+  for (int j0 = 0; j0 < n; j0 += lanes) {
+    const int active = std::min(lanes, n - j0);
+    VF p[3];
     for (int m = 0; m < 3; ++m) {
-      const VF p = hn::Add(hn::Set(df, origin[m]), hn::Mul(hn::Set(df, dir[m]), tv));
-      const VF x = clampLikeStd(hn::Mul(hn::Sub(p, hn::Set(df, g.origin[m])), hn::Set(df, g.invSpacing[m])),
-                                hn::Zero(df), hn::Set(df, g.maxIndex[m]));
-      const VI i0 = hn::Min(hn::ConvertTo(di, hn::Floor(x)), hn::Set(di, g.lastCell[m]));
-      w[m] = hn::Sub(x, hn::ConvertTo(df, i0));
-      base = hn::Add(base, hn::Mul(i0, hn::Set(di, g.stride[m])));
+      for (int j = 0; j < lanes; ++j) buf[j] = xyz[3 * (j0 + std::min(j, active - 1)) + m];
+      p[m] = hn::Load(df, buf);
     }
-    const std::int32_t sy = g.stride[1], sz = g.stride[2];
-    for (int a = 0; a < g.nAxes; ++a) {
-      const PacketAxis& ax = g.axes[a];
-      VF u;
-      if (ax.zeroRange) {
-        u = hn::Zero(df);
-      } else {
-        auto at = [&](std::int32_t off) { return hn::GatherIndex(df, ax.data + off, base); };
-        auto lerp = [](VF a0, VF a1, VF wt) { return hn::Add(a0, hn::Mul(wt, hn::Sub(a1, a0))); };
-        // TrilinearCell::eval's order: x within each of the four edges, then y, then z.
-        const VF c00 = lerp(at(0), at(1), w[0]);
-        const VF c10 = lerp(at(sy), at(sy + 1), w[0]);
-        const VF c01 = lerp(at(sz), at(sz + 1), w[0]);
-        const VF c11 = lerp(at(sy + sz), at(sy + sz + 1), w[0]);
-        const VF f = lerp(lerp(c00, c10, w[1]), lerp(c01, c11, w[1]), w[2]);
-        u = clampLikeStd(hn::Mul(hn::Sub(f, hn::Set(df, ax.lo)), hn::Set(df, ax.invRange)), hn::Zero(df),
-                         hn::Set(df, 1.0f));
-      }
-      hn::Store(u, df, buf);
-      for (int j = 0; j < active; ++j) out[(j0 + j) * kMaxTfDims + ax.out] = buf[j];
-    }
+    evalChunk(df, g, p, active, j0, stride, out, buf);
   }
 }
 
@@ -82,10 +108,15 @@ HWY_AFTER_NAMESPACE();
 namespace peakcast {
 
 HWY_EXPORT(EvalGridPacket);
+HWY_EXPORT(EvalGridPoints);
 
 void evalGridPacket(const PacketGrid& grid, const float origin[3], const float dir[3], const float* t, int n,
                     float* out) {
   HWY_DYNAMIC_DISPATCH(EvalGridPacket)(grid, origin, dir, t, n, out);
+}
+
+void evalGridPoints(const PacketGrid& grid, const float* xyz, int n, int stride, float* out) {
+  HWY_DYNAMIC_DISPATCH(EvalGridPoints)(grid, xyz, n, stride, out);
 }
 
 namespace {

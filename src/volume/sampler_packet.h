@@ -23,12 +23,14 @@ namespace peakcast {
 inline constexpr int kPacketWidth = 8;
 
 /// A grid channel as the packet kernel reads it: u[out] = clamp((f − lo)·invRange, 0, 1),
-/// or 0 when the axis range is empty (§1.2), exactly as TfSpaceSampler::normalise in float.
+/// or 0 when the axis range is empty (§1.2), exactly as TfSpaceSampler::normalise in float;
+/// `raw`: the trilinear value f itself (ChannelSampler::value, for gradients).
 struct PacketAxis {
   const float* data = nullptr;
   int out = 0;
   float lo = 0.0f, invRange = 0.0f;
   bool zeroRange = false;
+  bool raw = false;
 };
 
 /// The grid geometry of TrilinearCell<float>, each double already rounded to float the way
@@ -46,6 +48,10 @@ struct PacketGrid {
 /// out[j·kMaxTfDims + axis.out]; other entries of out are left as they are.
 void evalGridPacket(const PacketGrid& grid, const float origin[3], const float dir[3], const float* t, int n,
                     float* out);
+
+/// The same at explicit points xyz[3j … 3j+2], j < n (any n), each the float lane's
+/// TrilinearCell<float>(p); lane j goes to out[j·stride + axis.out].
+void evalGridPoints(const PacketGrid& grid, const float* xyz, int n, int stride, float* out);
 
 /// The ISA the packet kernel runs on now (Highway's name: "AVX2", "SSE4", "EMU128", …).
 std::string simdTarget();

@@ -3,6 +3,7 @@
 // compiled in, every active-lane count 1…8, grid, analytic and derived axes, both volume
 // boxes — and so are whole renders of every mode (every conformance scene), with and without
 // skipping, for any packet width, thread count and tile size.
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <random>
@@ -100,6 +101,8 @@ TEST(PacketLane, SamplerMatchesScalarFloatForEveryTargetAndLaneCount) {
       {"grid axes", grid->scene.volume.get(), &gridOnly, VolumeBox::kNode},
       {"grid axes, half-texel box", grid->scene.volume.get(), &gridOnly, VolumeBox::kOpenGlHalfTexel},
       {"grid + analytic + gradient magnitude", &mixed, &grid->scene.tfSpace, VolumeBox::kNode},
+      {"grid + analytic + gradient magnitude, half-texel box", &mixed, &grid->scene.tfSpace,
+       VolumeBox::kOpenGlHalfTexel},
   };
   const std::vector<std::string> targets = simdTargets();
   ASSERT_FALSE(targets.empty());
@@ -190,6 +193,25 @@ TEST(PacketLane, EveryWidthAndTargetBitIdenticalToFloat) {
         }
       }
     }
+  }
+}
+
+// A TF space with derived axes (§11.3: ĝ and 1 − ĝ of one base channel, sharing a gradient)
+// and shading: the packet image is the float image bit for bit, at widths 8 and 3.
+TEST(PacketLane, GradientMagnitudeAxesBitIdenticalToFloat) {
+  const std::string file = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/postclass_2d_lobes.json";
+  const Json space = Json::parse(R"({"tf_space": [{"channel": "ml", "range": [0, 1]}, {"gradient_magnitude_of": "ml"},
+      {"inverse_gradient_magnitude_of": "ml"}],
+      "transfer_function": {"type": "gaussian", "lobes": [{"mean": [0.5, 0.3, 0.7], "sigma": [0.15, 0.2, 0.2], "color": [1, 0.6, 0.2]}]},
+      "render": {"shading": {"model": "blinn-phong"}}})");
+  const Rendered f = renderWith(file, merged(space, Json{{"render", {{"precision", "float"}}}}));
+  double maxAlpha = 0.0;
+  for (std::size_t i = 3; i < f.film.rgba.size(); i += 4) maxAlpha = std::max(maxAlpha, f.film.rgba[i]);
+  EXPECT_GT(maxAlpha, 0.1) << "the scene must show something for the comparison to mean anything";
+  for (int width : {8, 3}) {
+    const Rendered p = renderWith(file, merged(space, Json{{"render", {{"precision", "packet"}, {"packet_width", width}}}}));
+    EXPECT_EQ(test::filmBitDifferences(f.film, p.film), 0) << "width " << width;
+    EXPECT_FALSE(p.stats.simdTarget.empty());
   }
 }
 
