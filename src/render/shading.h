@@ -36,6 +36,8 @@ class Shader {
     const Volume& v = *scene.volume;
     const TfSpace& space = scene.tfSpace;
     const VolumeBox box = scene.render.volumeBox;  // §1.2: stencils clamp into this box
+    // The packet lane gathers a channel gradient's six points in SIMD (ChannelSampler).
+    const bool packet = scene.render.precision == Precision::kPacket;
     if (normal_ == ShadingNormal::kTfGradient) {
       tfSampler_ = std::make_shared<const TfSpaceSampler>(v, space, box);
       spacing_ = v.spacing;
@@ -44,7 +46,7 @@ class Shader {
       return;
     }
     if (normal_ == ShadingNormal::kAverage) {
-      for (const TfAxis& a : space.axes) channels_.emplace_back(v, a.channelIndex, a.valueLo(), a.valueHi(), box);
+      for (const TfAxis& a : space.axes) channels_.emplace_back(v, a.channelIndex, a.valueLo(), a.valueHi(), box, packet);
       return;
     }
     if (!o.gradientChannel.empty() || space.dims() == 1) {
@@ -53,13 +55,13 @@ class Shader {
       double lo = v.channels[idx].lo, hi = v.channels[idx].hi;
       for (const TfAxis& a : space.axes)  // a derived axis (§11.3) names its base channel
         if (a.channelIndex == idx) lo = a.valueLo(), hi = a.valueHi();
-      channels_.emplace_back(v, idx, lo, hi, box);
+      channels_.emplace_back(v, idx, lo, hi, box, packet);
     } else {
       // §11.2 `channel` for general TFs: m* = argmax_m S_m‖∇f^m‖, S_m by one-sided TF
       // differences with δ_m = 1/W_m.
       for (int m = 0; m < space.dims(); ++m) {
         const TfAxis& a = space.axes[m];
-        channels_.emplace_back(v, a.channelIndex, a.valueLo(), a.valueHi(), box);
+        channels_.emplace_back(v, a.channelIndex, a.valueLo(), a.valueHi(), box, packet);
         delta_.push_back(1.0 / tfAxisResolution(scene.tf, m));
       }
     }

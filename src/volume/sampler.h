@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec.h"
@@ -108,12 +109,21 @@ struct TrilinearCell {
 class ChannelSampler {
  public:
   ChannelSampler() = default;
-  ChannelSampler(const Volume& volume, int channelIndex, double lo, double hi, VolumeBox box = VolumeBox::kNode)
+  /// `packet`: gradient<float> gathers its six points in one SIMD call (the packet lane's
+  /// shading; bit-identical to the scalar differences).
+  ChannelSampler(const Volume& volume, int channelIndex, double lo, double hi, VolumeBox box = VolumeBox::kNode,
+                 bool packet = false)
       : grid_(volume, box) {
     const Channel& ch = volume.channels[channelIndex];
     data_ = ch.kind == FieldKind::kGrid ? ch.data.data() : nullptr;
     if (!data_) analytic_ = AnalyticField(volume, ch);
     invRange_ = hi > lo ? 1.0 / (hi - lo) : 0.0;
+    if (packet && data_ && packetGridOf(grid_, packet_)) {
+      packet_.nAxes = 1;
+      packet_.axes[0].data = data_;
+      packet_.axes[0].raw = true;
+      packetGradient_ = true;
+    }
   }
 
   template <class L>
@@ -128,6 +138,9 @@ class ChannelSampler {
   /// each point is read clamp-to-edge, as a GL shader differencing a CLAMP_TO_EDGE texture.
   template <class L>
   Vec3<L> gradient(const Vec3<L>& p) const {
+    if constexpr (std::is_same_v<L, float>) {
+      if (packetGradient_) return gradientPacket(p);
+    }
     Vec3<L> g(L(0));
     for (int m = 0; m < 3; ++m) {
       const L h = L(grid_.spacing[m]);
@@ -186,10 +199,33 @@ class ChannelSampler {
   const float* gridData() const { return data_; }
 
  private:
+  /// gradient<float> with the six values from one SIMD call: the same points, the same
+  /// finish ((v_a − v_b)/span · 1/range), so the same bits.
+  Vec3<float> gradientPacket(const Vec3<float>& p) const {
+    Vec3<float> a[3], b[3];
+    differencePoints(p, a, b);
+    float xyz[18], v[6];
+    for (int m = 0; m < 3; ++m)
+      for (int c = 0; c < 3; ++c) {
+        xyz[m * 3 + c] = a[m][c];
+        xyz[(3 + m) * 3 + c] = b[m][c];
+      }
+    evalGridPoints(packet_, xyz, 6, 1, v);
+    Vec3<float> g(0.0f);
+    for (int m = 0; m < 3; ++m) {
+      const float span = a[m][m] - b[m][m];
+      g[m] = span > 0.0f ? (v[m] - v[3 + m]) / span * float(invRange_) : 0.0f;
+    }
+    return g;
+  }
+
+ private:
   GridView grid_;
   const float* data_ = nullptr;
   AnalyticField analytic_;
   double invRange_ = 0.0;
+  PacketGrid packet_;
+  bool packetGradient_ = false;
 };
 
 /// Maps world points to normalised TF-space points: only the channels the axes name are
