@@ -90,10 +90,11 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
     std::ifstream probe(path, std::ios::binary);
     if (!probe) return Status::badInput(path + ": cannot open image: no such file or not readable");
     unsigned char magic[4] = {0, 0, 0, 0};
-    static const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
-    if (!probe.read(reinterpret_cast<char*>(magic), 4) || !std::equal(magic, magic + 4, kExrMagic))
+    static const unsigned char kMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+    if (!probe.read(reinterpret_cast<char*>(magic), 4) || !std::equal(magic, magic + 4, kMagic))
       return Status::badInput(path + ": not an OpenEXR file (it does not start with the EXR magic number 76 2f 31 01)");
   }
+  if (Status st = checkExrHeader(path, "image"); !st) return st;
   auto in = ImageInput::open(path);
   if (!in) return Status::badInput(path + ": cannot open image: " + OIIO::geterror());
   if (std::string(in->format_name()) != "openexr")
@@ -177,8 +178,78 @@ Status checkPngComplete(const std::string& path, const std::string& where) {
   }
 }
 
-Expected<TfImage> readTfImage(const std::string& path, const std::string& where) {
+namespace {
+
+const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+const unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+/// The first `n` bytes of `path` (fewer when the file is shorter).
+std::string leadingBytes(const std::string& path, std::size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  std::string s(n, '\0');
+  in.read(s.data(), std::streamsize(n));
+  s.resize(std::size_t(std::max<std::streamsize>(0, in.gcount())));
+  return s;
+}
+
+bool startsWith(const std::string& bytes, const unsigned char* magic, std::size_t n) {
+  return bytes.size() >= n && std::equal(magic, magic + n, reinterpret_cast<const unsigned char*>(bytes.data()));
+}
+
+}  // namespace
+
+Status checkExrHeader(const std::string& path, const std::string& where) {
+  if (!startsWith(leadingBytes(path, 4), kExrMagic, 4)) return Status::ok();
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::uint64_t fileSize = std::uint64_t(std::streamoff(in.tellg()));
+  const std::string prefix = where + ": " + path + ": corrupt OpenEXR header (";
+  unsigned char version[4];
+  in.seekg(4);
+  if (!in.read(reinterpret_cast<char*>(version), 4)) return Status::badInput(prefix + "it ends inside the version field)");
+  const bool multipart = (version[1] & 0x10) != 0;  // version field bit 12
+  std::uint64_t pos = 8;
+  // A zero-terminated name or type of at most 255 characters (long-name files; 31 otherwise).
+  auto token = [&](std::string& out) {
+    out.clear();
+    int c = 0;
+    while ((c = in.get()) != EOF && c != 0 && out.size() < 256) out += char(c);
+    pos += out.size() + 1;
+    return c == 0;
+  };
+  std::string name, type;
+  while (true) {
+    while (true) {
+      if (!token(name)) return Status::badInput(prefix + "an attribute name runs to byte " + std::to_string(pos) + ")");
+      if (name.empty()) break;  // the header's end
+      if (!token(type)) return Status::badInput(prefix + "attribute '" + name + "' has no type)");
+      unsigned char b[4];
+      if (!in.read(reinterpret_cast<char*>(b), 4)) return Status::badInput(prefix + "attribute '" + name + "' has no size)");
+      pos += 4;
+      const std::uint64_t size = std::uint64_t(b[0]) | (std::uint64_t(b[1]) << 8) | (std::uint64_t(b[2]) << 16) |
+                                 (std::uint64_t(b[3]) << 24);
+      if (size > fileSize - std::min(fileSize, pos))
+        return Status::badInput(prefix + "attribute '" + name + "' (" + type + ") declares " + std::to_string(size) +
+                                " bytes, the file has " + std::to_string(fileSize - std::min(fileSize, pos)) + " left)");
+      pos += size;
+      in.seekg(std::streamoff(pos));
+    }
+    // Multi-part files list headers until an empty one; single-part files have one.
+    if (!multipart || in.peek() == 0 || in.peek() == EOF) return Status::ok();
+  }
+}
+
+Status checkTfImageFile(const std::string& path, const std::string& where) {
+  const std::string head = leadingBytes(path, 8);
+  if (!startsWith(head, kPngSignature, 8) && !startsWith(head, kExrMagic, 4))
+    return Status::badInput(where + ": " + path + ": a TF image must be a PNG or OpenEXR file (RGBA); this one " +
+                            (head.empty() ? std::string("is empty or unreadable") : std::string("is neither")));
   if (Status st = checkPngComplete(path, where); !st) return st;
+  return checkExrHeader(path, where);
+}
+
+Expected<TfImage> readTfImage(const std::string& path, const std::string& where) {
+  if (Status st = checkTfImageFile(path, where); !st) return st;
   // TF texels are non-premultiplied RGBA: ask OIIO not to associate alpha on read (it would
   // multiply a PNG's colours by alpha).
   ImageSpec config;

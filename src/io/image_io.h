@@ -59,4 +59,16 @@ Expected<TfImage> readTfImage(const std::string& path, const std::string& where)
 /// other file: ok.
 Status checkPngComplete(const std::string& path, const std::string& where);
 
+/// For a file that starts with the OpenEXR magic number: a bad-input Status (naming `where`,
+/// the file and the attribute) unless every header attribute's declared size fits in the
+/// bytes left in the file. OpenEXR 3.1 sizes a string attribute's buffer from that field
+/// before reading it, so a 500-byte file could make it allocate and clear 2 GB. Any other
+/// file: ok.
+Status checkExrHeader(const std::string& path, const std::string& where);
+
+/// What readTfImage checks before OpenImageIO opens a TF image: it is a PNG or an OpenEXR file
+/// (by signature; OpenImageIO would try every format it knows), checkPngComplete and
+/// checkExrHeader.
+Status checkTfImageFile(const std::string& path, const std::string& where);
+
 }  // namespace peakcast::io

@@ -26,9 +26,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace peakcast;
   const std::string path = fuzz::writeScratch("fuzz_tf.png", fuzz::asText(data, size));
-  // A truncated PNG never reaches OpenImageIO (io::checkPngComplete: it would leak there), in
-  // readTfImage nor in the size guard below.
-  if (!io::checkPngComplete(path, "fuzz")) {
+  // What readTfImage refuses before OpenImageIO opens a file (io::checkTfImageFile: not PNG
+  // or EXR, a truncated PNG, whose read leaks in OIIO, an EXR attribute larger than the file,
+  // which OpenEXR allocates) never reaches OpenImageIO in the size guard below either.
+  if (!io::checkTfImageFile(path, "fuzz")) {
     if (io::readTfImage(path, "fuzz")) __builtin_trap();  // readTfImage must refuse it too
     return 0;
   }

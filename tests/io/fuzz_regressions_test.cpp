@@ -138,5 +138,45 @@ TEST(FuzzRegressions, ExrReaderRefusesOtherFormatsAndHugeImages) {
   EXPECT_NE(tooBig.status().message().find("memory budget"), std::string::npos) << tooBig.status().message();
 }
 
+// fuzz_tf_image (timeout, 2.3 GB peak RSS): a 493-byte EXR whose string attribute
+// 'Exif:ImageHistory' declares 1 886 220 131 bytes. OpenEXR 3.1 resizes the string to that
+// size before reading it, so one TF image took 29 s under ASan and 1.9 GB. Every attribute
+// size is now checked against the file before OpenImageIO opens it, for TF images and EXR
+// reads alike; and a TF image must be a PNG or an EXR (OIIO would try every format it knows).
+TEST(FuzzRegressions, ExrAttributeLargerThanTheFileIsRefused) {
+  const std::string exr = kRegressions + "/tf_image/exr_string_attribute_1_9gb.exr";
+  Expected<io::TfImage> img = io::readTfImage(exr, "scene.json: transfer_function.file");
+  ASSERT_FALSE(img);
+  EXPECT_EQ(img.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(img.status().message().find("attribute 'Exif:ImageHistory' (string) declares 1886220131 bytes"),
+            std::string::npos)
+      << img.status().message();
+  Expected<Film> film = io::readExr(exr);
+  ASSERT_FALSE(film);
+  EXPECT_NE(film.status().message().find("corrupt OpenEXR header"), std::string::npos) << film.status().message();
+
+  // A real EXR and a real PNG pass the checks; a TIFF-like file is refused by signature.
+  test::TempDir dir;
+  Film f;
+  f.resize(4, 2);
+  ASSERT_TRUE(io::writeExr(f, dir.file("ok.exr"), {{"note", std::string(300, 'x')}}));
+  EXPECT_TRUE(io::checkExrHeader(dir.file("ok.exr"), "tf"));
+  EXPECT_TRUE(io::checkTfImageFile(kRegressions + "/tf_image/png_ihdr_60000x60000.png", "tf"));
+  test::writeText(dir.file("t.tif"), std::string("II*\0", 4) + std::string(64, '\0'));
+  const Status tif = io::checkTfImageFile(dir.file("t.tif"), "tf");
+  EXPECT_FALSE(tif);
+  EXPECT_NE(tif.message().find("must be a PNG or OpenEXR file"), std::string::npos) << tif.message();
+
+  std::filesystem::copy_file(exr, dir.file("big.exr"));
+  test::writeText(dir.file("s.json"), R"({"peakcast": 1, "volume": {"generator": "marschner-lobb", "dims": [8, 8, 8]},
+    "tf_space": [{"channel": "value", "range": [0, 1]}],
+    "transfer_function": {"type": "image", "file": "big.exr"},
+    "camera": {"eye": [20, 15, 12], "size": [4, 4]}})");
+  const test::CliResult r = test::runCli("render " + dir.file("s.json") + " -o " + dir.file("o.exr") + " -q");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("corrupt OpenEXR header"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.exr")));
+}
+
 }  // namespace
 }  // namespace peakcast
