@@ -16,6 +16,7 @@
 #include "io/scene_io.h"
 #include "peakcast/probe.h"
 #include "peakcast/renderer.h"
+#include "render/render_helpers.h"
 #include "test_util.h"
 #include "volume/sampler.h"
 #include "volume/sampler_packet.h"
@@ -25,26 +26,9 @@ namespace {
 
 using io::Json;
 
-Json merged(Json a, const Json& b) {
-  a.merge_patch(b);
-  return a;
-}
-
-struct Rendered {
-  Film film;
-  RenderStats stats;
-};
-
-Rendered renderWith(const std::string& file, const Json& overrides) {
-  Expected<io::LoadedScene> l = io::loadScene(file, overrides);
-  EXPECT_TRUE(l) << l.status().message();
-  Rendered r;
-  if (!l) return r;
-  Expected<Film> f = render(l->scene, &r.stats);
-  EXPECT_TRUE(f) << f.status().message();
-  if (f) r.film = std::move(*f);
-  return r;
-}
+using test::merged;
+using test::Rendered;
+using test::renderWith;
 
 /// Restores automatic ISA choice when a test that forced one ends (also on failure).
 struct TargetGuard {

@@ -18,6 +18,7 @@
 #include "peakcast/probe.h"
 #include "peakcast/renderer.h"
 #include "render/skipping.h"
+#include "render/render_helpers.h"
 #include "test_util.h"
 #include "tf/tf_bound.h"
 #include "tf/tf_eval.h"
@@ -33,26 +34,9 @@ Json skipping(bool empty, bool monotonic, int macrocell = 8) {
   return Json{{"render", {{"skipping", {{"empty", empty}, {"monotonic", monotonic}, {"macrocell", macrocell}}}}}};
 }
 
-Json merged(Json a, const Json& b) {
-  a.merge_patch(b);
-  return a;
-}
-
-struct Rendered {
-  Film film;
-  RenderStats stats;
-};
-
-Rendered renderWith(const std::string& file, const Json& overrides) {
-  Expected<io::LoadedScene> l = io::loadScene(file, overrides);
-  EXPECT_TRUE(l) << l.status().message();
-  Rendered r;
-  if (!l) return r;
-  Expected<Film> f = render(l->scene, &r.stats);
-  EXPECT_TRUE(f) << f.status().message();
-  if (f) r.film = std::move(*f);
-  return r;
-}
+using test::merged;
+using test::Rendered;
+using test::renderWith;
 
 int bitDifferences(const Film& a, const Film& b) { return test::filmBitDifferences(a, b); }
 
