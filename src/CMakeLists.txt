@@ -8,6 +8,7 @@ add_library(peakcast_core STATIC
   volume/gradient_magnitude.cpp
   volume/macrocells.cpp
   volume/sampler_packet.cpp
+  tf/classify_packet.cpp
   tf/transfer_function.cpp
   tf/peak_table.cpp
   tf/preint_table.cpp

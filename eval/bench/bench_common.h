@@ -31,6 +31,9 @@ struct TypeList {};
 /// The packet lane's entry in the lane list: float arithmetic (L = float) with breakpoints
 /// reconstructed kPacketWidth at a time in SIMD (RayContext::packet, precision `packet`).
 struct PacketLane {};
+/// The packet lane under render.packet_math `libm` (bit-identical to float): postclass rows
+/// only, beside the default `simd` ones, to time what SIMD classification adds.
+struct PacketLibmLane {};
 
 /// What a lane entry runs: its arithmetic type L, whether breakpoints go in packets, and the
 /// name its benchmark rows carry (LaneTraits<L>::kName, or "packet").
@@ -38,13 +41,22 @@ template <class T>
 struct BenchLane {
   using L = T;
   static constexpr bool kPacket = false;
+  static constexpr bool kSimdMath = false;
   static constexpr const char* kName = LaneTraits<T>::kName;
 };
 template <>
 struct BenchLane<PacketLane> {
   using L = float;
   static constexpr bool kPacket = true;
+  static constexpr bool kSimdMath = true;  ///< packet_math `simd`, the default
   static constexpr const char* kName = "packet";
+};
+template <>
+struct BenchLane<PacketLibmLane> {
+  using L = float;
+  static constexpr bool kPacket = true;
+  static constexpr bool kSimdMath = false;
+  static constexpr const char* kName = "packet-libm";
 };
 
 /// The lanes every <Mode, Lane> benchmark runs over; benchmark names use BenchLane<>::kName.

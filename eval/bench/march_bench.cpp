@@ -41,6 +41,7 @@ void marchRays(benchmark::State& state, const Scene& scene, const std::vector<Be
       RayContext<L, Tf> ctx{setup.sampler, *tf, setup.shader, Vec3<L>::from(ray.origin), Vec3<L>::from(ray.dir),
                             L(setup.dtRef), opt, setup.law, L(ray.texScale)};
       ctx.packet = BenchLane<Lane>::kPacket && setup.sampler.packetCapable();
+      ctx.simdClassify = BenchLane<Lane>::kSimdMath && simdClassifies<ModeT>(opt, ctx.packet, *tf);
       const PixelResult<L> px = marchRay<ModeT, L, Tf>(ctx, *tables, ray.tIn, ray.tOut, opt.dt, background);
       samples += px.samples;
       segments += px.segments;
@@ -150,6 +151,10 @@ void registerMarchBenchmarks() {
                                    [name](benchmark::State& st) { marchBenchmark<ModeT, Lane>(st, name); })
           ->Unit(benchmark::kMillisecond);
     });
+    if constexpr (requires { ModeT::kClassifiesBreakpoints; })  // packet_math libm beside simd
+      benchmark::RegisterBenchmark(benchName({"march", name, BenchLane<PacketLibmLane>::kName}).c_str(),
+                                   [name](benchmark::State& st) { marchBenchmark<ModeT, PacketLibmLane>(st, name); })
+          ->Unit(benchmark::kMillisecond);
   });
 }
 
@@ -180,6 +185,9 @@ void registerRooflineBenchmarks() {
                                  [](benchmark::State& st) { rooflinePostclass<Lane>(st); })
         ->Unit(benchmark::kMillisecond);
   });
+  benchmark::RegisterBenchmark(benchName({"roofline", "postclass", BenchLane<PacketLibmLane>::kName}).c_str(),
+                               [](benchmark::State& st) { rooflinePostclass<PacketLibmLane>(st); })
+      ->Unit(benchmark::kMillisecond);
 }
 
 }  // namespace peakcast::bench

@@ -23,8 +23,13 @@ enum class TagRule { kBack, kMid };
 enum class OpacityCorrection { kExact, kPow, kNone };
 /// The lane (DESIGN.md "Lanes"): `double`, the exact reference; `float`, the scalar fast path;
 /// `packet`, the float lane with breakpoints reconstructed kPacketWidth at a time in SIMD
-/// (volume/sampler_packet.h), bit-identical to `float`.
+/// (volume/sampler_packet.h), bit-identical to `float` under packet_math `libm`.
 enum class Precision { kDouble, kFloat, kPacket };
+/// How the packet lane classifies (`render.packet_math`, read for precision `packet`):
+/// `simd` (default) classifies postclass's breakpoints a packet at a time with vector
+/// log1p/expm1 (tf/classify_packet.h), within a stated tolerance of `float`; `libm` classifies
+/// one by one with libm, so the packet lane is bit-identical to `float`.
+enum class PacketMath { kSimd, kLibm };
 /// Whose per-step opacity rule to apply (`render.opacity_law`): peakcast's own (§1.5) or a
 /// peer renderer's, for validating that renderer's images (src/core/opacity.h cites each).
 enum class OpacityLawKind { kNative, kVtk, kOspray, kVoreen, kInviwo };
@@ -33,6 +38,7 @@ const char* opacityLawName(OpacityLawKind k);
 const char* tagRuleName(TagRule r);
 const char* opacityCorrectionName(OpacityCorrection c);
 const char* precisionName(Precision p);
+const char* packetMathName(PacketMath m);
 
 /// Where the shading normal comes from (§11.2): `channel` — the central-difference gradient
 /// of one channel (the paper's choice; which channel: ShadingOptions::gradientChannel);
@@ -208,6 +214,7 @@ struct RenderOptions {
   /// `render.packet_width` (packet lane only): breakpoints per SIMD call, 1–8 (default 8).
   /// Work only, never a pixel; lets tests run every active-lane count.
   int packetWidth = 8;
+  PacketMath packetMath = PacketMath::kSimd;  ///< `render.packet_math` (packet lane only)
   glm::dvec3 background{0.0};       ///< composited behind the volume, each in [0, 1]
   /// n_max of §14.2: the most TF-space samples one segment may take (chord and quadrature
   /// modes). Hits are counted in the stats and warned about.

@@ -31,6 +31,9 @@ struct RenderStats {
   /// The packet lane's ISA (Highway's name, e.g. "AVX2"); empty for the scalar lanes or when
   /// the volume has no grid channel (the packet lane then runs as `float`).
   std::string simdTarget;
+  /// Whether the packet lane classified in SIMD (render.packet_math `simd` where it applies:
+  /// postclass, tag rule back, a texture TF; tf/classify_packet.h).
+  bool simdClassify = false;
   double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
   double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;

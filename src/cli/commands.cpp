@@ -62,6 +62,11 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
       return Status::badInput("--precision: '" + *o.precision + "' must be double, float or packet");
     r["precision"] = *o.precision;
   }
+  if (o.packetMath) {
+    if (*o.packetMath != "simd" && *o.packetMath != "libm")
+      return Status::badInput("--packet-math: '" + *o.packetMath + "' must be simd or libm");
+    r["packet_math"] = *o.packetMath;
+  }
   if (o.simd) {  // not a scene field: it picks how the packet lane runs, never a pixel
     if (Status st = setSimdTarget(*o.simd); !st) return Status::badInput("--simd: " + st.message());
   }
@@ -104,6 +109,7 @@ Json statsJson(const RenderStats& s) {
               {"segments_skipped_monotonic", s.segmentsSkippedMonotonic},
               {"skipping", {{"empty", s.skipEmptyActive}, {"monotonic", s.skipMonotonicActive}, {"macrocell", s.macrocellSize}}},
               {"simd_target", s.simdTarget.empty() ? Json() : Json(s.simdTarget)},
+              {"simd_classify", s.simdClassify},
               {"table_seconds", s.tableSeconds},
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},

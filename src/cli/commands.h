@@ -16,6 +16,8 @@ struct RenderOverrides {
   std::optional<std::string> volumeBox;  ///< render.volume_box: node or opengl-half-texel (§1.2)
   /// --simd: the packet lane's ISA (process-wide, work only; stats record the one used).
   std::optional<std::string> simd;
+  /// --packet-math: render.packet_math (simd or libm).
+  std::optional<std::string> packetMath;
   std::optional<double> dt, ds;
   std::optional<int> tfRes, threads, tile;
 };

@@ -33,12 +33,15 @@ void addOverrides(CLI::App* cmd, RenderOverrides& o) {
   cmd->add_option("--tile", o.tile, "Tile edge in pixels (default: the scene's, else 16)");
   cmd->add_option("--precision", o.precision,
                   "Lane type: double (exact reference), float (scalar fast path) or packet (float with SIMD "
-                  "breakpoints, bit-identical to float) (default: the scene's, else double)");
+                  "breakpoints; see --packet-math) (default: the scene's, else double)");
+  cmd->add_option("--packet-math", o.packetMath,
+                  "How the packet lane classifies (render.packet_math): simd (vector log1p/expm1, within a "
+                  "stated tolerance of float; default) or libm (bit-identical to float)");
   std::string targets;
   for (const std::string& t : peakcast::simdTargets()) targets += (targets.empty() ? "" : ", ") + t;
   cmd->add_option("--simd", o.simd,
                   "ISA of the packet lane (--precision packet): auto (the best, default) or one of " + targets +
-                      "; the image does not depend on it");
+                      "; the image depends on it only under --packet-math simd, by float rounding");
   cmd->add_option("--volume-box", o.volumeBox,
                   "Volume box (render.volume_box): node (the node hull, default) or opengl-half-texel (OpenGL's "
                   "[-1/2, N-1/2] voxels with clamp-to-edge, a compatibility option for GPU comparisons)");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string_view>
+#include <type_traits>
 
 #include "core/opacity.h"
 #include "integrators/segment.h"
@@ -13,6 +14,9 @@ namespace peakcast {
 
 struct Postclass : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "postclass";
+  /// With tag rule `back` it classifies exactly the breakpoints, so the packet lane can
+  /// classify them a packet at a time (packet_math `simd`, tf/classify_packet.h).
+  static constexpr bool kClassifiesBreakpoints = true;
 
 
   /// (S4): tag point t* = t1 (`back`, first order) or (t0 + t1)/2 (`mid`, second order);
@@ -21,6 +25,18 @@ struct Postclass : NoTables {  // classifies on the fly: no tables
   template <class L, class Tf>
   static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
     auto& ctx = seg.ctx();
+    if constexpr (std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>) {
+      if (ctx.simdClassify) {  // packet_math simd, tag rule back: classified with its packet
+        const auto& c = seg.classified1();
+        ++ctx.samples;
+        SegmentResult<L> r;
+        r.alpha = c.alpha;
+        if (r.alpha == L(0)) return r;
+        r.color = ctx.shade(seg.t1, seg.f1(), c.color) * r.alpha;
+        r.tShade = seg.t1;
+        return r;
+      }
+    }
     L tStar;
     L mid[kMaxTfDims];
     const L* u;

@@ -13,6 +13,7 @@
 #include "peakcast/status.h"
 #include "peakcast/transfer_function.h"
 #include "render/shading.h"
+#include "tf/classify_packet.h"
 #include "tf/tf_bound.h"
 #include "tf/tf_eval.h"
 #include "volume/sampler.h"
@@ -54,6 +55,10 @@ struct RayContext {
   /// `packetWidth` at a time by TfSpaceSampler::evalPacket (BreakpointCache).
   bool packet = false;
   int packetWidth = kPacketWidth;
+  /// packet_math `simd` (tf/classify_packet.h; postclass with tag rule `back` on a texture
+  /// TF, in the packet lane): each packet of breakpoints is also classified in SIMD, and
+  /// postclass reads BreakpointCache::classified() instead of classifying one by one.
+  bool simdClassify = false;
 
   /// Records a composited peak for a probe trace (s along the segment, ray parameter t,
   /// ρ, TF point u); a no-op when not probing. Never changes a computed value.
@@ -108,6 +113,16 @@ struct RayContext {
   }
 };
 
+/// Whether render.packet_math `simd` applies (RayContext::simdClassify): the packet lane runs,
+/// the mode classifies exactly the breakpoints (postclass with tag rule back) and the TF is a
+/// texture the kernel reads (tf/classify_packet.h).
+template <class ModeT, class Tf>
+bool simdClassifies(const RenderOptions& opt, bool packet, const Tf& tf) {
+  if constexpr (std::is_same_v<Tf, TextureTf> && requires { ModeT::kClassifiesBreakpoints; })
+    return packet && opt.packetMath == PacketMath::kSimd && opt.tagRule == TagRule::kBack && packetClassifiable(tf);
+  return false;
+}
+
 /// For modes that precompute nothing: an empty Tables and a buildTables that cannot fail.
 struct NoTables {
   struct Tables {};
@@ -135,6 +150,7 @@ class BreakpointCache {
                   std::int64_t nSegments)
       : ctx_(ctx), tIn_(tIn), tOut_(tOut), dt_(dt), kFirst_(kFirst), n_(nSegments) {
     for (std::int64_t& k : key_) k = -1;
+    for (std::int64_t& k : classKey_) k = -1;
   }
 
   L t(std::int64_t i) const {
@@ -158,6 +174,23 @@ class BreakpointCache {
     return f_[s];
   }
 
+  /// packet_math `simd` (ctx.simdClassify): the opacity α of segment [b_{i−1}, b_i] (ℓ =
+  /// t(i) − t(i−1), as Segment forms it) and the TF colour at b_i, computed with b_i's packet.
+  struct Classified {
+    L alpha = L(0);
+    Vec3<L> color{L(0)};
+  };
+  const Classified& classified(std::int64_t i) {
+    const int s = slot(i);
+    if (key_[s] != i) fill(i);
+    if (classKey_[s] != i) {  // a value installed by hold(): classified alone
+      L u[1][kMaxTfDims];
+      for (int m = 0; m < ctx_.tf.dims; ++m) u[0][m] = f_[s][m];
+      classify(i, 1, u);
+    }
+    return class_[s];
+  }
+
  private:
   static int slot(std::int64_t i) { return int(i & (kSlots - 1)); }
 
@@ -174,7 +207,7 @@ class BreakpointCache {
 
   /// b_i … b_{i+w−1} in one call, stopping at b_n or at a value already held.
   void fillPacket(std::int64_t i) {
-    float ts[kPacketWidth];
+    float ts[kPacketWidth] = {};
     float u[kPacketWidth][kMaxTfDims];
     int count = 0;
     const int width = std::clamp(ctx_.packetWidth, 1, kPacketWidth);
@@ -186,6 +219,25 @@ class BreakpointCache {
       for (int m = 0; m < M; ++m) f_[s][m] = u[j][m];
       key_[s] = i + j;
     }
+    if (ctx_.simdClassify) classify(i, count, u);
+  }
+
+  /// Classifies b_i … b_{i+count−1} (their values in u) in one SIMD call: texture TFs in the
+  /// float lane only (tf/classify_packet.h); RayContext sets simdClassify for no other.
+  void classify(std::int64_t i, int count, const L (*u)[kMaxTfDims]) {
+    if constexpr (std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>) {
+      float ell[kPacketWidth], alpha[kPacketWidth], rgb[3 * kPacketWidth];
+      for (int j = 0; j < count; ++j) ell[j] = i + j == 0 ? 0.0f : t(i + j) - t(i + j - 1);
+      classifyTexturePacket(ctx_.tf, ctx_.law, ctx_.texScale, &u[0][0], ell, count, alpha, rgb);
+      for (int j = 0; j < count; ++j) {
+        const int s = slot(i + j);
+        class_[s].alpha = alpha[j];
+        class_[s].color = Vec3<L>(rgb[3 * j], rgb[3 * j + 1], rgb[3 * j + 2]);
+        classKey_[s] = i + j;
+      }
+    } else {
+      (void)i, (void)count, (void)u;
+    }
   }
 
   RayContext<L, Tf>& ctx_;
@@ -193,6 +245,8 @@ class BreakpointCache {
   std::int64_t kFirst_, n_;
   L f_[kSlots][kMaxTfDims];
   std::int64_t key_[kSlots];
+  Classified class_[kSlots];
+  std::int64_t classKey_[kSlots];
 };
 
 /// One segment [t0, t1] = [b_i, b_{i+1}] of a ray, with f(R(t0)) and f(R(t1)) read on demand
@@ -209,6 +263,8 @@ class Segment {
 
   const L* f0() { return cache_.f(i_); }
   const L* f1() { return cache_.f(i_ + 1); }
+  /// packet_math `simd`: this segment's opacity and the colour at t1 (BreakpointCache::classified).
+  const typename BreakpointCache<L, Tf>::Classified& classified1() { return cache_.classified(i_ + 1); }
   RayContext<L, Tf>& ctx() { return ctx_; }
 
   /// The spline stencil's outer breakpoints (§1.4, §9): b_{i−1} and b_{i+2}, or the linear

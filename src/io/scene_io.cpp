@@ -722,6 +722,10 @@ struct SceneParser {
     }
     // Work only (the packet lane's SIMD width; never a pixel): read when given.
     if (o.has("packet_width")) r.packetWidth = int(o.integer("packet_width", 8, 1, 8));
+    // Pixels (within a tolerance of float under `simd`), so recorded for every packet scene.
+    if (o.has("packet_math") || r.precision == Precision::kPacket)
+      r.packetMath = o.choice("packet_math", {"simd", "libm"}, std::string("simd")) == "simd" ? PacketMath::kSimd
+                                                                                           : PacketMath::kLibm;
     r.background = o.vec3("background", glm::dvec3(0.0));
     r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));

@@ -34,6 +34,8 @@ const char* shadingNormalName(ShadingNormal n) {
   }
   return "?";
 }
+const char* packetMathName(PacketMath m) { return m == PacketMath::kSimd ? "simd" : "libm"; }
+
 const char* precisionName(Precision p) {
   switch (p) {
     case Precision::kDouble: return "double";

@@ -22,6 +22,7 @@
 #include "peakcast/probe.h"
 #include "render/march.h"
 #include "render/shading.h"
+#include "tf/classify_packet.h"
 #include "tf/preint_table.h"
 #include "volume/sampler.h"
 
@@ -49,6 +50,12 @@ struct RenderSetup {
   const SkipContext* skip = nullptr;  ///< §14.4; set per mode once its policy is known
   bool packet = false;  ///< precision `packet` and a grid channel to run it on
 };
+
+/// packet_math `simd` applies (integrators/segment.h).
+template <class ModeT, class Tf>
+bool simdClassifies(const RenderSetup& s, const Tf& tf) {
+  return simdClassifies<ModeT>(s.scene.render, s.packet, tf);
+}
 
 /// One pixel's ray, the same code for render() and probePixel() (so a probe is the pixel).
 template <class ModeT, class L, class Tf>
@@ -79,6 +86,7 @@ PixelResult<L> tracePixel(const RenderSetup& s, const Tf& tf, const typename Mod
     if constexpr (std::is_same_v<L, float>) {  // the packet lane: float with SIMD breakpoints
       ctx.packet = s.packet;
       ctx.packetWidth = opt.packetWidth;
+      ctx.simdClassify = simdClassifies<ModeT>(s, tf);
     }
     // Skipping (§14.4) never changes a pixel (I7); a probe skips exactly as the render does
     // and marks the segments it skipped, so its counts are the render's.
@@ -328,7 +336,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
   tbb::task_arena arena(threads);
   Status status;
   double tableSeconds = 0.0, seconds = 0.0;
-  bool skipEmpty = false, skipMonotonic = false, packet = false;
+  bool skipEmpty = false, skipMonotonic = false, packet = false, simdClassify = false;
   arena.execute([&] {
     const std::uint64_t pixels = std::uint64_t(std::max(0, scene.camera.width)) * std::uint64_t(std::max(0, scene.camera.height));
     status = withRenderSetup(scene, &tableSeconds, pixels,
@@ -343,6 +351,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
                                skipEmpty = setup.skip != nullptr && setup.skip->emptyEnabled();
                                skipMonotonic = setup.skip != nullptr && setup.skip->monotonicEnabled();
                                packet = setup.packet;
+                               simdClassify = simdClassifies<ModeT>(setup, tf);
                                TileProgress tileProgress(progress, tiles.size());
                                renderAll<ModeT, L, Tf>(setup, tf, tables, film, tiles, tile, tilesX, tilesY, tileProgress);
                                if (!interruptRequested()) tileProgress.finish();
@@ -376,6 +385,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
     st.skipMonotonicActive = skipMonotonic;
     st.macrocellSize = opt.skipping.macrocell;
     if (packet) st.simdTarget = simdTarget();
+    st.simdClassify = simdClassify;
     st.tableSeconds = tableSeconds;
     st.wallSeconds = seconds;
     st.samplesPerSecond = seconds > 0.0 ? double(st.samples) / seconds : 0.0;

@@ -1,5 +1,7 @@
-// The packet lane (volume/sampler_packet.h, DESIGN.md "Lanes"): breakpoints reconstructed
-// kPacketWidth at a time in SIMD are bit-identical to the scalar float lane's — for every ISA
+// The packet lane (volume/sampler_packet.h, DESIGN.md "Lanes"), under packet_math `libm` where
+// a scene would classify in SIMD (postclass on a texture; packet_math_test.cpp holds `simd` to
+// float by a tolerance): breakpoints reconstructed kPacketWidth at a time in SIMD are
+// bit-identical to the scalar float lane's — for every ISA
 // compiled in, every active-lane count 1…8, grid, analytic and derived axes, both volume
 // boxes — and so are whole renders of every mode (every conformance scene), with and without
 // skipping, for any packet width, thread count and tile size.
@@ -141,7 +143,8 @@ TEST(PacketLane, ConformanceScenesBitIdenticalToFloat) {
     const Rendered ref = renderWith(c.sceneFile, Json{{"render", {{"precision", "float"}}}});
     EXPECT_TRUE(ref.stats.simdTarget.empty()) << c.name;
     for (int width : {8, 3, 1}) {
-      const Rendered p = renderWith(c.sceneFile, Json{{"render", {{"precision", "packet"}, {"packet_width", width}}}});
+      const Rendered p = renderWith(
+          c.sceneFile, Json{{"render", {{"precision", "packet"}, {"packet_math", "libm"}, {"packet_width", width}}}});
       EXPECT_EQ(test::filmBitDifferences(ref.film, p.film), 0) << c.name << " width " << width;
       EXPECT_EQ(ref.stats.segments, p.stats.segments) << c.name;
       EXPECT_EQ(ref.stats.samples, p.stats.samples) << c.name;
@@ -170,7 +173,8 @@ TEST(PacketLane, EveryWidthAndTargetBitIdenticalToFloat) {
         ASSERT_TRUE(setSimdTarget(target)) << target;
         for (int width = 1; width <= kPacketWidth; ++width) {
           const Rendered p = renderWith(
-              dir + scene + ".json", merged(base, Json{{"render", {{"precision", "packet"}, {"packet_width", width}}}}));
+              dir + scene + ".json",
+              merged(base, Json{{"render", {{"precision", "packet"}, {"packet_math", "libm"}, {"packet_width", width}}}}));
           EXPECT_EQ(test::filmBitDifferences(ref.film, p.film), 0)
               << scene << ", " << target << ", width " << width << ", skipping " << skip;
           EXPECT_EQ(p.stats.simdTarget, target);

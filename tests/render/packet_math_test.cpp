@@ -1,0 +1,241 @@
+// render.packet_math `simd` (tf/classify_packet.h): the packet lane classifies postclass's
+// breakpoints a packet at a time, with the texture lookup bit-identical to evalTf<float> and
+// vector transcendentals in the opacity, so it is held to the float lane by a tolerance —
+// per sample (every law and correction, every ISA), per image (every width, skipping on and
+// off), and against the double reference no worse than the float lane.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/opacity.h"
+#include "io/scene_io.h"
+#include "peakcast/renderer.h"
+#include "render/render_helpers.h"
+#include "test_util.h"
+#include "tf/classify_packet.h"
+#include "tf/tf_eval.h"
+#include "volume/sampler_packet.h"
+
+namespace peakcast {
+namespace {
+
+using io::Json;
+using test::merged;
+using test::Rendered;
+using test::renderWith;
+
+struct TargetGuard {
+  ~TargetGuard() { (void)setSimdTarget("auto"); }
+};
+
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+
+/// A W₀×W₁×W₂ texture of `dims` axes with random premultiplied texels: opacities in [0, 1]
+/// with exact zeros and ones among them (and colour ≤ opacity), so every branch is taken.
+TextureTf randomTexture(int dims, TfFilter filter, AlphaMeaning meaning, std::mt19937& rng) {
+  TextureTf tf;
+  tf.dims = dims;
+  const int res[3] = {37, 11, 5};
+  for (int m = 0; m < 3; ++m) tf.res[std::size_t(m)] = m < dims ? res[m] : 1;
+  tf.filter = filter;
+  tf.alpha = meaning;
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  tf.texels.resize(std::size_t(4) * std::size_t(tf.res[0] * tf.res[1] * tf.res[2]));
+  for (std::size_t i = 0; i < tf.texels.size(); i += 4) {
+    const float r = u(rng);
+    float a = r < 0.15f ? 0.0f : r > 0.9f ? 1.0f : u(rng);
+    if (meaning == AlphaMeaning::kExtinction) a *= 6.0f;
+    tf.texels[i + 3] = a;
+    for (int c = 0; c < 3; ++c) tf.texels[i + std::size_t(c)] = a * u(rng);
+  }
+  return tf;
+}
+
+// The kernel against evalTf<float> + OpacityLaw::alpha<float>, sample by sample: colours bit
+// for bit (the lookup and the division are the scalar lane's operations), opacity within
+// 1e-6 absolute and 1e-5 relative, and exactly 0 (no-op segments, which skipping and the
+// depth AOV rely on) and exactly 1 wherever the scalar lane gives 0 or 1. Every ISA, texture
+// dimension, filter, alpha meaning, law and correction, n = 1…8 per call, ℓ = 0 included.
+TEST(PacketMath, KernelMatchesScalarFloatClassification) {
+  TargetGuard guard;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  struct LawCase {
+    OpacityLawKind kind;
+    OpacityCorrection correction;
+  };
+  const std::vector<LawCase> laws = {{OpacityLawKind::kNative, OpacityCorrection::kExact},
+                                     {OpacityLawKind::kNative, OpacityCorrection::kPow},
+                                     {OpacityLawKind::kNative, OpacityCorrection::kNone},
+                                     {OpacityLawKind::kVtk, OpacityCorrection::kExact},
+                                     {OpacityLawKind::kOspray, OpacityCorrection::kExact},
+                                     {OpacityLawKind::kVoreen, OpacityCorrection::kExact},
+                                     {OpacityLawKind::kInviwo, OpacityCorrection::kExact}};
+  long compared = 0, zeros = 0, ones = 0;
+  double worstAbs = 0.0;
+  for (const std::string& target : simdTargets()) {
+    ASSERT_TRUE(setSimdTarget(target)) << target;
+    for (int dims = 1; dims <= 3; ++dims)
+      for (TfFilter filter : {TfFilter::kLinear, TfFilter::kNearest})
+        for (AlphaMeaning meaning : {AlphaMeaning::kOpacity, AlphaMeaning::kExtinction}) {
+          const TextureTf tf = randomTexture(dims, filter, meaning, rng);
+          ASSERT_TRUE(packetClassifiable(tf));
+          for (const LawCase& lc : laws) {
+            OpacityLaw law;
+            law.kind = lc.kind;
+            law.correction = lc.correction;
+            law.dtRef = 0.7;
+            law.unitDistance = 1.3;
+            law.densityScale = 2.5;
+            const float texScale = 0.011f;
+            for (int call = 0; call < 40; ++call) {
+              const int n = 1 + call % kPacketWidth;
+              float u[kPacketWidth][kMaxTfDims] = {}, ell[kPacketWidth], alpha[kPacketWidth], rgb[3 * kPacketWidth];
+              for (int j = 0; j < n; ++j) {
+                for (int m = 0; m < dims; ++m) u[j][m] = call % 5 == 0 && m == 0 ? float(j) / 7.0f : uni(rng);
+                ell[j] = j == 0 && call % 3 == 0 ? 0.0f : 0.05f + 2.0f * uni(rng);
+              }
+              classifyTexturePacket(tf, law, texScale, &u[0][0], ell, n, alpha, rgb);
+              for (int j = 0; j < n; ++j) {
+                const TfSample<float> s = evalTf<float>(tf, u[j]);
+                const float ref = law.alpha<float>(s.kappa, ell[j], texScale);
+                const auto where = [&] {
+                  return target + ", dims " + std::to_string(dims) + ", law " + opacityLawName(lc.kind) + "/" +
+                         opacityCorrectionName(lc.correction) + ", call " + std::to_string(call) + ", lane " +
+                         std::to_string(j);
+                };
+                EXPECT_TRUE(sameBits(rgb[3 * j], s.color.x) && sameBits(rgb[3 * j + 1], s.color.y) &&
+                            sameBits(rgb[3 * j + 2], s.color.z))
+                    << where();
+                if (ref == 0.0f || ref == 1.0f) {
+                  EXPECT_EQ(alpha[j], ref) << where();
+                  zeros += ref == 0.0f;
+                  ones += ref == 1.0f;
+                } else {
+                  const double d = std::fabs(double(alpha[j]) - double(ref));
+                  worstAbs = std::max(worstAbs, d);
+                  EXPECT_LE(d, std::max(1e-6, 1e-5 * double(ref))) << where() << ": simd " << alpha[j] << " vs libm " << ref;
+                }
+                ++compared;
+              }
+            }
+          }
+        }
+  }
+  EXPECT_GT(compared, 5000);
+  EXPECT_GT(zeros, 100) << "zero-opacity samples (x = 0, ℓ = 0) must be among the cases";
+  EXPECT_GT(ones, 10) << "opaque samples (x = 1) must be among the cases";
+  RecordProperty("worst_abs_alpha_difference", std::to_string(worstAbs));
+}
+
+double maxAbsDifference(const Film& a, const Film& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i) d = std::max(d, std::fabs(a.rgba[i] - b.rgba[i]));
+  return d;
+}
+
+// Whole renders of the postclass texture scenes (shaded 1D, and the vtk law on 8-bit data):
+// within 1e-5 of the float lane per channel, the same depth AOV, segment, sample and skip
+// counts; bit-identical to itself across packet widths and with skipping on and off (I7),
+// per ISA; and no further from the double reference than the float lane is, plus 1e-5.
+TEST(PacketMath, PostclassRendersHeldToFloat) {
+  TargetGuard guard;
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  for (const char* scene : {"postclass_1d_pwl_shaded", "postclass_1d_u8_vtk_law_ortho"}) {
+    const std::string file = dir + scene + ".json";
+    const Rendered dbl = renderWith(file, Json{{"render", {{"precision", "double"}}}});
+    const Rendered flt = renderWith(file, Json{{"render", {{"precision", "float"}}}});
+    const double floatError = maxAbsDifference(flt.film, dbl.film);
+    for (const std::string& target : simdTargets()) {
+      ASSERT_TRUE(setSimdTarget(target)) << target;
+      Film first;
+      for (bool skip : {false, true}) {
+        const Json skipping = {{"empty", skip}, {"monotonic", skip}, {"macrocell", 4}};
+        // Skipping changes the sample count (not the image, I7): counts are compared with a
+        // float render under the same skipping.
+        const Rendered fltSkip =
+            renderWith(file, Json{{"render", {{"precision", "float"}, {"skipping", skipping}}}});
+        for (int width : {8, 3, 1}) {
+          const Rendered p = renderWith(
+              file, Json{{"render", {{"precision", "packet"}, {"packet_math", "simd"}, {"packet_width", width},
+                                     {"skipping", skipping}}}});
+          const std::string where = std::string(scene) + ", " + target + ", width " + std::to_string(width) +
+                                    ", skipping " + (skip ? "on" : "off");
+          ASSERT_EQ(p.film.rgba.size(), flt.film.rgba.size()) << where;
+          EXPECT_TRUE(p.stats.simdClassify) << where;
+          EXPECT_LE(maxAbsDifference(p.film, flt.film), 1e-5) << where;
+          EXPECT_LE(maxAbsDifference(p.film, dbl.film), floatError + 1e-5) << where;
+          EXPECT_EQ(p.film.depth, flt.film.depth) << where;
+          EXPECT_EQ(p.stats.segments, fltSkip.stats.segments) << where;
+          EXPECT_EQ(p.stats.samples, fltSkip.stats.samples) << where;
+          if (first.rgba.empty()) {
+            first = p.film;
+          } else {
+            EXPECT_EQ(test::filmBitDifferences(first, p.film), 0) << where << ": width and skipping change nothing";
+          }
+        }
+      }
+    }
+  }
+}
+
+// Where SIMD classification does not apply — tag rule mid, a non-texture TF, another mode —
+// packet_math simd is the libm lane bit for bit, and the stats say it did not run.
+TEST(PacketMath, OnlyPostclassBackOnTexturesClassifiesInSimd) {
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  for (const char* scene : {"postclass_2d_texture_nearest_mid", "postclass_2d_lobes", "preint_1d_table"}) {
+    const Rendered f = renderWith(dir + scene + ".json", Json{{"render", {{"precision", "float"}}}});
+    const Rendered p = renderWith(dir + scene + ".json", Json{{"render", {{"precision", "packet"}}}});
+    EXPECT_FALSE(p.stats.simdClassify) << scene;
+    EXPECT_FALSE(p.stats.simdTarget.empty()) << scene;
+    EXPECT_EQ(test::filmBitDifferences(f.film, p.film), 0) << scene;
+  }
+}
+
+// The scene field and the CLI flag: `simd` is the packet lane's default and is recorded in
+// the resolved scene (so in the scene hash: it changes pixels); `libm` is bit-identical to
+// float; a bad value of either is bad input (exit 2) naming it, with nothing written.
+TEST(PacketMath, SceneFieldAndCliFlag) {
+  const std::string scene = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/postclass_1d_pwl_shaded.json";
+  Expected<io::LoadedScene> def = io::loadScene(scene, Json{{"render", {{"precision", "packet"}}}});
+  Expected<io::LoadedScene> libm = io::loadScene(scene, Json{{"render", {{"precision", "packet"}, {"packet_math", "libm"}}}});
+  ASSERT_TRUE(def && libm);
+  EXPECT_EQ(def->scene.render.packetMath, PacketMath::kSimd);
+  EXPECT_EQ(def->resolved["render"]["packet_math"], "simd");
+  EXPECT_NE(def->hash, libm->hash);
+  Expected<io::LoadedScene> dbl = io::loadScene(scene);
+  ASSERT_TRUE(dbl);
+  EXPECT_FALSE(dbl->resolved["render"].contains("packet_math")) << "recorded for packet scenes only";
+
+  const Rendered f = renderWith(scene, Json{{"render", {{"precision", "float"}}}});
+  const Rendered l = renderWith(scene, Json{{"render", {{"precision", "packet"}, {"packet_math", "libm"}}}});
+  EXPECT_EQ(test::filmBitDifferences(f.film, l.film), 0);
+  EXPECT_FALSE(l.stats.simdClassify);
+
+  test::TempDir out;
+  const test::CliResult ok =
+      test::runCli("render " + scene + " -o " + out.file("a.exr") + " --precision packet --packet-math simd -q");
+  ASSERT_EQ(ok.exitCode, 0) << ok.output;
+  const Json j = Json::parse(test::readText(out.file("a.json")));
+  const Json& stats = j.contains("stats") ? j["stats"] : j;
+  EXPECT_EQ(stats["simd_classify"], true) << j.dump();
+
+  test::TempDir empty;
+  const test::CliResult bad =
+      test::runCli("render " + scene + " -o " + empty.file("b.exr") + " --precision packet --packet-math fast -q");
+  EXPECT_EQ(bad.exitCode, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--packet-math"), std::string::npos) << bad.output;
+  EXPECT_EQ(test::countFiles(empty.path()), 0);
+  Expected<io::LoadedScene> badField =
+      io::loadScene(scene, Json{{"render", {{"precision", "packet"}, {"packet_math", "fast"}}}});
+  ASSERT_FALSE(badField);
+  EXPECT_NE(badField.status().message().find("packet_math"), std::string::npos) << badField.status().message();
+}
+
+}  // namespace
+}  // namespace peakcast
