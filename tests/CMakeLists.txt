@@ -1,4 +1,5 @@
-# One peakcast_tests binary (STYLE.md "Tests"), registered with ctest test by test.
+# One peakcast_tests binary (STYLE.md "Tests"), registered with ctest suite by suite
+# (cmake/PeakcastTestSuites.cmake says why).
 file(GLOB_RECURSE PEAKCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(peakcast_tests ${PEAKCAST_TEST_SOURCES} test_util.cpp)
 target_include_directories(peakcast_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -8,10 +9,22 @@ target_compile_definitions(peakcast_tests PRIVATE
   PEAKCAST_BIN="$<TARGET_FILE:peakcast>"
   PEAKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(peakcast_tests peakcast)
+# One precompiled header of the third-party and standard headers that nearly every test file
+# parses (GoogleTest, nlohmann-json, GLM, the std containers; ~170k preprocessed lines a
+# file). Measured with GCC 12 -O2: 7 % off the test files' compile time (the rest is code
+# generation, which a PCH does not share); the same header serves the clang sanitizer tree.
+target_precompile_headers(peakcast_tests PRIVATE
+  <gtest/gtest.h> <nlohmann/json.hpp> <glm/glm.hpp>
+  <algorithm> <array> <cmath> <cstdint> <cstring> <filesystem> <fstream> <functional>
+  <limits> <map> <random> <set> <sstream> <string> <string_view> <vector>)
 # tests/gpu: the GLSL path against the CPU reference (compiled to a skip without it).
 if(TARGET peakcast_gpu)
   target_link_libraries(peakcast_tests PRIVATE peakcast_gpu)
-  set_source_files_properties(gpu/gpu_test.cpp PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)
+  # Its own definition: compiled without the target's precompiled header, whose macros differ.
+  set_source_files_properties(gpu/gpu_test.cpp PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1
+    SKIP_PRECOMPILE_HEADERS ON)
 endif()
-include(GoogleTest)
-gtest_discover_tests(peakcast_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+# PEAKCAST_TEST_EXCLUDE: single tests (Suite.Test;…) this tree leaves out (the asan preset's).
+set(PEAKCAST_TEST_EXCLUDE "" CACHE STRING "GoogleTest tests (Suite.Test;...) that ctest leaves out")
+include(PeakcastTestSuites)
+peakcast_add_test_suites(peakcast_tests TIMEOUT 1500 EXCLUDE ${PEAKCAST_TEST_EXCLUDE})

@@ -99,7 +99,7 @@ def main(argv):
     print("\n## mode / postclass at equal dt, march rows (samples/s ratio; time ratio)")
     for lane in lanes_of(s, "march"):
         base = s.get(f"march/postclass/{lane}")
-        if not base:
+        if not base or not any(s.get(f"march/{m}/{lane}") for m in modes_of(s, "march") if m != "postclass"):
             continue
         print(f"  [{lane}]")
         for mode in modes_of(s, "march"):
@@ -118,7 +118,7 @@ def main(argv):
         if "double" not in lanes or not others:
             continue
         print(f"\n## lane / double, {kind} rows{(' (' + suffix[1:] + ')') if suffix else ''} (samples/s)")
-        print("    " + " " * 16 + "".join(f"{l + '/double':>16s}" for l in others))
+        print("    " + " " * 16 + "".join(f"{l + '/double':>20s}" for l in others))
         for mode in modes_of(s, kind):
             d = s.get(f"{kind}/{mode}/double{suffix}")
             if not d:
@@ -126,7 +126,7 @@ def main(argv):
             cells = []
             for l in others:
                 r = s.get(f"{kind}/{mode}/{l}{suffix}")
-                cells.append(f"{ratio(r['ips'], d['ips']):16.3f}" if r else f"{'-':>16s}")
+                cells.append(f"{ratio(r['ips'], d['ips']):20.3f}" if r else f"{'-':>20s}")
             print(f"    {mode:16s}" + "".join(cells))
 
     print("\n## packet / float (samples/s, one core)")
@@ -139,6 +139,10 @@ def main(argv):
         f, p = s.get(f"roofline/{row}/float"), s.get(f"roofline/{row}/packet")
         if f and p:
             print(f"    roofline {row:16s} x{ratio(p['ips'], f['ips']):.3f}")
+    for kind in ("march", "roofline"):
+        p, l = s.get(f"{kind}/postclass/packet"), s.get(f"{kind}/postclass/packet-libm")
+        if p and l:
+            print(f"    {kind:8s} postclass packet_math simd / libm x{ratio(p['ips'], l['ips']):.3f}")
     for name in sorted(n for n in s if n.startswith("packet-isa/")):
         _, mode, target = name.split("/")[:3]
         f = s.get(f"march/{mode}/float")
