@@ -1,4 +1,5 @@
-add_executable(peakcast_bench bench_main.cpp bench_scenes.cpp segment_bench.cpp march_bench.cpp frame_bench.cpp)
+add_executable(peakcast_bench bench_main.cpp bench_scenes.cpp segment_bench.cpp march_bench.cpp frame_bench.cpp
+  layout_bench.cpp)
 target_link_libraries(peakcast_bench PRIVATE peakcast_io benchmark::benchmark)
 
 # Smoke test: every segment and march row (so every mode's scene and tables are built), the

@@ -134,6 +134,7 @@ void registerSegmentBenchmarks();
 void registerMarchBenchmarks();
 void registerPacketTargetBenchmarks();
 void registerRooflineBenchmarks();
+void registerLayoutBenchmarks();  ///< layout/…: linear vs bricked gathers (layout_bench.cpp)
 void registerFrameBenchmarks();
 
 }  // namespace peakcast::bench

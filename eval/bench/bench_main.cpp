@@ -1,4 +1,4 @@
-// peakcast_bench: registers the suite (segment, march, roofline, frame; README.md) and runs
+// peakcast_bench: registers the suite (segment, march, roofline, frame, layout; README.md) and runs
 // Google Benchmark's command line. A warm-up of 0.1 s per benchmark is the default; a later
 // --benchmark_min_warmup_time on the command line overrides it.
 #include <string>
@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   peakcast::bench::registerPacketTargetBenchmarks();
   peakcast::bench::registerRooflineBenchmarks();
   peakcast::bench::registerFrameBenchmarks();
+  peakcast::bench::registerLayoutBenchmarks();
 
   std::string warmup = "--benchmark_min_warmup_time=0.1";
   std::vector<char*> args;
