@@ -28,12 +28,8 @@ using io::Json;
 using test::merged;
 using test::Rendered;
 using test::renderWith;
-
-struct TargetGuard {
-  ~TargetGuard() { (void)setSimdTarget("auto"); }
-};
-
-bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+using test::sameBits;
+using test::TargetGuard;
 
 /// A W₀×W₁×W₂ texture of `dims` axes with random premultiplied texels: opacities in [0, 1]
 /// with exact zeros and ones among them (and colour ≤ opacity), so every branch is taken.

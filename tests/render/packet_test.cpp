@@ -31,13 +31,8 @@ using io::Json;
 using test::merged;
 using test::Rendered;
 using test::renderWith;
-
-/// Restores automatic ISA choice when a test that forced one ends (also on failure).
-struct TargetGuard {
-  ~TargetGuard() { (void)setSimdTarget("auto"); }
-};
-
-bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
+using test::sameBits;
+using test::TargetGuard;
 
 const char* kLobes3 =
     R"({"type": "gaussian", "lobes": [{"mean": [0.5, 0.5, 0.5], "sigma": [0.1, 0.1, 0.1], "color": [1, 1, 1]}]})";

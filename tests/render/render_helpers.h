@@ -1,8 +1,9 @@
 // Rendering a scene file with a JSON merge patch, for tests that compare whole images
 // (skipping, the packet lane): the film and stats, with load or render failures reported
-// through GoogleTest.
+// through GoogleTest; and the packet-lane tests' ISA guard and bit comparison.
 #pragma once
 
+#include <cstring>
 #include <string>
 #include <utility>
 
@@ -10,6 +11,7 @@
 
 #include "io/scene_io.h"
 #include "peakcast/renderer.h"
+#include "volume/sampler_packet.h"
 
 namespace peakcast::test {
 
@@ -35,5 +37,12 @@ inline Rendered renderWith(const std::string& file, const io::Json& overrides) {
   if (f) r.film = std::move(*f);
   return r;
 }
+
+/// Restores automatic ISA choice when a test that forced one ends (also on failure).
+struct TargetGuard {
+  ~TargetGuard() { (void)setSimdTarget("auto"); }
+};
+
+inline bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof(float)) == 0; }
 
 }  // namespace peakcast::test
