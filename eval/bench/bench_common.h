@@ -92,9 +92,11 @@ const char* sceneName(SceneId id);
 /// 2-D nearest texture.
 SceneId sceneForMode(std::string_view mode);
 
-/// The scene `id` with render.mode = `mode` (built once per (id, mode), cached; the volume is
-/// shared). nullptr and `error` set when it does not load.
-const Scene* benchScene(SceneId id, std::string_view mode, std::string* error);
+/// The scene `id` with render.mode = `mode` (built once per (id, mode, layout), cached; the
+/// volume is shared per layout), its channels stored in `layout` (render.channel_layout).
+/// nullptr and `error` set when it does not load.
+const Scene* benchScene(SceneId id, std::string_view mode, std::string* error,
+                        ChannelLayout layout = ChannelLayout::kLinear);
 
 /// One precomputed primary ray (double, as tracePixel computes it) that hits the box.
 struct BenchRay {
@@ -135,6 +137,7 @@ void registerMarchBenchmarks();
 void registerPacketTargetBenchmarks();
 void registerRooflineBenchmarks();
 void registerLayoutBenchmarks();  ///< layout/…: linear vs bricked gathers (layout_bench.cpp)
+void registerLayoutRenderBenchmarks();  ///< layout-render/…: march rows per channel layout
 void registerFrameBenchmarks();
 
 }  // namespace peakcast::bench

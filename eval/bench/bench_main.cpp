@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   peakcast::bench::registerRooflineBenchmarks();
   peakcast::bench::registerFrameBenchmarks();
   peakcast::bench::registerLayoutBenchmarks();
+  peakcast::bench::registerLayoutRenderBenchmarks();
 
   std::string warmup = "--benchmark_min_warmup_time=0.1";
   std::vector<char*> args;

@@ -1,6 +1,7 @@
 // The suite's scenes and fixed ray sets (bench_common.h). Scenes are JSON, loaded by the same
 // loader users use; every volume is a sampled grid, so f(R(t)) is a trilinear gather.
 #include <cmath>
+#include <tuple>
 #include <utility>
 
 #include <glm/geometric.hpp>
@@ -98,18 +99,22 @@ SceneId sceneForMode(std::string_view mode) {
   return mode == "preint-box" ? SceneId::kMl2dNearest : SceneId::kMl1d;
 }
 
-const Scene* benchScene(SceneId id, std::string_view mode, std::string* error) {
-  // The loaded base scene per id (the volume is generated once), then one copy per mode.
-  static std::map<SceneId, std::unique_ptr<Expected<io::LoadedScene>>> bases;
-  static std::map<std::pair<SceneId, std::string>, std::unique_ptr<Scene>> scenes;
-  auto& base = bases[id];
-  if (!base)
-    base = std::make_unique<Expected<io::LoadedScene>>(io::loadSceneText(sceneJson(id).dump(), sceneName(id), ""));
+const Scene* benchScene(SceneId id, std::string_view mode, std::string* error, ChannelLayout layout) {
+  // The loaded base scene per (id, layout) (the volume is generated once per layout), then one
+  // copy per mode.
+  static std::map<std::pair<SceneId, ChannelLayout>, std::unique_ptr<Expected<io::LoadedScene>>> bases;
+  static std::map<std::tuple<SceneId, std::string, ChannelLayout>, std::unique_ptr<Scene>> scenes;
+  auto& base = bases[{id, layout}];
+  if (!base) {
+    Json doc = sceneJson(id);
+    doc["render"]["channel_layout"] = channelLayoutName(layout);
+    base = std::make_unique<Expected<io::LoadedScene>>(io::loadSceneText(doc.dump(), sceneName(id), ""));
+  }
   if (!*base) {
     *error = base->status().message();
     return nullptr;
   }
-  auto& scene = scenes[{id, std::string(mode)}];
+  auto& scene = scenes[{id, std::string(mode), layout}];
   if (!scene) {
     scene = std::make_unique<Scene>((*base)->scene);
     const std::optional<Mode> m = parseMode(mode);

@@ -57,9 +57,9 @@ void marchRays(benchmark::State& state, const Scene& scene, const std::vector<Be
 }
 
 template <class ModeT, class Lane>
-void marchBenchmark(benchmark::State& state, std::string_view mode) {
+void marchBenchmark(benchmark::State& state, std::string_view mode, ChannelLayout layout = ChannelLayout::kLinear) {
   std::string error;
-  const Scene* scene = benchScene(sceneForMode(mode), mode, &error);
+  const Scene* scene = benchScene(sceneForMode(mode), mode, &error, layout);
   if (!scene) return state.SkipWithError(error.c_str());
   static const std::vector<BenchRay> rays = benchRays(*scene, kMarchRayStride);  // one scene per ModeT
   marchRays<ModeT, Lane>(state, *scene, rays);
@@ -73,9 +73,9 @@ const std::vector<BenchRay>* rooflineRays(std::string* error) {
 }
 
 template <class Lane>
-void rooflinePostclass(benchmark::State& state) {
+void rooflinePostclass(benchmark::State& state, ChannelLayout layout = ChannelLayout::kLinear) {
   std::string error;
-  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error);
+  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error, layout);
   const std::vector<BenchRay>* rays = scene ? rooflineRays(&error) : nullptr;
   if (!rays) return state.SkipWithError(error.c_str());
   marchRays<Postclass, Lane>(state, *scene, *rays);
@@ -88,10 +88,10 @@ void rooflinePostclass(benchmark::State& state) {
 /// gathers 8 breakpoints at a time through the packet kernel (evalGridPacket on the raw
 /// channel, not normalised: the same work as TrilinearCell::eval).
 template <class Lane>
-void rooflineGather(benchmark::State& state) {
+void rooflineGather(benchmark::State& state, ChannelLayout layout = ChannelLayout::kLinear) {
   using L = typename BenchLane<Lane>::L;
   std::string error;
-  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error);
+  const Scene* scene = benchScene(SceneId::kRoofline, "postclass", &error, layout);
   const std::vector<BenchRay>* rays = scene ? rooflineRays(&error) : nullptr;
   if (!rays) return state.SkipWithError(error.c_str());
   const Volume& vol = *scene->volume;
@@ -188,6 +188,30 @@ void registerRooflineBenchmarks() {
   benchmark::RegisterBenchmark(benchName({"roofline", "postclass", BenchLane<PacketLibmLane>::kName}).c_str(),
                                [](benchmark::State& st) { rooflinePostclass<PacketLibmLane>(st); })
       ->Unit(benchmark::kMillisecond);
+}
+
+void registerLayoutRenderBenchmarks() {
+  // layout-render/<row>/<lane>/<layout>: the renderer's own march and roofline rows with the
+  // volume stored linear and bricked8 (render.channel_layout); the same rays and pixels.
+  for (ChannelLayout layout : {ChannelLayout::kLinear, ChannelLayout::kBricked8}) {
+    const std::string ln = channelLayoutName(layout);
+    forEachLane(TypeList<float, PacketLane>{}, [&]<class Lane>() {
+      const std::string lane = BenchLane<Lane>::kName;
+      benchmark::RegisterBenchmark(benchName({"layout-render", "roofline-gather", lane, ln}).c_str(),
+                                   [layout](benchmark::State& st) { rooflineGather<Lane>(st, layout); })
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(benchName({"layout-render", "roofline-postclass", lane, ln}).c_str(),
+                                   [layout](benchmark::State& st) { rooflinePostclass<Lane>(st, layout); })
+          ->Unit(benchmark::kMillisecond);
+      forEachDvrMode([&](auto mode, std::string_view name) {
+        using ModeT = decltype(mode);
+        if (name != "postclass" && name != "peak-chord" && name != "preint" && name != "peak1d") return;
+        benchmark::RegisterBenchmark(benchName({"layout-render", "march-" + std::string(name), lane, ln}).c_str(),
+                                     [name, layout](benchmark::State& st) { marchBenchmark<ModeT, Lane>(st, name, layout); })
+            ->Unit(benchmark::kMillisecond);
+      });
+    });
+  }
 }
 
 }  // namespace peakcast::bench

@@ -106,8 +106,9 @@ Expected<std::unique_ptr<VtkPeer>> VtkPeer::create(const Scene& scene) {
   vtkNew<vtkFloatArray> scalars;
   scalars->SetName(ch.name.c_str());
   scalars->SetNumberOfComponents(1);
-  scalars->SetNumberOfTuples(vtkIdType(ch.data.size()));
-  std::copy(ch.data.begin(), ch.data.end(), scalars->GetPointer(0));  // x fastest in both
+  const std::vector<float> values = linearValues(vol, ch);  // x fastest, as vtkImageData
+  scalars->SetNumberOfTuples(vtkIdType(values.size()));
+  std::copy(values.begin(), values.end(), scalars->GetPointer(0));
   im.image->GetPointData()->SetScalars(scalars);
   double range[2];
   scalars->GetRange(range);

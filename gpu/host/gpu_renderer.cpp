@@ -554,8 +554,12 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
     const Channel& ch = vol.channels[std::size_t(slotChannel[s])];
     if (ch.kind != FieldKind::kGrid) continue;
     objects.texture(PC_UNIT_CHANNEL0 + GLenum(s), GL_TEXTURE_3D);
-    // R32F node values; GL_LINEAR with the node-centred coordinates of pcNodeTexcoord.
-    gl.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, vol.dims.x, vol.dims.y, vol.dims.z, 0, GL_RED, GL_FLOAT, ch.data.data());
+    // R32F node values; GL_LINEAR with the node-centred coordinates of pcNodeTexcoord. A
+    // texture is linear: a bricked channel is uploaded from a linear copy.
+    std::vector<float> linear;
+    if (vol.layout != ChannelLayout::kLinear) linear = linearValues(vol, ch);
+    gl.TexImage3D(GL_TEXTURE_3D, 0, GL_R32F, vol.dims.x, vol.dims.y, vol.dims.z, 0, GL_RED, GL_FLOAT,
+                  vol.layout == ChannelLayout::kLinear ? ch.data.data() : linear.data());
     setSampling(gl, GL_TEXTURE_3D, true);
   }
   for (const TfTextureUpload& t : tfProgram->textures) {

@@ -34,6 +34,8 @@ struct RenderStats {
   /// Whether the packet lane classified in SIMD (render.packet_math `simd` where it applies:
   /// postclass, tag rule back, a texture TF; tf/classify_packet.h).
   bool simdClassify = false;
+  /// The storage order of the volume's grid channels (render.channel_layout; work only).
+  ChannelLayout channelLayout = ChannelLayout::kLinear;
   double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
   double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;

@@ -33,6 +33,29 @@ const char* fieldKindName(FieldKind kind);
 enum class VolumeBox { kNode, kOpenGlHalfTexel };
 const char* volumeBoxName(VolumeBox box);
 
+/// How a grid channel's node values are ordered in memory (`render.channel_layout`). A
+/// storage choice only: every reader goes through NodeAddressing, the same eight values enter
+/// the same arithmetic, and no image changes by a bit (tests/volume/channel_layout_test.cpp).
+/// `linear` [default]: x + N_x·(y + N_y·z). `bricked8`: 8³ bricks of 512 nodes (2 KiB), the
+/// bricks and the nodes inside each x-fastest; each axis is padded to a multiple of 8 with
+/// copies of its last node (eval/results/perf/layout.md measures the trade).
+enum class ChannelLayout { kLinear, kBricked8 };
+const char* channelLayoutName(ChannelLayout layout);
+
+/// Where node (x, y, z) of a grid channel lives: one term per axis, summed,
+/// off_m(i) = (i >> shift)·outer[m] + (i & mask)·inner[m]. Linear is shift 0, mask 0 and
+/// outer = (1, N_x, N_x·N_y); bricked8 is shift 3, mask 7, inner = (1, 8, 64) and outer the
+/// brick strides. Separable, so a cell's eight corners are base + {0, dx} + {0, dy} + {0, dz}.
+struct NodeAddressing {
+  int shift = 0;
+  std::int64_t mask = 0;
+  std::int64_t outer[3] = {1, 0, 0}, inner[3] = {0, 0, 0};
+  std::int64_t axis(int m, std::int64_t i) const { return (i >> shift) * outer[m] + (i & mask) * inner[m]; }
+  std::int64_t operator()(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return axis(0, x) + axis(1, y) + axis(2, z);
+  }
+};
+
 /// Parameters of the analytic fields (ignored for kGrid).
 struct AnalyticParams {
   glm::dvec3 rampGradient{1.0, 0.0, 0.0};  ///< A of the ramp, world units
@@ -51,7 +74,7 @@ struct SanitizeReport {
 struct Channel {
   std::string name;
   FieldKind kind = FieldKind::kGrid;
-  std::vector<float> data;  ///< kGrid only: dims.x·dims.y·dims.z values, x fastest
+  std::vector<float> data;  ///< kGrid only: Volume::storageCount() values in Volume::layout
   AnalyticParams analytic;
   double lo = 0.0, hi = 0.0;  ///< min/max over the finite values (grid) or the analytic range
   SanitizeReport sanitized;
@@ -65,6 +88,9 @@ struct Volume {
   glm::dvec3 origin{0.0, 0.0, 0.0};
   std::vector<Channel> channels;
   std::string source;  ///< file path or generator name, for reports
+  /// The order of every grid channel's values; readers fill linear volumes, and
+  /// setChannelLayout() reorders them.
+  ChannelLayout layout = ChannelLayout::kLinear;
 
   glm::dvec3 boxLo() const { return origin; }
   glm::dvec3 boxHi() const { return origin + glm::dvec3(dims - 1) * spacing; }
@@ -77,6 +103,11 @@ struct Volume {
   std::uint64_t nodeCount() const {
     return std::uint64_t(dims.x) * std::uint64_t(dims.y) * std::uint64_t(dims.z);
   }
+  /// Values a grid channel stores: nodeCount() when linear; bricked8 pads each axis to a
+  /// multiple of 8.
+  std::uint64_t storageCount() const;
+  /// Where node (x, y, z) lives in a grid channel's data.
+  NodeAddressing addressing() const;
   /// Index of the named channel, or -1.
   int findChannel(const std::string& name) const;
   /// True when every channel is analytic (C9: dt_ref defaults to 1 world unit then).
@@ -92,11 +123,21 @@ Status validateGeometry(const glm::ivec3& dims, const glm::dvec3& spacing,
 /// values; all non-finite → constant 0), fills channel.lo/hi and channel.sanitized.
 void sanitizeChannel(Channel& channel);
 
+/// Reorders every grid channel of `volume` into `layout` (one channel at a time, so the peak
+/// is one channel's extra copy); a no-op when it is already so. Padding nodes repeat the last
+/// node of their axis, so a min/max over the stored values is the min/max over the nodes.
+void setChannelLayout(Volume& volume, ChannelLayout layout);
+
+/// A grid channel's node values in linear order (x fastest), whatever the volume's layout:
+/// for writers, the GL upload, histograms and peers.
+std::vector<float> linearValues(const Volume& volume, const Channel& channel);
+
 /// Makes an analytic channel over the volume's box; lo/hi are its exact range [0, 1].
 Channel makeAnalyticChannel(const std::string& name, FieldKind kind, const AnalyticParams& params);
 
 /// Samples an analytic channel at the nodes of `volume` into a kGrid channel (the same field
-/// with trilinear reconstruction error, for tests and readers).
+/// with trilinear reconstruction error, for tests and readers). The values are in linear
+/// order whatever volume.layout is (to add the channel to a bricked volume, reorder it).
 Channel sampleToGrid(const Volume& volume, const Channel& analytic);
 
 /// Evaluates a channel exactly at a world point (analytic) or by trilinear reconstruction

@@ -67,6 +67,11 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
       return Status::badInput("--packet-math: '" + *o.packetMath + "' must be simd or libm");
     r["packet_math"] = *o.packetMath;
   }
+  if (o.channelLayout) {
+    if (*o.channelLayout != "linear" && *o.channelLayout != "bricked8")
+      return Status::badInput("--channel-layout: '" + *o.channelLayout + "' must be linear or bricked8");
+    r["channel_layout"] = *o.channelLayout;
+  }
   if (o.simd) {  // not a scene field: it picks how the packet lane runs, never a pixel
     if (Status st = setSimdTarget(*o.simd); !st) return Status::badInput("--simd: " + st.message());
   }
@@ -110,6 +115,7 @@ Json statsJson(const RenderStats& s) {
               {"skipping", {{"empty", s.skipEmptyActive}, {"monotonic", s.skipMonotonicActive}, {"macrocell", s.macrocellSize}}},
               {"simd_target", s.simdTarget.empty() ? Json() : Json(s.simdTarget)},
               {"simd_classify", s.simdClassify},
+              {"channel_layout", channelLayoutName(s.channelLayout)},
               {"table_seconds", s.tableSeconds},
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},
@@ -345,8 +351,7 @@ int runInfo(const InfoArgs& args) {
                 << c.sanitized.posInf << " +Inf";
     std::cout << "\n";
     // Histogram over the node values (analytic fields are sampled at the nodes for this).
-    const Channel g = c.kind == FieldKind::kGrid ? Channel() : sampleToGrid(v, c);
-    const std::vector<float>& data = c.kind == FieldKind::kGrid ? c.data : g.data;
+    const std::vector<float> data = c.kind == FieldKind::kGrid ? linearValues(v, c) : sampleToGrid(v, c).data;
     std::vector<std::uint64_t> bins(args.bins, 0);
     const double lo = c.lo, hi = c.hi;
     for (float x : data) {

@@ -18,6 +18,7 @@ struct RenderOverrides {
   std::optional<std::string> simd;
   /// --packet-math: render.packet_math (simd or libm).
   std::optional<std::string> packetMath;
+  std::optional<std::string> channelLayout;
   std::optional<double> dt, ds;
   std::optional<int> tfRes, threads, tile;
 };

@@ -37,6 +37,9 @@ void addOverrides(CLI::App* cmd, RenderOverrides& o) {
   cmd->add_option("--packet-math", o.packetMath,
                   "How the packet lane classifies (render.packet_math): simd (vector log1p/expm1, within a "
                   "stated tolerance of float; default) or libm (bit-identical to float)");
+  cmd->add_option("--channel-layout", o.channelLayout,
+                  "Storage order of the volume's grid channels (render.channel_layout): linear (default) or "
+                  "bricked8 (8^3 bricks; work only, never a pixel)");
   std::string targets;
   for (const std::string& t : peakcast::simdTargets()) targets += (targets.empty() ? "" : ", ") + t;
   cmd->add_option("--simd", o.simd,

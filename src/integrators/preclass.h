@@ -33,13 +33,13 @@ struct Preclass {
   template <class Tf>
   static Expected<Tables> buildTables(const Scene& scene, const Tf& tf) {
     const Volume& v = *scene.volume;
-    if (v.nodeCount() * 32 > kMaxTableBytes)
+    if (v.storageCount() * 32 > kMaxTableBytes)
       return Status::badInput(scene.sourcePath + ": render.mode = preclass: the node table (" +
-                              std::to_string(v.nodeCount() * 32 >> 20) +
+                              std::to_string(v.storageCount() * 32 >> 20) +
                               " MiB) exceeds the 1 GiB budget; use postclass");
     Tables t;
     t.grid = GridView(v);
-    t.nodes.resize(v.nodeCount() * 4);
+    t.nodes.resize(v.storageCount() * 4);  // in the channels' layout, so a cell's corners are theirs
     const TfSpaceSampler sampler(v, scene.tfSpace, scene.render.volumeBox);  // derived axes' stencils
     const int nx = v.dims.x, ny = v.dims.y;
     tbb::parallel_for(tbb::blocked_range<int>(0, v.dims.z), [&](const tbb::blocked_range<int>& r) {
@@ -51,7 +51,7 @@ struct Preclass {
             sampler.eval(Vec3<double>::from(w), u);
             const TfSample<double> s = evalTf<double>(tf, u);
             const double a = -std::expm1(-s.kappa);  // reference opacity of the node
-            double* out = &t.nodes[4 * ((std::size_t(k) * ny + j) * nx + i)];
+            double* out = &t.nodes[std::size_t(4 * t.grid.address(i, j, k))];
             out[0] = a;
             out[1] = a * s.color.x;
             out[2] = a * s.color.y;
@@ -72,13 +72,13 @@ struct Preclass {
     const TrilinearCell<L> cell(tables.grid, p);
     L q[4];
     const double* d = tables.nodes.data() + 4 * cell.base;
-    const std::int64_t sy = 4 * tables.grid.strideY, sz = 4 * tables.grid.strideZ;
+    const std::int64_t sx = 4 * cell.dx, sy = 4 * cell.dy, sz = 4 * cell.dz;
     for (int c = 0; c < 4; ++c) {
       auto at = [&](std::int64_t off) { return L(d[off + c]); };
-      const L c00 = at(0) + cell.wx * (at(4) - at(0));
-      const L c10 = at(sy) + cell.wx * (at(sy + 4) - at(sy));
-      const L c01 = at(sz) + cell.wx * (at(sz + 4) - at(sz));
-      const L c11 = at(sy + sz) + cell.wx * (at(sy + sz + 4) - at(sy + sz));
+      const L c00 = at(0) + cell.wx * (at(sx) - at(0));
+      const L c10 = at(sy) + cell.wx * (at(sy + sx) - at(sy));
+      const L c01 = at(sz) + cell.wx * (at(sz + sx) - at(sz));
+      const L c11 = at(sy + sz) + cell.wx * (at(sy + sz + sx) - at(sy + sz));
       const L c0 = c00 + cell.wy * (c10 - c00);
       const L c1 = c01 + cell.wy * (c11 - c01);
       q[c] = c0 + cell.wz * (c1 - c0);

@@ -730,6 +730,10 @@ struct SceneParser {
     r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));
     r.tileSize = int(o.integer("tile", 16, 1, 1 << 16));
+    if (o.has("channel_layout"))  // work only (peakcast/volume.h): read when given
+      r.channelLayout = o.choice("channel_layout", {"linear", "bricked8"}, std::string("linear")) == "linear"
+                            ? ChannelLayout::kLinear
+                            : ChannelLayout::kBricked8;
     if (o.has("skipping")) {  // work only (§14.4, I7): read when given, never defaulted into the hash
       JsonObject k = o.object("skipping");
       r.skipping.empty = k.boolean("empty", true);
@@ -843,6 +847,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     if (cache != nullptr && doc.contains("volume")) {
       cacheKey = doc["volume"].dump() + "\n" + baseDir + "\n";
       for (const std::string& n : needed) cacheKey += n + "\n";
+      cacheKey += std::string("layout ") + channelLayoutName(ropt.channelLayout) + "\n";
       if (auto it = cache->entries.find(cacheKey); it != cache->entries.end()) {
         top.raw("volume");  // parsed when it was cached
         top.resolve("volume", it->second.resolved);
@@ -851,6 +856,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     }
     if (!volume) {
       volume = p.volume(top.object("volume"), needed);
+      setChannelLayout(*volume, ropt.channelLayout);  // readers fill linear channels
       if (cache != nullptr) cache->entries[cacheKey] = {volume, res["volume"]};
     }
     for (std::size_t m = 0; m < space.axes.size(); ++m) {

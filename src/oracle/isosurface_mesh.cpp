@@ -22,8 +22,8 @@
 namespace peakcast::oracle {
 
 std::vector<float> nodeValues(const Volume& volume, const Channel& channel) {
-  if (channel.kind == FieldKind::kGrid) return channel.data;
-  return sampleToGrid(volume, channel).data;
+  if (channel.kind == FieldKind::kGrid) return linearValues(volume, channel);
+  return sampleToGrid(volume, channel).data;  // linear order
 }
 
 namespace {

@@ -386,6 +386,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
     st.macrocellSize = opt.skipping.macrocell;
     if (packet) st.simdTarget = simdTarget();
     st.simdClassify = simdClassify;
+    st.channelLayout = scene.volume->layout;
     st.tableSeconds = tableSeconds;
     st.wallSeconds = seconds;
     st.samplesPerSecond = seconds > 0.0 ? double(st.samples) / seconds : 0.0;

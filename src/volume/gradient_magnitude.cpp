@@ -46,8 +46,8 @@ double maxNodeGradientMagnitude(const Volume& volume, int channelIndex, double l
   double g2 = 0.0;
   if (ch.kind == FieldKind::kGrid) {
     const float* d = ch.data.data();
-    const std::int64_t sy = n.x, sz = std::int64_t(n.x) * n.y;
-    g2 = maxSquaredNodeDifference(n, [&](int i, int j, int k) { return double(d[i + j * sy + k * sz]); });
+    const NodeAddressing at = volume.addressing();
+    g2 = maxSquaredNodeDifference(n, [&](int i, int j, int k) { return double(d[at(i, j, k)]); });
   } else {
     const AnalyticField f(volume, ch);
     g2 = maxSquaredNodeDifference(n, [&](int i, int j, int k) {

@@ -19,25 +19,27 @@ struct ChannelRanges {
   std::vector<float> mn, mx;
 };
 
-ChannelRanges channelRanges(const float* data, const glm::ivec3& n, const glm::ivec3& c, int B, int apron) {
+ChannelRanges channelRanges(const float* data, const NodeAddressing& at, const glm::ivec3& n, const glm::ivec3& c,
+                            int B, int apron) {
   auto window = [&](int cell, int axisN, int& first, int& last) {
     first = std::max(0, cell * B - apron);
     last = std::min(axisN - 1, (cell + 1) * B + apron);
   };
-  const std::int64_t nx = n.x, ny = n.y, nz = n.z;
+  const std::int64_t ny = n.y, nz = n.z;
   // Pass x: per node row (y, z) and macrocell column cx.
   std::vector<float> xmn(std::size_t(ny * nz * c.x)), xmx(xmn.size());
   tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nz), [&](const tbb::blocked_range<std::int64_t>& r) {
     for (std::int64_t z = r.begin(); z != r.end(); ++z)
       for (std::int64_t y = 0; y < ny; ++y) {
-        const float* row = data + (z * ny + y) * nx;
+        const float* row = data + at.axis(1, y) + at.axis(2, z);  // the channel's layout
         for (int cx = 0; cx < c.x; ++cx) {
           int a, b;
           window(cx, n.x, a, b);
-          float lo = row[a], hi = row[a];
+          float lo = row[at.axis(0, a)], hi = lo;
           for (int i = a + 1; i <= b; ++i) {
-            lo = std::min(lo, row[i]);
-            hi = std::max(hi, row[i]);
+            const float v = row[at.axis(0, i)];
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
           }
           const std::size_t o = std::size_t((z * ny + y) * c.x + cx);
           xmn[o] = lo;
@@ -112,7 +114,7 @@ MacrocellGrid::MacrocellGrid(const Volume& volume, const TfSpace& space, int siz
     auto key = std::make_pair(channel, apron);
     auto it = cache.find(key);
     if (it == cache.end())
-      it = cache.emplace(key, channelRanges(volume.channels[channel].data.data(), n, count_, size_, apron)).first;
+      it = cache.emplace(key, channelRanges(volume.channels[channel].data.data(), volume.addressing(), n, count_, size_, apron)).first;
     return it->second;
   };
 

@@ -28,13 +28,13 @@ struct GridView {
   glm::dvec3 origin{0.0}, invSpacing{1.0}, spacing{1.0}, boxLo{0.0}, boxHi{0.0};
   glm::dvec3 nodeLo{0.0}, nodeHi{0.0};
   glm::ivec3 dims{2};
-  std::int64_t strideY = 0, strideZ = 0;
+  NodeAddressing address;  ///< the channels' layout (Volume::addressing())
   bool clampToNodes = false;  ///< kOpenGlHalfTexel: analytic fields read at the clamped point
 
   explicit GridView(const Volume& v, VolumeBox box = VolumeBox::kNode)
       : origin(v.origin), invSpacing(1.0 / v.spacing), spacing(v.spacing), boxLo(v.boxLo(box)),
-        boxHi(v.boxHi(box)), nodeLo(v.boxLo()), nodeHi(v.boxHi()), dims(v.dims), strideY(v.dims.x),
-        strideZ(std::int64_t(v.dims.x) * v.dims.y), clampToNodes(box != VolumeBox::kNode) {}
+        boxHi(v.boxHi(box)), nodeLo(v.boxLo()), nodeHi(v.boxHi()), dims(v.dims), address(v.addressing()),
+        clampToNodes(box != VolumeBox::kNode) {}
   GridView() = default;
 
   /// Where an analytic field is evaluated (§1.2): p itself for the node box; under the
@@ -54,17 +54,19 @@ struct GridView {
 /// rounded to float as TrilinearCell<float> rounds it (L(origin), L(1/h), L(N − 1)). False
 /// when a node offset would not fit 32 bits (the packet lane then runs as float).
 inline bool packetGridOf(const GridView& g, PacketGrid& out) {
-  const std::int64_t nodes = std::int64_t(g.dims.x) * g.dims.y * g.dims.z;
-  if (nodes >= (std::int64_t(1) << 31)) return false;
+  // The largest offset, the last node's, bounds every other one (each axis term grows with i).
+  const std::int64_t last = g.address(g.dims.x - 1, g.dims.y - 1, g.dims.z - 1);
+  if (last >= (std::int64_t(1) << 31) - 1) return false;
   for (int m = 0; m < 3; ++m) {
     out.origin[m] = float(g.origin[m]);
     out.invSpacing[m] = float(g.invSpacing[m]);
     out.maxIndex[m] = float(g.dims[m] - 1);
     out.lastCell[m] = g.dims[m] - 2;
+    out.outer[m] = std::int32_t(g.address.outer[m]);
+    out.inner[m] = std::int32_t(g.address.inner[m]);
   }
-  out.stride[0] = 1;
-  out.stride[1] = std::int32_t(g.strideY);
-  out.stride[2] = std::int32_t(g.strideZ);
+  out.shift = g.address.shift;
+  out.mask = std::int32_t(g.address.mask);
   out.nAxes = 0;
   return true;
 }
@@ -72,9 +74,11 @@ inline bool packetGridOf(const GridView& g, PacketGrid& out) {
 /// Trilinear weights of a world point (§1.2: i0 = min(⌊x⌋, N−2), w = x − i0; the index x is
 /// first clamped to [0, N − 1], so rounding at the faces never extrapolates — and, under
 /// `render.volume_box` `opengl-half-texel`, this clamp is the clamp-to-edge of the shell).
+/// The corners are base + {0, dx} + {0, dy} + {0, dz} in the channels' layout (1, N_x and
+/// N_x·N_y when linear; bricked8 crosses a brick when i0 is the last node of one).
 template <class L>
 struct TrilinearCell {
-  std::int64_t base;
+  std::int64_t base, dx, dy, dz;
   L wx, wy, wz;
 
   TrilinearCell(const GridView& g, const Vec3<L>& p) {
@@ -89,16 +93,21 @@ struct TrilinearCell {
     const std::int64_t ix = axis(p.x, g.origin.x, g.invSpacing.x, g.dims.x, wx);
     const std::int64_t iy = axis(p.y, g.origin.y, g.invSpacing.y, g.dims.y, wy);
     const std::int64_t iz = axis(p.z, g.origin.z, g.invSpacing.z, g.dims.z, wz);
-    base = ix + iy * g.strideY + iz * g.strideZ;
+    const NodeAddressing& a = g.address;
+    const std::int64_t ox = a.axis(0, ix), oy = a.axis(1, iy), oz = a.axis(2, iz);
+    base = ox + oy + oz;
+    dx = a.axis(0, ix + 1) - ox;
+    dy = a.axis(1, iy + 1) - oy;
+    dz = a.axis(2, iz + 1) - oz;
   }
 
-  L eval(const GridView& g, const float* d) const {
+  L eval(const GridView&, const float* d) const {
     const float* c = d + base;
-    const std::int64_t sy = g.strideY, sz = g.strideZ;
-    const L c00 = L(c[0]) + wx * (L(c[1]) - L(c[0]));
-    const L c10 = L(c[sy]) + wx * (L(c[sy + 1]) - L(c[sy]));
-    const L c01 = L(c[sz]) + wx * (L(c[sz + 1]) - L(c[sz]));
-    const L c11 = L(c[sy + sz]) + wx * (L(c[sy + sz + 1]) - L(c[sy + sz]));
+    const std::int64_t sx = dx, sy = dy, sz = dz;
+    const L c00 = L(c[0]) + wx * (L(c[sx]) - L(c[0]));
+    const L c10 = L(c[sy]) + wx * (L(c[sy + sx]) - L(c[sy]));
+    const L c01 = L(c[sz]) + wx * (L(c[sz + sx]) - L(c[sz]));
+    const L c11 = L(c[sy + sz]) + wx * (L(c[sy + sz + sx]) - L(c[sy + sz]));
     const L c0 = c00 + wy * (c10 - c00);
     const L c1 = c01 + wy * (c11 - c01);
     return c0 + wz * (c1 - c0);

@@ -32,28 +32,39 @@ HWY_INLINE void evalChunk(DF df, const PacketGrid& g, const VF p[3], int active,
   const hn::RebindToSigned<DF> di;
   using VI = hn::Vec<decltype(di)>;
   VF w[3];
-  VI base = hn::Zero(di);
+  VI base = hn::Zero(di), step[3];
+  // off_m(i) = (i >> shift)·outer + (i & mask)·inner (NodeAddressing); the corners of a cell
+  // are base + {0, step_x} + {0, step_y} + {0, step_z}.
+  auto offset = [&](VI i, int m) {
+    return hn::Add(hn::Mul(hn::ShiftRightSame(i, g.shift), hn::Set(di, g.outer[m])),
+                   hn::Mul(hn::And(i, hn::Set(di, g.mask)), hn::Set(di, g.inner[m])));
+  };
   for (int m = 0; m < 3; ++m) {
     const VF x = clampLikeStd(hn::Mul(hn::Sub(p[m], hn::Set(df, g.origin[m])), hn::Set(df, g.invSpacing[m])),
                               hn::Zero(df), hn::Set(df, g.maxIndex[m]));
     const VI i0 = hn::Min(hn::ConvertTo(di, hn::Floor(x)), hn::Set(di, g.lastCell[m]));
     w[m] = hn::Sub(x, hn::ConvertTo(df, i0));
-    base = hn::Add(base, hn::Mul(i0, hn::Set(di, g.stride[m])));
+    const VI o0 = offset(i0, m);
+    base = hn::Add(base, o0);
+    step[m] = hn::Sub(offset(hn::Add(i0, hn::Set(di, 1)), m), o0);
   }
-  const std::int32_t sy = g.stride[1], sz = g.stride[2];
+  const VI i000 = base, i100 = hn::Add(base, step[0]);
+  const VI i010 = hn::Add(base, step[1]), i110 = hn::Add(i010, step[0]);
+  const VI i001 = hn::Add(base, step[2]), i101 = hn::Add(i001, step[0]);
+  const VI i011 = hn::Add(i010, step[2]), i111 = hn::Add(i011, step[0]);
   for (int a = 0; a < g.nAxes; ++a) {
     const PacketAxis& ax = g.axes[a];
     VF u;
     if (ax.zeroRange) {
       u = hn::Zero(df);
     } else {
-      auto at = [&](std::int32_t off) { return hn::GatherIndex(df, ax.data + off, base); };
+      auto at = [&](VI idx) { return hn::GatherIndex(df, ax.data, idx); };
       auto lerp = [](VF a0, VF a1, VF wt) { return hn::Add(a0, hn::Mul(wt, hn::Sub(a1, a0))); };
       // TrilinearCell::eval's order: x within each of the four edges, then y, then z.
-      const VF c00 = lerp(at(0), at(1), w[0]);
-      const VF c10 = lerp(at(sy), at(sy + 1), w[0]);
-      const VF c01 = lerp(at(sz), at(sz + 1), w[0]);
-      const VF c11 = lerp(at(sy + sz), at(sy + sz + 1), w[0]);
+      const VF c00 = lerp(at(i000), at(i100), w[0]);
+      const VF c10 = lerp(at(i010), at(i110), w[0]);
+      const VF c01 = lerp(at(i001), at(i101), w[0]);
+      const VF c11 = lerp(at(i011), at(i111), w[0]);
       u = lerp(lerp(c00, c10, w[1]), lerp(c01, c11, w[1]), w[2]);
       if (!ax.raw)
         u = clampLikeStd(hn::Mul(hn::Sub(u, hn::Set(df, ax.lo)), hn::Set(df, ax.invRange)), hn::Zero(df),

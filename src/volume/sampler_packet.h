@@ -35,11 +35,15 @@ struct PacketAxis {
 
 /// The grid geometry of TrilinearCell<float>, each double already rounded to float the way
 /// the scalar lane rounds it (L(origin), L(invSpacing), L(N − 1)); 32-bit node offsets (a
-/// volume of 2^31 nodes or more does not use the packet kernel).
+/// volume whose last node lies at 2^31 − 1 or beyond does not use the packet kernel). The
+/// offsets are the channels' NodeAddressing (peakcast/volume.h):
+/// off_m(i) = (i >> shift)·outer[m] + (i & mask)·inner[m].
 struct PacketGrid {
   float origin[3] = {0, 0, 0}, invSpacing[3] = {1, 1, 1}, maxIndex[3] = {1, 1, 1};
   std::int32_t lastCell[3] = {0, 0, 0};  ///< N − 2 per axis
-  std::int32_t stride[3] = {1, 0, 0};    ///< 1, N_x, N_x·N_y
+  std::int32_t outer[3] = {1, 0, 0}, inner[3] = {0, 0, 0};
+  int shift = 0;
+  std::int32_t mask = 0;
   int nAxes = 0;
   PacketAxis axes[kMaxTfDims];
 };

@@ -4,6 +4,9 @@
 #include <sstream>
 
 #include <glm/common.hpp>
+#include <glm/gtc/type_precision.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "peakcast/volume.h"
 #include "volume/analytic.h"
@@ -23,6 +26,83 @@ const char* fieldKindName(FieldKind kind) {
 
 const char* volumeBoxName(VolumeBox box) {
   return box == VolumeBox::kNode ? "node" : "opengl-half-texel";
+}
+
+const char* channelLayoutName(ChannelLayout layout) {
+  return layout == ChannelLayout::kLinear ? "linear" : "bricked8";
+}
+
+namespace {
+
+constexpr int kBrickShift = 3;  // bricked8: 8 nodes per brick edge
+constexpr std::int64_t kBrickEdge = 1 << kBrickShift, kBrickNodes = kBrickEdge * kBrickEdge * kBrickEdge;
+
+std::int64_t bricksAlong(int n) { return (std::int64_t(n) + kBrickEdge - 1) / kBrickEdge; }
+
+/// Storage extent per axis: N, or N padded to whole bricks.
+glm::i64vec3 storedExtent(const glm::ivec3& dims, ChannelLayout layout) {
+  if (layout == ChannelLayout::kLinear) return glm::i64vec3(dims);
+  return glm::i64vec3(bricksAlong(dims.x), bricksAlong(dims.y), bricksAlong(dims.z)) * kBrickEdge;
+}
+
+NodeAddressing addressingOf(const glm::ivec3& dims, ChannelLayout layout) {
+  NodeAddressing a;
+  if (layout == ChannelLayout::kLinear) {
+    a.outer[0] = 1;
+    a.outer[1] = dims.x;
+    a.outer[2] = std::int64_t(dims.x) * dims.y;
+    return a;
+  }
+  a.shift = kBrickShift;
+  a.mask = kBrickEdge - 1;
+  a.inner[0] = 1;
+  a.inner[1] = kBrickEdge;
+  a.inner[2] = kBrickEdge * kBrickEdge;
+  a.outer[0] = kBrickNodes;
+  a.outer[1] = kBrickNodes * bricksAlong(dims.x);
+  a.outer[2] = kBrickNodes * bricksAlong(dims.x) * bricksAlong(dims.y);
+  return a;
+}
+
+/// `data` (nodes in `from`) reordered into `to`; a padding node of `to` takes the value of
+/// the last node of its axis.
+std::vector<float> reorder(const glm::ivec3& dims, const std::vector<float>& data, ChannelLayout from,
+                           ChannelLayout to) {
+  const NodeAddressing src = addressingOf(dims, from), dst = addressingOf(dims, to);
+  const glm::i64vec3 ext = storedExtent(dims, to);
+  std::vector<float> out(std::size_t(ext.x * ext.y * ext.z));
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, ext.z), [&](const tbb::blocked_range<std::int64_t>& r) {
+    for (std::int64_t z = r.begin(); z != r.end(); ++z)
+      for (std::int64_t y = 0; y < ext.y; ++y) {
+        const std::int64_t sy = std::min<std::int64_t>(y, dims.y - 1), sz = std::min<std::int64_t>(z, dims.z - 1);
+        const std::int64_t srcYZ = src.axis(1, sy) + src.axis(2, sz), dstYZ = dst.axis(1, y) + dst.axis(2, z);
+        for (std::int64_t x = 0; x < ext.x; ++x)
+          out[std::size_t(dstYZ + dst.axis(0, x))] =
+              data[std::size_t(srcYZ + src.axis(0, std::min<std::int64_t>(x, dims.x - 1)))];
+      }
+  });
+  return out;
+}
+
+}  // namespace
+
+std::uint64_t Volume::storageCount() const {
+  const glm::i64vec3 e = storedExtent(dims, layout);
+  return std::uint64_t(e.x) * std::uint64_t(e.y) * std::uint64_t(e.z);
+}
+
+NodeAddressing Volume::addressing() const { return addressingOf(dims, layout); }
+
+void setChannelLayout(Volume& volume, ChannelLayout layout) {
+  if (volume.layout == layout) return;
+  for (Channel& c : volume.channels)
+    if (c.kind == FieldKind::kGrid) c.data = reorder(volume.dims, c.data, volume.layout, layout);
+  volume.layout = layout;
+}
+
+std::vector<float> linearValues(const Volume& volume, const Channel& channel) {
+  if (volume.layout == ChannelLayout::kLinear) return channel.data;
+  return reorder(volume.dims, channel.data, volume.layout, ChannelLayout::kLinear);
 }
 
 int Volume::findChannel(const std::string& name) const {
