@@ -223,8 +223,9 @@ struct RenderOptions {
   int tileSize = 16;                ///< tile edge in pixels, ≥ 1
   SkipOptions skipping;             ///< work only: never changes a pixel (I7)
   /// `render.channel_layout` (work only, never a pixel; read when given): the storage order
-  /// the scene's volume is given when it loads (peakcast/volume.h ChannelLayout).
-  ChannelLayout channelLayout = ChannelLayout::kLinear;
+  /// the scene's volume is given when it loads (peakcast/volume.h ChannelLayout); empty =
+  /// `auto` (autoChannelLayout). The render's stats record the layout used.
+  std::optional<ChannelLayout> channelLayout;
 };
 
 /// Checks every numeric option (dt > 0 finite, ds > 0 finite, tf_res ≥ 1, ert ∈ [0,1),

@@ -36,9 +36,10 @@ const char* volumeBoxName(VolumeBox box);
 /// How a grid channel's node values are ordered in memory (`render.channel_layout`). A
 /// storage choice only: every reader goes through NodeAddressing, the same eight values enter
 /// the same arithmetic, and no image changes by a bit (tests/volume/channel_layout_test.cpp).
-/// `linear` [default]: x + N_x·(y + N_y·z). `bricked8`: 8³ bricks of 512 nodes (2 KiB), the
-/// bricks and the nodes inside each x-fastest; each axis is padded to a multiple of 8 with
-/// copies of its last node (eval/results/perf/layout.md measures the trade).
+/// `linear`: x + N_x·(y + N_y·z). `bricked8`: 8³ bricks of 512 nodes (2 KiB), the bricks and
+/// the nodes inside each x-fastest; each axis is padded to a multiple of 8 with copies of its
+/// last node. The option's default `auto` picks with autoChannelLayout()
+/// (eval/results/perf/layout.md measures the trade).
 enum class ChannelLayout { kLinear, kBricked8 };
 const char* channelLayoutName(ChannelLayout layout);
 
@@ -127,6 +128,13 @@ void sanitizeChannel(Channel& channel);
 /// is one channel's extra copy); a no-op when it is already so. Padding nodes repeat the last
 /// node of their axis, so a min/max over the stored values is the min/max over the nodes.
 void setChannelLayout(Volume& volume, ChannelLayout layout);
+
+/// `render.channel_layout: "auto"` (the default): bricked8 where it was measured to pay
+/// (eval/results/perf/layout.md: a channel of ≥ 2^24 nodes, 64 MiB, larger than the last-level
+/// caches of the machines measured; below that both layouts stay in cache and time the same),
+/// unless padding would add more than 5 % or push the storage past 2^31 values (the packet
+/// kernel's 32-bit offsets); linear otherwise and for volumes without a grid channel.
+ChannelLayout autoChannelLayout(const Volume& volume);
 
 /// A grid channel's node values in linear order (x fastest), whatever the volume's layout:
 /// for writers, the GL upload, histograms and peers.

@@ -68,8 +68,8 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
     r["packet_math"] = *o.packetMath;
   }
   if (o.channelLayout) {
-    if (*o.channelLayout != "linear" && *o.channelLayout != "bricked8")
-      return Status::badInput("--channel-layout: '" + *o.channelLayout + "' must be linear or bricked8");
+    if (*o.channelLayout != "auto" && *o.channelLayout != "linear" && *o.channelLayout != "bricked8")
+      return Status::badInput("--channel-layout: '" + *o.channelLayout + "' must be auto, linear or bricked8");
     r["channel_layout"] = *o.channelLayout;
   }
   if (o.simd) {  // not a scene field: it picks how the packet lane runs, never a pixel

@@ -730,10 +730,10 @@ struct SceneParser {
     r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));
     r.tileSize = int(o.integer("tile", 16, 1, 1 << 16));
-    if (o.has("channel_layout"))  // work only (peakcast/volume.h): read when given
-      r.channelLayout = o.choice("channel_layout", {"linear", "bricked8"}, std::string("linear")) == "linear"
-                            ? ChannelLayout::kLinear
-                            : ChannelLayout::kBricked8;
+    if (o.has("channel_layout")) {  // work only (peakcast/volume.h): read when given
+      const std::string l = o.choice("channel_layout", {"auto", "linear", "bricked8"}, std::string("auto"));
+      if (l != "auto") r.channelLayout = l == "linear" ? ChannelLayout::kLinear : ChannelLayout::kBricked8;
+    }
     if (o.has("skipping")) {  // work only (§14.4, I7): read when given, never defaulted into the hash
       JsonObject k = o.object("skipping");
       r.skipping.empty = k.boolean("empty", true);
@@ -767,8 +767,18 @@ std::string fnvHex(const std::string& text, const Volume& v) {
     }
   };
   mix(reinterpret_cast<const unsigned char*>(text.data()), text.size());
-  for (const Channel& c : v.channels)
-    mix(reinterpret_cast<const unsigned char*>(c.data.data()), c.data.size() * sizeof(float));
+  // The node values in linear order, whatever the layout (work only, so not in the hash).
+  const NodeAddressing at = v.addressing();
+  for (const Channel& c : v.channels) {
+    if (v.layout == ChannelLayout::kLinear || c.kind != FieldKind::kGrid) {
+      mix(reinterpret_cast<const unsigned char*>(c.data.data()), c.data.size() * sizeof(float));
+      continue;
+    }
+    for (int z = 0; z < v.dims.z; ++z)
+      for (int y = 0; y < v.dims.y; ++y)
+        for (int x = 0; x < v.dims.x; ++x)
+          mix(reinterpret_cast<const unsigned char*>(&c.data[std::size_t(at(x, y, z))]), sizeof(float));
+  }
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
@@ -847,7 +857,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     if (cache != nullptr && doc.contains("volume")) {
       cacheKey = doc["volume"].dump() + "\n" + baseDir + "\n";
       for (const std::string& n : needed) cacheKey += n + "\n";
-      cacheKey += std::string("layout ") + channelLayoutName(ropt.channelLayout) + "\n";
+      cacheKey += std::string("layout ") + (ropt.channelLayout ? channelLayoutName(*ropt.channelLayout) : "auto") + "\n";
       if (auto it = cache->entries.find(cacheKey); it != cache->entries.end()) {
         top.raw("volume");  // parsed when it was cached
         top.resolve("volume", it->second.resolved);
@@ -856,7 +866,25 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     }
     if (!volume) {
       volume = p.volume(top.object("volume"), needed);
-      setChannelLayout(*volume, ropt.channelLayout);  // readers fill linear channels
+      // Readers fill linear channels; reordering holds one channel twice while it runs. Under
+      // `auto` a volume whose copy would not fit the budget stays linear.
+      ChannelLayout layout = ropt.channelLayout.value_or(autoChannelLayout(*volume));
+      if (layout != volume->layout) {
+        Volume probe;
+        probe.dims = volume->dims;
+        probe.layout = layout;
+        memory::Tally t;
+        std::uint64_t bytes = 0;
+        for (const Channel& c : volume->channels) bytes += c.data.size() * sizeof(float);
+        t.add("the volume", bytes);
+        t.add(std::string("one channel reordered to ") + channelLayoutName(layout),
+              memory::checkedMul(probe.storageCount(), sizeof(float)));
+        if (Status s = t.check(name + ": render.channel_layout"); !s) {
+          if (ropt.channelLayout) throwInput(s.message());
+          layout = volume->layout;
+        }
+      }
+      setChannelLayout(*volume, layout);
       if (cache != nullptr) cache->entries[cacheKey] = {volume, res["volume"]};
     }
     for (std::size_t m = 0; m < space.axes.size(); ++m) {

@@ -64,6 +64,9 @@ inline bool packetGridOf(const GridView& g, PacketGrid& out) {
     out.lastCell[m] = g.dims[m] - 2;
     out.outer[m] = std::int32_t(g.address.outer[m]);
     out.inner[m] = std::int32_t(g.address.inner[m]);
+    out.innerShift[m] = 0;
+    while ((std::int64_t(1) << out.innerShift[m]) < g.address.inner[m]) ++out.innerShift[m];
+    if (g.address.inner[m] != 0 && (std::int64_t(1) << out.innerShift[m]) != g.address.inner[m]) return false;
   }
   out.shift = g.address.shift;
   out.mask = std::int32_t(g.address.mask);

@@ -33,20 +33,21 @@ HWY_INLINE void evalChunk(DF df, const PacketGrid& g, const VF p[3], int active,
   using VI = hn::Vec<decltype(di)>;
   VF w[3];
   VI base = hn::Zero(di), step[3];
-  // off_m(i) = (i >> shift)·outer + (i & mask)·inner (NodeAddressing); the corners of a cell
-  // are base + {0, step_x} + {0, step_y} + {0, step_z}.
-  auto offset = [&](VI i, int m) {
-    return hn::Add(hn::Mul(hn::ShiftRightSame(i, g.shift), hn::Set(di, g.outer[m])),
-                   hn::Mul(hn::And(i, hn::Set(di, g.mask)), hn::Set(di, g.inner[m])));
-  };
+  // off_m(i) = (i >> shift)·outer + (i & mask)·inner (NodeAddressing; inner = 2^innerShift
+  // or 0). The corners of a cell are base + {0, step_x} + {0, step_y} + {0, step_z}, with
+  // step = off_m(i0 + 1) − off_m(i0): inner inside a brick, outer − mask·inner when i0 is the
+  // last node of one (linear: mask 0, so always outer).
+  const VI mask = hn::Set(di, g.mask);
   for (int m = 0; m < 3; ++m) {
     const VF x = clampLikeStd(hn::Mul(hn::Sub(p[m], hn::Set(df, g.origin[m])), hn::Set(df, g.invSpacing[m])),
                               hn::Zero(df), hn::Set(df, g.maxIndex[m]));
     const VI i0 = hn::Min(hn::ConvertTo(di, hn::Floor(x)), hn::Set(di, g.lastCell[m]));
     w[m] = hn::Sub(x, hn::ConvertTo(df, i0));
-    const VI o0 = offset(i0, m);
-    base = hn::Add(base, o0);
-    step[m] = hn::Sub(offset(hn::Add(i0, hn::Set(di, 1)), m), o0);
+    const VI within = hn::And(i0, mask);
+    base = hn::Add(base, hn::Add(hn::Mul(hn::ShiftRightSame(i0, g.shift), hn::Set(di, g.outer[m])),
+                                 hn::ShiftLeftSame(within, g.innerShift[m])));
+    step[m] = hn::IfThenElse(hn::Eq(within, mask), hn::Set(di, g.outer[m] - g.mask * g.inner[m]),
+                             hn::Set(di, g.inner[m]));
   }
   const VI i000 = base, i100 = hn::Add(base, step[0]);
   const VI i010 = hn::Add(base, step[1]), i110 = hn::Add(i010, step[0]);

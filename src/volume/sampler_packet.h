@@ -42,6 +42,7 @@ struct PacketGrid {
   float origin[3] = {0, 0, 0}, invSpacing[3] = {1, 1, 1}, maxIndex[3] = {1, 1, 1};
   std::int32_t lastCell[3] = {0, 0, 0};  ///< N − 2 per axis
   std::int32_t outer[3] = {1, 0, 0}, inner[3] = {0, 0, 0};
+  int innerShift[3] = {0, 0, 0};  ///< log2 inner[m] (inner is a power of two or 0)
   int shift = 0;
   std::int32_t mask = 0;
   int nAxes = 0;

@@ -100,6 +100,15 @@ void setChannelLayout(Volume& volume, ChannelLayout layout) {
   volume.layout = layout;
 }
 
+ChannelLayout autoChannelLayout(const Volume& volume) {
+  if (volume.allAnalytic() || volume.nodeCount() < (std::uint64_t(1) << 24)) return ChannelLayout::kLinear;
+  const glm::i64vec3 e = storedExtent(volume.dims, ChannelLayout::kBricked8);
+  const std::uint64_t stored = std::uint64_t(e.x) * std::uint64_t(e.y) * std::uint64_t(e.z);
+  if (double(stored) > 1.05 * double(volume.nodeCount()) || stored >= (std::uint64_t(1) << 31))
+    return ChannelLayout::kLinear;
+  return ChannelLayout::kBricked8;
+}
+
 std::vector<float> linearValues(const Volume& volume, const Channel& channel) {
   if (volume.layout == ChannelLayout::kLinear) return channel.data;
   return reorder(volume.dims, channel.data, volume.layout, ChannelLayout::kLinear);

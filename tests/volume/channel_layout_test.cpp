@@ -194,6 +194,50 @@ TEST(ChannelLayout, ConformanceScenesBitIdentical) {
     }
 }
 
+// `auto`: bricked8 from 2^24 nodes up unless padding adds more than 5 % or storage reaches
+// 2^31 values; linear below, and for analytic volumes.
+TEST(ChannelLayout, AutoPicksBrickedForLargeGridsOnly) {
+  auto volume = [](glm::ivec3 dims, FieldKind kind) {
+    Volume v;
+    v.dims = dims;
+    Channel c;  // the choice reads dims and kinds only
+    c.kind = kind;
+    v.channels.push_back(c);
+    return v;
+  };
+  EXPECT_EQ(autoChannelLayout(volume({256, 256, 256}, FieldKind::kGrid)), ChannelLayout::kBricked8);
+  EXPECT_EQ(autoChannelLayout(volume({256, 256, 258}, FieldKind::kGrid)), ChannelLayout::kBricked8);  // +2.3 %
+  EXPECT_EQ(autoChannelLayout(volume({257, 257, 257}, FieldKind::kGrid)), ChannelLayout::kLinear);    // +8.4 %
+  EXPECT_EQ(autoChannelLayout(volume({255, 255, 255}, FieldKind::kGrid)), ChannelLayout::kLinear);    // < 2^24
+  EXPECT_EQ(autoChannelLayout(volume({128, 128, 128}, FieldKind::kGrid)), ChannelLayout::kLinear);
+  EXPECT_EQ(autoChannelLayout(volume({1288, 1288, 1296}, FieldKind::kGrid)), ChannelLayout::kLinear);  // ≥ 2^31
+  EXPECT_EQ(autoChannelLayout(volume({512, 512, 512}, FieldKind::kMarschnerLobb)), ChannelLayout::kLinear);
+}
+
+// The option loads the volume in that layout; by default (auto) a small volume stays linear.
+TEST(ChannelLayout, OptionSetsTheVolumesLayout) {
+  Expected<eval::ConformanceSuite> suite =
+      eval::loadConformanceSuite(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance");
+  ASSERT_TRUE(suite) << suite.status().message();
+  const std::string file = suite->scenes.front().sceneFile;
+  Expected<io::LoadedScene> lin = io::loadScene(file, Json{{"render", {{"channel_layout", "linear"}}}});
+  Expected<io::LoadedScene> bri = io::loadScene(file, Json{{"render", {{"channel_layout", "bricked8"}}}});
+  Expected<io::LoadedScene> def = io::loadScene(file);
+  ASSERT_TRUE(lin && bri && def);
+  EXPECT_EQ(bri->scene.volume->layout, ChannelLayout::kBricked8);
+  EXPECT_EQ(lin->scene.volume->layout, ChannelLayout::kLinear);
+  EXPECT_EQ(def->scene.volume->layout, ChannelLayout::kLinear);  // a small preset: auto keeps linear
+  const Volume& b = *bri->scene.volume;
+  const Volume& l = *lin->scene.volume;
+  ASSERT_EQ(b.channels.size(), l.channels.size());
+  for (std::size_t c = 0; c < l.channels.size(); ++c) {
+    if (l.channels[c].kind != FieldKind::kGrid) continue;
+    const std::vector<float> back = linearValues(b, b.channels[c]);
+    ASSERT_EQ(back.size(), l.channels[c].data.size());
+    EXPECT_EQ(std::memcmp(back.data(), l.channels[c].data.data(), back.size() * sizeof(float)), 0) << c;
+  }
+}
+
 TEST(ChannelLayout, UnknownLayoutNamesTheField) {
   const test::TempDir dir;
   const std::string path = dir.file("s.json");
