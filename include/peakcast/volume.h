@@ -130,10 +130,10 @@ void sanitizeChannel(Channel& channel);
 void setChannelLayout(Volume& volume, ChannelLayout layout);
 
 /// `render.channel_layout: "auto"` (the default): bricked8 where it was measured to pay
-/// (eval/results/perf/layout.md: a channel of ≥ 2^24 nodes, 64 MiB, larger than the last-level
-/// caches of the machines measured; below that both layouts stay in cache and time the same),
-/// unless padding would add more than 5 % or push the storage past 2^31 values (the packet
-/// kernel's 32-bit offsets); linear otherwise and for volumes without a grid channel.
+/// (eval/results/perf/layout.md: 1.01–1.13× on 128³ march rows, 1.05–1.33× at 256³), i.e. for
+/// ≥ 2^21 nodes (128³, 8 MiB a channel), unless padding would add more than 5 % or push the
+/// storage to 2^31 values (the packet kernel's 32-bit offsets); linear for smaller volumes
+/// (not measured; reordering would cost more than it could save) and without a grid channel.
 ChannelLayout autoChannelLayout(const Volume& volume);
 
 /// A grid channel's node values in linear order (x fastest), whatever the volume's layout:

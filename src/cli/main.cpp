@@ -39,7 +39,7 @@ void addOverrides(CLI::App* cmd, RenderOverrides& o) {
                   "stated tolerance of float; default) or libm (bit-identical to float)");
   cmd->add_option("--channel-layout", o.channelLayout,
                   "Storage order of the volume's grid channels (render.channel_layout): auto (default: bricked8 "
-                  "for channels of 2^24 nodes or more), linear or bricked8 (8^3 bricks); work only, never a pixel");
+                  "for channels of 2^21 nodes or more), linear or bricked8 (8^3 bricks); work only, never a pixel");
   std::string targets;
   for (const std::string& t : peakcast::simdTargets()) targets += (targets.empty() ? "" : ", ") + t;
   cmd->add_option("--simd", o.simd,

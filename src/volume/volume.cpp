@@ -101,7 +101,7 @@ void setChannelLayout(Volume& volume, ChannelLayout layout) {
 }
 
 ChannelLayout autoChannelLayout(const Volume& volume) {
-  if (volume.allAnalytic() || volume.nodeCount() < (std::uint64_t(1) << 24)) return ChannelLayout::kLinear;
+  if (volume.allAnalytic() || volume.nodeCount() < (std::uint64_t(1) << 21)) return ChannelLayout::kLinear;
   const glm::i64vec3 e = storedExtent(volume.dims, ChannelLayout::kBricked8);
   const std::uint64_t stored = std::uint64_t(e.x) * std::uint64_t(e.y) * std::uint64_t(e.z);
   if (double(stored) > 1.05 * double(volume.nodeCount()) || stored >= (std::uint64_t(1) << 31))

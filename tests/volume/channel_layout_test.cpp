@@ -194,7 +194,7 @@ TEST(ChannelLayout, ConformanceScenesBitIdentical) {
     }
 }
 
-// `auto`: bricked8 from 2^24 nodes up unless padding adds more than 5 % or storage reaches
+// `auto`: bricked8 from 2^21 nodes up unless padding adds more than 5 % or storage reaches
 // 2^31 values; linear below, and for analytic volumes.
 TEST(ChannelLayout, AutoPicksBrickedForLargeGridsOnly) {
   auto volume = [](glm::ivec3 dims, FieldKind kind) {
@@ -206,10 +206,10 @@ TEST(ChannelLayout, AutoPicksBrickedForLargeGridsOnly) {
     return v;
   };
   EXPECT_EQ(autoChannelLayout(volume({256, 256, 256}, FieldKind::kGrid)), ChannelLayout::kBricked8);
-  EXPECT_EQ(autoChannelLayout(volume({256, 256, 258}, FieldKind::kGrid)), ChannelLayout::kBricked8);  // +2.3 %
+  EXPECT_EQ(autoChannelLayout(volume({128, 128, 128}, FieldKind::kGrid)), ChannelLayout::kBricked8);
+  EXPECT_EQ(autoChannelLayout(volume({255, 255, 255}, FieldKind::kGrid)), ChannelLayout::kBricked8);  // +1.2 %
   EXPECT_EQ(autoChannelLayout(volume({257, 257, 257}, FieldKind::kGrid)), ChannelLayout::kLinear);    // +8.4 %
-  EXPECT_EQ(autoChannelLayout(volume({255, 255, 255}, FieldKind::kGrid)), ChannelLayout::kLinear);    // < 2^24
-  EXPECT_EQ(autoChannelLayout(volume({128, 128, 128}, FieldKind::kGrid)), ChannelLayout::kLinear);
+  EXPECT_EQ(autoChannelLayout(volume({128, 128, 127}, FieldKind::kGrid)), ChannelLayout::kLinear);    // < 2^21
   EXPECT_EQ(autoChannelLayout(volume({1288, 1288, 1296}, FieldKind::kGrid)), ChannelLayout::kLinear);  // ≥ 2^31
   EXPECT_EQ(autoChannelLayout(volume({512, 512, 512}, FieldKind::kMarschnerLobb)), ChannelLayout::kLinear);
 }
