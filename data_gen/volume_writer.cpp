@@ -101,6 +101,11 @@ Status writeVti(const Volume& volume, const std::string& path, StoredType t, con
 }  // namespace
 
 Status writeVolumeFile(const Volume& volume, const std::string& path, StoredType type, const io::Json& provenance) {
+  if (volume.layout != ChannelLayout::kLinear) {  // files are x fastest
+    Volume linear = volume;
+    setChannelLayout(linear, ChannelLayout::kLinear);
+    return writeVolumeFile(linear, path, type, provenance);
+  }
   std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext != ".json" && ext != ".vti")

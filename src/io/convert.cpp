@@ -101,6 +101,11 @@ void flipZ(Volume& volume) {
 }
 
 Status writeVtiVolume(const Volume& volume, const std::string& path) {
+  if (volume.layout != ChannelLayout::kLinear) {  // vtkImageData is x fastest
+    Volume linear = volume;
+    setChannelLayout(linear, ChannelLayout::kLinear);
+    return writeVtiVolume(linear, path);
+  }
   vtkNew<vtkImageData> image;
   image->SetDimensions(volume.dims.x, volume.dims.y, volume.dims.z);
   image->SetSpacing(volume.spacing.x, volume.spacing.y, volume.spacing.z);

@@ -151,6 +151,11 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
 
 Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, const Json& provenance,
                       const std::string& dtype) {
+  if (volume.layout != ChannelLayout::kLinear) {  // files are x fastest
+    Volume linear = volume;
+    setChannelLayout(linear, ChannelLayout::kLinear);
+    return writeRawVolume(linear, sidecarPath, provenance, dtype);
+  }
   if (dtype != "float32" && dtype != "uint8" && dtype != "uint16")
     return Status::badInput(sidecarPath + ": dtype '" + dtype + "': the raw writer stores float32, uint8 or uint16");
   const double maxValue = dtype == "uint8" ? 255.0 : 65535.0;

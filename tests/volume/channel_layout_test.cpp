@@ -14,7 +14,9 @@
 #include <gtest/gtest.h>
 
 #include "eval/conformance/conformance.h"
+#include "io/convert.h"
 #include "io/scene_io.h"
+#include "io/volume_io.h"
 #include "peakcast/renderer.h"
 #include "peakcast/volume.h"
 #include "render/render_helpers.h"
@@ -235,6 +237,30 @@ TEST(ChannelLayout, OptionSetsTheVolumesLayout) {
     const std::vector<float> back = linearValues(b, b.channels[c]);
     ASSERT_EQ(back.size(), l.channels[c].data.size());
     EXPECT_EQ(std::memcmp(back.data(), l.channels[c].data.data(), back.size() * sizeof(float)), 0) << c;
+  }
+}
+
+// Writers store x fastest whatever the layout: a bricked volume written as raw and as .vti
+// reads back as the linear one, value for value.
+TEST(ChannelLayout, WritersStoreLinearOrder) {
+  const test::TempDir dir;
+  const Volume linear = testVolume(glm::ivec3(11, 6, 9));
+  Volume bricked = linear;
+  setChannelLayout(bricked, ChannelLayout::kBricked8);
+  ASSERT_TRUE(io::writeRawVolume(bricked, dir.file("v.json")));
+  ASSERT_TRUE(io::writeVtiVolume(bricked, dir.file("v.vti")));
+  for (const std::string& file : {dir.file("v.json"), dir.file("v.vti")}) {
+    Expected<Volume> back = io::readVolume(file, {}, file);
+    ASSERT_TRUE(back) << back.status().message();
+    EXPECT_EQ(back->layout, ChannelLayout::kLinear);
+    ASSERT_EQ(back->channels.size(), linear.channels.size()) << file;
+    for (std::size_t c = 0; c < linear.channels.size(); ++c) {
+      ASSERT_EQ(back->channels[c].data.size(), linear.nodeCount()) << file;
+      EXPECT_EQ(std::memcmp(back->channels[c].data.data(), linear.channels[c].data.data(),
+                            linear.nodeCount() * sizeof(float)),
+                0)
+          << file << " channel " << c;
+    }
   }
 }
 
