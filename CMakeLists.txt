@@ -13,6 +13,21 @@ option(PEAKCAST_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PEAKCAST_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(PEAKCAST_BUILD_FUZZ "Build the libFuzzer targets (tests/fuzz; clang only, the fuzz preset)" OFF)
 
+# A compiler cache between builds (Debian ccache; scripts/install-deps.sh): its directory is
+# outside the tree (~/.cache/ccache), paths are taken relative to the source root, so a fresh
+# clone elsewhere on the same machine (CI) reuses every unchanged translation unit. The
+# sloppiness settings let precompiled headers (tests/) be cached. -DPEAKCAST_CCACHE=OFF: none.
+option(PEAKCAST_CCACHE "Compile through ccache when it is installed" ON)
+if(PEAKCAST_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(PEAKCAST_CCACHE_PROGRAM ccache)
+  if(PEAKCAST_CCACHE_PROGRAM)
+    set(_peakcast_launcher env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+        CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${PEAKCAST_CCACHE_PROGRAM})
+    set(CMAKE_C_COMPILER_LAUNCHER ${_peakcast_launcher})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${_peakcast_launcher})
+  endif()
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PeakcastDeps)
 

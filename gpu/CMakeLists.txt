@@ -32,6 +32,6 @@ target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS}
 # `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU), and
 # `peakcast probe --backend gpu` (src/cli/probe_command.cpp).
 target_link_libraries(peakcast PRIVATE peakcast_gpu)
-set_source_files_properties(${PROJECT_SOURCE_DIR}/src/cli/commands.cpp ${PROJECT_SOURCE_DIR}/src/cli/conformance_command.cpp
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/cli/commands.cpp ${PROJECT_SOURCE_DIR}/src/cli/conformance_command.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/sweep_command.cpp ${PROJECT_SOURCE_DIR}/src/cli/probe_command.cpp
-  DIRECTORY ${PROJECT_SOURCE_DIR}/src PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)
+  DIRECTORY ${PROJECT_SOURCE_DIR}/src APPEND PROPERTY COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)

@@ -72,4 +72,6 @@ target_link_libraries(peakcast PRIVATE peakcast_eval)
 target_sources(peakcast PRIVATE cli/compare_command.cpp)
 target_sources(peakcast PRIVATE cli/conformance_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_conformance)
-target_compile_definitions(peakcast PRIVATE PEAKCAST_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/eval/conformance")
+# The one file that needs the path (a compiler cache reuses the others across clones).
+set_property(SOURCE cli/conformance_command.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  PEAKCAST_CONFORMANCE_DIR="${PROJECT_SOURCE_DIR}/eval/conformance")

@@ -5,9 +5,11 @@ add_executable(peakcast_tests ${PEAKCAST_TEST_SOURCES} test_util.cpp)
 target_include_directories(peakcast_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(peakcast_tests PRIVATE peakcast_io peakcast_oracle peakcast_datagen peakcast_eval peakcast_conformance GTest::gtest GTest::gtest_main
   VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::CommonDataModel VTK::CommonCore)
-target_compile_definitions(peakcast_tests PRIVATE
-  PEAKCAST_BIN="$<TARGET_FILE:peakcast>"
-  PEAKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The two paths, in test_util.cpp only (tests/test_paths.h says why).
+target_compile_options(peakcast_tests PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/test_paths.h)
+set_property(SOURCE test_util.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  PEAKCAST_BIN_PATH="$<TARGET_FILE:peakcast>" PEAKCAST_SOURCE_DIR_PATH="${PROJECT_SOURCE_DIR}")
+set_source_files_properties(test_util.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_dependencies(peakcast_tests peakcast)
 # One precompiled header of the third-party and standard headers that nearly every test file
 # parses (GoogleTest, nlohmann-json, GLM, the std containers; ~170k preprocessed lines a
@@ -21,8 +23,8 @@ target_precompile_headers(peakcast_tests PRIVATE
 if(TARGET peakcast_gpu)
   target_link_libraries(peakcast_tests PRIVATE peakcast_gpu)
   # Its own definition: compiled without the target's precompiled header, whose macros differ.
-  set_source_files_properties(gpu/gpu_test.cpp PROPERTIES COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1
-    SKIP_PRECOMPILE_HEADERS ON)
+  set_property(SOURCE gpu/gpu_test.cpp APPEND PROPERTY COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)
+  set_source_files_properties(gpu/gpu_test.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 endif()
 # PEAKCAST_TEST_EXCLUDE: single tests (Suite.Test;…) this tree leaves out (the asan preset's).
 set(PEAKCAST_TEST_EXCLUDE "" CACHE STRING "GoogleTest tests (Suite.Test;...) that ctest leaves out")

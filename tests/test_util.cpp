@@ -15,6 +15,9 @@
 
 namespace peakcast::test {
 
+const char* sourceDir() { return PEAKCAST_SOURCE_DIR_PATH; }
+const char* binPath() { return PEAKCAST_BIN_PATH; }
+
 TempDir::TempDir() {
   static std::atomic<int> counter{0};
   auto base = std::filesystem::temp_directory_path();

@@ -22,7 +22,7 @@ target_include_directories(peakcast_peers PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(peakcast_peers PRIVATE peakcast_io peakcast_datagen CLI11::CLI11
   VTK::RenderingVolumeOpenGL2 VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingCore
   VTK::InteractionStyle VTK::CommonDataModel VTK::CommonCore)
-target_compile_definitions(peakcast_peers PRIVATE PEAKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_property(SOURCE peers_main.cpp APPEND PROPERTY COMPILE_DEFINITIONS PEAKCAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The object factories of the OpenGL render window, the OpenGL GPU mapper and the ray-cast
 # image display helper are registered only through VTK's module auto-initialisation.
 vtk_module_autoinit(TARGETS peakcast_peers
