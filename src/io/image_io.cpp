@@ -29,10 +29,12 @@ float srgbEncode(float v) {
 Status writeExr(const Film& film, const std::string& path,
                 const std::map<std::string, std::string>& metadata) {
   const bool normals = film.normal.size() == 3 * film.pixelCount() && film.pixelCount() > 0;
-  const int nc = normals ? 9 : 6;
+  const bool hitDepth = film.depthHit.size() == film.pixelCount() && film.pixelCount() > 0;
+  const int nc = 6 + (normals ? 3 : 0) + (hitDepth ? 1 : 0);
   ImageSpec spec(film.width, film.height, nc, TypeDesc::FLOAT);
   spec.channelnames = {"R", "G", "B", "A", "Z", "samples"};
   if (normals) spec.channelnames.insert(spec.channelnames.end(), {"N.X", "N.Y", "N.Z"});
+  if (hitDepth) spec.channelnames.push_back("Zhit");  // §13.1 Z_hit
   spec.alpha_channel = 3;
   spec.z_channel = 4;
   spec.attribute("compression", "zip");
@@ -45,6 +47,7 @@ Status writeExr(const Film& film, const std::string& path,
     pixels[nc * i + 5] = float(film.samples[i]);
     if (normals)
       for (int c = 0; c < 3; ++c) pixels[nc * i + 6 + c] = float(film.normal[3 * i + c]);
+    if (hitDepth) pixels[nc * i + nc - 1] = float(film.depthHit[i]);
   }
   auto out = ImageOutput::create(path);
   if (!out) return Status::failure(path + ": cannot create an EXR writer: " + OIIO::geterror());
@@ -124,6 +127,8 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
   const int nidx[3] = {channel("N.X"), channel("N.Y"), channel("N.Z")};
   const bool normals = nidx[0] >= 0 && nidx[1] >= 0 && nidx[2] >= 0;
   if (normals) film.normal.assign(film.pixelCount() * 3, 0.0);
+  const int hitIdx = channel("Zhit");
+  if (hitIdx >= 0) film.depthHit.assign(film.pixelCount(), 0.0);
   for (std::size_t i = 0; i < film.pixelCount(); ++i) {
     const float* p = &pixels[i * spec.nchannels];
     for (int c = 0; c < 4; ++c) film.rgba[4 * i + c] = idx[c] >= 0 ? p[idx[c]] : 1.0f;  // only A can be absent
@@ -131,6 +136,7 @@ Expected<Film> readExr(const std::string& path, std::map<std::string, std::strin
     if (idx[5] >= 0) film.samples[i] = std::uint32_t(p[idx[5]]);
     if (normals)
       for (int c = 0; c < 3; ++c) film.normal[3 * i + c] = p[nidx[c]];
+    if (hitIdx >= 0) film.depthHit[i] = p[hitIdx];
   }
   if (channels) *channels = ExrChannels{idx[3] >= 0, idx[4] >= 0, idx[5] >= 0, normals};
   if (metadata) {

@@ -74,6 +74,7 @@ Json probeJson(const ProbeResult& p, const LoadedScene& loaded, bool onlyContrib
   if (onlyContributing) j["segments_omitted"] = "segments with alpha = 0 (--only-contributing)";
   j["result"] = {{"rgba", p.rgba},
                  {"depth", finiteOrNull(p.depth)},
+                 {"depth_hit", finiteOrNull(p.depthHit)},
                  {"samples", p.samples},
                  {"solver_iterations", p.solverIterations},
                  {"terminated_early", p.terminatedEarly},

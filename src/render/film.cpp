@@ -15,6 +15,7 @@ void Film::resize(int w, int h) {
   depth.assign(pixelCount(), std::numeric_limits<double>::infinity());
   samples.assign(pixelCount(), 0u);
   normal.clear();
+  depthHit.clear();
 }
 
 ImageDiff compareRgba(const Film& a, const Film& b) {

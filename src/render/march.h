@@ -8,6 +8,7 @@
 
 #include "../../gpu/shared/pc_shared.h"
 #include "integrators/segment.h"
+#include "peakcast/image.h"
 #include "peakcast/probe.h"
 #include "peakcast/render_options.h"
 #include "render/skipping.h"
@@ -81,6 +82,7 @@ struct PixelResult {
   Vec3<L> rgb{L(0)};
   L alpha = L(0);
   L depth = std::numeric_limits<L>::infinity();
+  L depthHit = std::numeric_limits<L>::infinity();  ///< Z_hit (§13.1): 1 − T first ≥ kHitAlpha
   std::uint64_t segments = 0;
   std::uint64_t samples = 0;
   std::uint64_t capHits = 0;
@@ -147,6 +149,8 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
       if (px.depth == std::numeric_limits<L>::infinity()) px.depth = r.tShade;
       C = C + r.color * T;
       T = T * (L(1) - r.alpha);
+      // Z_hit reads T, it never changes it: the pixel is the same with or without it.
+      if (px.depthHit == std::numeric_limits<L>::infinity() && L(1) - T >= L(kHitAlpha)) px.depthHit = r.tShade;
     }
     if (ps != nullptr) [[unlikely]] {
       recordProbeSegment<ModeT>(*ps, ctx, seg, r, i, C, T, ctx.samples - samples0, ctx.capHits != caps0,

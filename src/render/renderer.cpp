@@ -139,6 +139,7 @@ void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables
       out[2] = double(px.rgb.z);
       out[3] = double(px.alpha);
       film.depth[idx] = double(px.depth);
+      film.depthHit[idx] = double(px.depthHit);
       film.samples[idx] = std::uint32_t(std::min<std::uint64_t>(px.samples, 0xffffffffu));
     }
   }
@@ -235,8 +236,8 @@ std::optional<std::uint64_t> tableBytes(const Scene& scene) {
   }
 }
 
-/// A film pixel: RGBA and depth in double, samples in uint32.
-constexpr std::uint64_t kFilmBytesPerPixel = 4 * sizeof(double) + sizeof(double) + sizeof(std::uint32_t);
+/// A film pixel: RGBA, depth and Z_hit in double, samples in uint32.
+constexpr std::uint64_t kFilmBytesPerPixel = 4 * sizeof(double) + 2 * sizeof(double) + sizeof(std::uint32_t);
 
 /// Validates the scene, builds the sampler, shader, opacity law and the mode's tables, and
 /// calls body.template operator()<ModeT, L, Tf>(setup, tf, tables) once — shared by render()
@@ -344,6 +345,7 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
                                                                  const typename ModeT::Tables& tables) {
                                // Allocated only once the scene validated (camera size included).
                                film.resize(scene.camera.width, scene.camera.height);
+                               film.depthHit.assign(film.pixelCount(), std::numeric_limits<double>::infinity());
                                const int tile = opt.tileSize;
                                const int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
                                tiles.assign(std::size_t(tilesX) * tilesY, TileCounters{});
@@ -415,6 +417,7 @@ Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::ve
                                      tracePixel<ModeT, L, Tf>(setup, tf, tables, result.x, result.y, &result);
                                  result.rgba = {double(px.rgb.x), double(px.rgb.y), double(px.rgb.z), double(px.alpha)};
                                  result.depth = double(px.depth);
+                                 result.depthHit = double(px.depthHit);
                                  result.samples = px.samples;
                                  result.solverIterations = px.solverIterations;
                                  result.terminatedEarly = px.terminatedEarly;
