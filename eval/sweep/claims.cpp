@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -93,7 +94,8 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
   };
 
   out.push_back(perRule(
-      ClaimResult{"H1", "t(peak-chord, Δt) / t(postclass, Δt) ∈ [1.10, 1.43] (Δs = 2)", "", ""},
+      ClaimResult{"H1", "t(peak-chord, Δt) / t(postclass, Δt) ∈ [1.10, 1.43] (Δs = 2)", "", "", Verdict::kNotMeasurable,
+                  "median frame time"},
       [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
         // §16: on the GLSL path first (closest to the paper), the CPU path as a separate result.
         std::map<std::string, std::vector<double>> ratios;
@@ -113,41 +115,63 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                                    : "median frame times of one run on this machine (CPU path; the paper's numbers are "
                                      "GLSL on a GTX 285)";
       }));
-  struct Equal {
-    std::vector<double> kEq, speedups;
-    std::size_t beyond = 0;
-  };
-  auto equalOf = [&](const std::vector<const ResultRow*>& chord) {
-    Equal e;
-    for (const ResultRow* r : chord) {
-      const EqualQuality q = equalQualitySpeedup(*r, rows);
-      if (q.kind == EqualQuality::Kind::kInterpolated) {
-        e.kEq.push_back(r->dt / q.postclassDt);
-        e.speedups.push_back(q.speedup);
-      } else if (q.kind == EqualQuality::Kind::kBeyondFinest) {
-        ++e.beyond;
+  // H2 and H3, one verdict per metric and rule (§13.1): the headline is feature F1 for peak
+  // opacity `constant` (a surface model, not a converging integral) and RMSE for `corrected`
+  // (which converges to I_post, I21); FLIP is reported for both.
+  for (QualityMetric metric : {QualityMetric::kF1, QualityMetric::kFlip, QualityMetric::kRmse}) {
+    for (const std::string& rule : rules) {
+      const std::vector<const ResultRow*> chord = chordRows(rule);
+      std::vector<double> ks, speedups;
+      std::size_t beyond = 0, beyondBelow8 = 0;
+      std::string used;
+      for (const ResultRow* r : chord) {
+        const EqualQualityK q = equalQualityK(*r, rows, metric);
+        if (q.kind == EqualQualityK::Kind::kNoPostclass) continue;
+        used += (used.empty() ? "" : ", ") + r->scene + " Δt " + fmt(r->dt) + ": k " +
+                (q.kind == EqualQualityK::Kind::kFound ? std::to_string(q.k) : "> " + std::to_string(q.k)) + ", " +
+                (q.kind == EqualQualityK::Kind::kFound ? "" : "≥ ") + fmt(q.speedup) + "×";
+        if (q.kind == EqualQualityK::Kind::kFound) {
+          ks.push_back(double(q.k));
+          speedups.push_back(q.speedup);
+        } else {
+          ++beyond;
+          ks.push_back(std::numeric_limits<double>::infinity());  // above every swept k
+          if (q.speedup >= 8.0)
+            speedups.push_back(q.speedup);  // a lower bound that already satisfies H3
+          else
+            ++beyondBelow8;
+        }
       }
+      const bool headline = (metric == QualityMetric::kF1 && rule == "constant") ||
+                            (metric == QualityMetric::kRmse && rule == "corrected");
+      const std::string label = std::string(qualityMetricName(metric)) + ", peak_opacity " + rule +
+                                (headline ? " (headline)" : "");
+      ClaimResult h2{"H2", "\"equivalent sampling factor\" k_eq ∈ [4, 16]: peak-chord (Δs = 2) at Δt as good as postclass at "
+                           "Δt/k_eq",
+                     "", "", Verdict::kNotMeasurable, label};
+      judge(h2, ks, [](double k) { return k >= 4.0 && k <= 16.0; }, "k_eq");
+      if (!used.empty()) h2.measured += " — rows: " + used;
+      h2.why = h2.verdict == Verdict::kNotMeasurable
+                   ? "needs peak-chord (Δs = 2) rows with postclass rows at Δt/k, k ∈ {1, 2, …, 64}, carrying the metric"
+                   : std::to_string(beyond) + " rows better than every swept postclass Δt/k (k_eq above the swept range: "
+                                              "counted as outside [4, 16], i.e. better than claimed where k > 16)";
+      out.push_back(h2);
+      ClaimResult h3{"H3", "\"equal-quality speed-up\" t_postclass(Δt/k_eq) / t_peak-chord(Δt) ≥ 8", "", "",
+                     Verdict::kNotMeasurable, label};
+      judge(h3, speedups, [](double x) { return x >= 8.0; }, "speed-up");
+      if (!used.empty()) h3.measured += " — rows: " + used;
+      h3.why = h3.verdict == Verdict::kNotMeasurable
+                   ? "needs H2's k_eq under this metric"
+                   : "median frame times of one run on this machine (CPU); a row beyond the finest postclass counts with "
+                     "its lower bound when that is ≥ 8" +
+                         (beyondBelow8 ? ", " + std::to_string(beyondBelow8) + " such rows with a lower bound < 8 left out"
+                                       : std::string());
+      out.push_back(h3);
     }
-    return e;
-  };
-  out.push_back(perRule(
-      ClaimResult{"H2", "equivalent sampling factor k_eq ∈ [4, 16] (peak-chord vs postclass, RMSE vs gt)", "", ""},
-      [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
-        const Equal e = equalOf(chord);
-        judge(c, e.kEq, [](double k) { return k >= 4.0 && k <= 16.0; }, "k_eq = Δt / Δt*(postclass at equal RMSE)");
-        if (e.beyond) c.measured += ", " + std::to_string(e.beyond) + " rows beat every swept postclass Δt (k_eq above the range)";
-        c.why = c.verdict == Verdict::kNotMeasurable ? "needs peak-chord rows whose RMSE lies within the swept postclass range"
-                                                     : "k_eq from log-log interpolation of postclass RMSE against Δt (§13 "
-                                                       "uses k ∈ {1, 2, 4, …, 64}; the interpolation is finer)";
-      }));
-  out.push_back(perRule(ClaimResult{"H3", "t_postclass(Δt/k_eq) / t_peak(Δt) ≥ 8", "", ""},
-                        [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
-                          judge(c, equalOf(chord).speedups, [](double s) { return s >= 8.0; }, "equal-quality speedup");
-                          c.why = c.verdict == Verdict::kNotMeasurable ? "needs H2's k_eq"
-                                                                       : "postclass time interpolated log-log at Δt*";
-                        }));
+  }
   {  // H5
-    ClaimResult c{"H5", "t(W = 1024) / t(W = 256) ≤ 1.15 at fixed Δs (expected to fail on the CPU: n ∝ W)", "", ""};
+    ClaimResult c{"H5", "t(W = 1024) / t(W = 256) ≤ 1.15 at fixed Δs (expected to fail on the CPU: n ∝ W)", "", "",
+                  Verdict::kNotMeasurable, "median frame time"};
     std::map<std::string, std::vector<double>> ratios;
     for (const ResultRow& r : rows) {
       if (!r.tfRes || *r.tfRes != 1024) continue;
@@ -169,7 +193,8 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
     out.push_back(c);
   }
   out.push_back(perRule(
-      ClaimResult{"H14", "E(peak-chord) < E(chord-integrate) and < E(preint-box) at equal Δt (RMSE vs gt)", "", ""},
+      ClaimResult{"H14", "E(peak-chord) < E(chord-integrate) and < E(preint-box) at equal Δt (RMSE vs gt)", "", "",
+                  Verdict::kNotMeasurable, "RMSE vs gt"},
       [&](ClaimResult& c, const std::vector<const ResultRow*>& chord) {
         std::vector<double> margins;  // E(other) / E(peak-chord): > 1 confirms
         for (const ResultRow* r : chord)
@@ -191,15 +216,16 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
   };
   auto statsOf = [&](const std::string& scene, const std::string& mode) -> const SegmentStats* {
     for (const SegmentStats& st : segments)
-      if (st.scene == scene && st.mode == mode) return &st;
+      if (st.scene == scene && st.mode == mode && st.dense) return &st;
     return nullptr;
   };
   {  // H6
     ClaimResult c{"H6", "DDA is faster than chord and its peak recall is ≥ chord's (256², 512² TFs; recall = share of "
-                        "segments with ρ̄ ≥ 0.9 × the dense-chord supremum)", "", ""};
+                        "segments with ρ̄ ≥ 0.9 × the dense-chord supremum)", "", "", Verdict::kNotMeasurable,
+                  "per-segment peak recall; median frame time"};
     std::size_t pass = 0, n = 0;
     for (const SegmentStats& dda : segments) {
-      if (dda.mode != "peak-dda") continue;
+      if (dda.mode != "peak-dda" || !dda.dense) continue;
       const SegmentStats* chordStats = statsOf(dda.scene, "peak-chord");
       const ResultRow* tD = rowAt(dda.scene, "peak-dda", dda.dt);
       const ResultRow* tC = rowAt(dda.scene, "peak-chord", dda.dt);
@@ -221,11 +247,11 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
   }
   {  // H12
     ClaimResult c{"H12", "|E_dda − E_chord| / E_chord ≤ 0.1; slab false-peak rate > 0; t_wu > t_dda and E_wu ≥ 0.95 E_dda", "",
-                  ""};
+                  "", Verdict::kNotMeasurable, "RMSE vs gt; per-segment false peaks; median frame time"};
     std::size_t checks = 0, pass = 0;
     std::vector<std::string> parts;
     for (const SegmentStats& slab : segments) {
-      if (slab.mode != "peak-slab") continue;
+      if (slab.mode != "peak-slab" || !slab.dense) continue;
       ++checks;
       pass += slab.falsePeaks > 0;
       parts.push_back(slab.scene + ": slab false-peak rate " + fmt(slab.falseRate()));
@@ -260,22 +286,270 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                               "are RMSE vs gt at equal Δt)";
     out.push_back(c);
   }
+  // The figure claims (§16 H8, H10, H11, H13, H15) from the rows of the sweep that render a
+  // figure's frames: each names the scenes it reads by their stem (eval/scenes/<stem>.json,
+  // "figure.hypotheses"); a frame whose TF is patched (Fig. 5 d, f) has no row and is left out.
+  auto stemIs = [](const std::string& scene, const std::string& stem) { return scene.rfind(stem, 0) == 0; };
+  std::vector<std::string> sceneList;
+  for (const ResultRow& r : rows)
+    if (std::find(sceneList.begin(), sceneList.end(), r.scene) == sceneList.end()) sceneList.push_back(r.scene);
+  // The row of `mode` on `scene` at `dt` and `ds` (nullopt: a mode without Δs), double, the
+  // scene's W, peak_opacity `rule` where the mode has one.
+  auto rowWith = [&](const std::string& scene, const std::string& mode, double dt, std::optional<double> ds,
+                     const std::string& rule = "constant") -> const ResultRow* {
+    for (const ResultRow& r : rows)
+      if (r.scene == scene && r.mode == mode && r.dt == dt && r.precision == "double" && !r.tfRes &&
+          r.backend == "cpu" && (ds ? (r.ds && *r.ds == *ds) : !r.ds) && r.peakOpacity.value_or(rule) == rule)
+        return &r;
+    return nullptr;
+  };
+  // An error under `metric`, lower is better: 1 − F1 for feature F1, the value otherwise.
+  auto errorOf = [](const ResultRow& r, QualityMetric m) {
+    const double q = qualityOf(r, m);
+    return m == QualityMetric::kF1 ? 1.0 - q : q;
+  };
+  const std::vector<std::pair<QualityMetric, std::string>> metricRules{
+      {QualityMetric::kF1, "constant"}, {QualityMetric::kFlip, "constant"}, {QualityMetric::kRmse, "corrected"},
+      {QualityMetric::kRmse, "constant"}};
+  auto metricLabel = [&](QualityMetric m, const std::string& rule) {
+    const bool headline = (m == QualityMetric::kF1 && rule == "constant") || (m == QualityMetric::kRmse && rule == "corrected");
+    return std::string(qualityMetricName(m)) + ", peak_opacity " + rule + (headline ? " (headline)" : "");
+  };
+  // Sub-claims of one verdict: every one measured and holding → confirmed; one fails →
+  // refuted; none measured → not measurable.
+  struct Parts {
+    std::size_t measured = 0, pass = 0;
+    std::string text;
+    void add(bool ok, const std::string& what) {
+      ++measured;
+      pass += ok;
+      text += (text.empty() ? "" : "; ") + what + (ok ? " ✓" : " ✗");
+    }
+    Verdict verdict() const {
+      return measured == 0 ? Verdict::kNotMeasurable : pass == measured ? Verdict::kConfirmed : Verdict::kRefuted;
+    }
+  };
+  {  // H8: Fig. 5 on ftle_pair
+    for (const auto& [metric, rule] : metricRules) {
+      ClaimResult c{"H8", "Fig. 5: (i) frame b (postclass Δt 0.25, 1.2 fps) is 8–29× slower than each other frame; (ii) "
+                          "peak-chord error at Δt 4 within 10% of its error at Δt 1",
+                    "", "", Verdict::kNotMeasurable, metricLabel(metric, rule) + "; median frame time"};
+      Parts p;
+      for (const std::string& scene : sceneList) {
+        if (!stemIs(scene, "ftle_pair")) continue;
+        const ResultRow* b = rowWith(scene, "postclass", 0.25, std::nullopt);
+        const std::vector<std::tuple<std::string, const ResultRow*>> others{
+            {"a postclass Δt 4", rowWith(scene, "postclass", 4.0, std::nullopt)},
+            {"c peak-separable Δt 4", rowWith(scene, "peak-separable", 4.0, std::nullopt, rule)},
+            {"e peak-chord Δt 4 Δs 2", rowWith(scene, "peak-chord", 4.0, 2.0, rule)},
+            {"g peak-spline Δt 4 Δs 2", rowWith(scene, "peak-spline", 4.0, 2.0, rule)}};
+        for (const auto& [name, o] : others)
+          if (b && o && o->timeMedian > 0.0) {
+            const double ratio = b->timeMedian / o->timeMedian;
+            p.add(ratio >= 8.0 && ratio <= 29.0, scene + " t_b / t(" + name + ") " + fmt(ratio));
+          }
+        const ResultRow* c4 = rowWith(scene, "peak-chord", 4.0, 2.0, rule);
+        const ResultRow* c1 = rowWith(scene, "peak-chord", 1.0, 2.0, rule);
+        if (c4 && c1 && !std::isnan(errorOf(*c4, metric)) && !std::isnan(errorOf(*c1, metric))) {
+          const double e4 = errorOf(*c4, metric), e1 = errorOf(*c1, metric);
+          p.add(e4 <= 1.1 * e1, scene + " E(Δt 4) " + fmt(e4) + " vs 1.1 × E(Δt 1) " + fmt(1.1 * e1) +
+                                    (metric == QualityMetric::kF1 ? " (E = 1 − F1)" : ""));
+        }
+      }
+      c.measured = p.text;
+      c.verdict = p.verdict();
+      c.why = c.verdict == Verdict::kNotMeasurable
+                  ? "needs ftle_pair rows: postclass Δt 0.25 and 4, peak-separable, peak-chord and peak-spline at Δt 4 "
+                    "(Δs 2) and peak-chord at Δt 1, carrying the metric"
+                  : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
+                        " sub-claims hold; frames d and f (the TF rasterised at 1024², a patched scene) have no sweep "
+                        "row: `peakcast figure` renders them";
+      out.push_back(c);
+    }
+  }
+  {  // H10: Fig. 7 on cosmo_pair, frame c = peak-chord at the scene's Δt (2), b = postclass at Δt/16
+    for (const auto& [metric, rule] : metricRules) {
+      ClaimResult c{"H10", "Fig. 7: t_b / t_c ≈ 10.7 (≥ 8); E(c) ≤ E(postclass at Δt/16); frame-rate ratios to (c): "
+                           "chord-integrate 0.83, spline 0.59, DDA 0.98, slab 0.66 (± 25%)",
+                    "", "", Verdict::kNotMeasurable, metricLabel(metric, rule) + "; median frame time"};
+      Parts p;
+      for (const std::string& scene : sceneList) {
+        if (!stemIs(scene, "cosmo_pair")) continue;
+        for (double dt : {2.0}) {
+          const ResultRow* cc = rowWith(scene, "peak-chord", dt, 2.0, rule);
+          const ResultRow* b = rowWith(scene, "postclass", dt / 16.0, std::nullopt);
+          if (!cc || !(cc->timeMedian > 0.0)) continue;
+          if (b) {
+            const double ratio = b->timeMedian / cc->timeMedian;
+            p.add(ratio >= 8.0, scene + " t_b / t_c " + fmt(ratio));
+            const double ec = errorOf(*cc, metric), eb = errorOf(*b, metric);
+            if (!std::isnan(ec) && !std::isnan(eb))
+              p.add(ec <= eb, scene + " E(c) " + fmt(ec) + " vs E(b) " + fmt(eb) +
+                                  (metric == QualityMetric::kF1 ? " (E = 1 − F1)" : ""));
+          }
+          const std::vector<std::tuple<std::string, const ResultRow*, double>> ratios{
+              {"chord-integrate", rowWith(scene, "chord-integrate", dt, 2.0), 0.83},
+              {"peak-spline", rowWith(scene, "peak-spline", dt, 2.0, rule), 0.59},
+              {"peak-dda", rowWith(scene, "peak-dda", dt, std::nullopt, rule), 0.98},
+              {"peak-slab", rowWith(scene, "peak-slab", dt, std::nullopt, rule), 0.66}};
+          for (const auto& [name, o, paper] : ratios)
+            if (o && o->timeMedian > 0.0) {
+              const double fpsRatio = cc->timeMedian / o->timeMedian;
+              p.add(std::abs(fpsRatio / paper - 1.0) <= 0.25,
+                    scene + " fps(" + name + ") / fps(c) " + fmt(fpsRatio) + " (paper " + fmt(paper) + ")");
+            }
+        }
+      }
+      c.measured = p.text;
+      c.verdict = p.verdict();
+      c.why = c.verdict == Verdict::kNotMeasurable
+                  ? "needs cosmo_pair rows: peak-chord at Δt 2 (Δs 2), postclass at Δt 0.125, chord-integrate, "
+                    "peak-spline, peak-dda and peak-slab at Δt 2"
+                  : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
+                        " sub-claims hold (CPU times of one run; the paper's are a GTX 285's)";
+      out.push_back(c);
+    }
+  }
+  {  // H11: splines on noisy data (cosmo_pair, high-frequency) and on smooth data (vortex_jet, ftle_pair)
+    for (const auto& [metric, rule] : metricRules) {
+      ClaimResult c{"H11", "splines less aliased on noisy data (E_spline < E_chord at equal Δt), chord with a smaller Δt "
+                           "better on smooth data at equal time",
+                    "", "", Verdict::kNotMeasurable, metricLabel(metric, rule) + "; median frame time"};
+      Parts p;
+      for (const std::string& scene : sceneList) {
+        const bool noisy = stemIs(scene, "cosmo_pair");
+        const bool smooth = stemIs(scene, "vortex_jet") || stemIs(scene, "ftle_pair");
+        if (!noisy && !smooth) continue;
+        std::vector<const ResultRow*> chord, spline;
+        for (const ResultRow& r : rows) {
+          if (r.scene != scene || r.precision != "double" || r.tfRes || r.backend != "cpu" || !r.ds || *r.ds != 2.0 ||
+              r.peakOpacity.value_or(rule) != rule || std::isnan(errorOf(r, metric)) || !(r.timeMedian > 0.0))
+            continue;
+          if (r.mode == "peak-chord") chord.push_back(&r);
+          if (r.mode == "peak-spline") spline.push_back(&r);
+        }
+        if (noisy) {
+          for (const ResultRow* sp : spline)
+            for (const ResultRow* ch : chord)
+              if (ch->dt == sp->dt)
+                p.add(errorOf(*sp, metric) < errorOf(*ch, metric),
+                      scene + " Δt " + fmt(sp->dt) + ": E_spline " + fmt(errorOf(*sp, metric)) + " vs E_chord " +
+                          fmt(errorOf(*ch, metric)));
+        } else {
+          // Chord's error at the spline row's time, log-linear between the two chord rows whose
+          // times bracket it; only where chord at that time runs a smaller Δt.
+          std::sort(chord.begin(), chord.end(), [](auto* a, auto* b) { return a->timeMedian < b->timeMedian; });
+          for (const ResultRow* sp : spline) {
+            for (std::size_t k = 0; k + 1 < chord.size(); ++k) {
+              const ResultRow *lo = chord[k], *hi = chord[k + 1];
+              if (!(lo->timeMedian <= sp->timeMedian && sp->timeMedian <= hi->timeMedian)) continue;
+              const double w = hi->timeMedian > lo->timeMedian
+                                   ? (std::log(sp->timeMedian) - std::log(lo->timeMedian)) /
+                                         (std::log(hi->timeMedian) - std::log(lo->timeMedian))
+                                   : 0.0;
+              const double e = errorOf(*lo, metric) + w * (errorOf(*hi, metric) - errorOf(*lo, metric));
+              const double dtEq = std::exp(std::log(lo->dt) + w * (std::log(hi->dt) - std::log(lo->dt)));
+              if (!(dtEq < sp->dt)) break;
+              p.add(e < errorOf(*sp, metric), scene + " spline Δt " + fmt(sp->dt) + ": E " + fmt(errorOf(*sp, metric)) +
+                                                  " vs chord at equal time (Δt ≈ " + fmt(dtEq) + ") " + fmt(e));
+              break;
+            }
+          }
+        }
+      }
+      c.measured = p.text;
+      c.verdict = p.verdict();
+      c.why = c.verdict == Verdict::kNotMeasurable
+                  ? "needs peak-chord and peak-spline rows (Δs 2) on cosmo_pair (noisy) and vortex_jet or ftle_pair "
+                    "(smooth)"
+                  : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
+                        " comparisons hold; noisy = cosmo_pair (high-frequency data), smooth = vortex_jet, ftle_pair";
+      out.push_back(c);
+    }
+  }
+  {  // H13: Fig. 8 on ct_phantom, postclass vs peak-dda at the same Δt
+    ClaimResult c{"H13", "Fig. 8: DDA peak finding costs 10–30% in frame rate at the same Δt (time ratio ∈ [1.10, 1.43])",
+                  "", "", Verdict::kNotMeasurable, "median frame time"};
+    std::vector<double> ratios;
+    std::string used;
+    for (const ResultRow& r : rows) {
+      if (!stemIs(r.scene, "ct_phantom") || r.mode != "peak-dda" || r.precision != "double" || r.tfRes ||
+          r.backend != "cpu" || r.peakOpacity.value_or("constant") != "constant")
+        continue;
+      const ResultRow* post = rowWith(r.scene, "postclass", r.dt, std::nullopt);
+      if (!post || !(post->timeMedian > 0.0)) continue;
+      ratios.push_back(r.timeMedian / post->timeMedian);
+      used += (used.empty() ? "" : ", ") + r.scene + " Δt " + fmt(r.dt) + ": " + fmt(ratios.back());
+    }
+    judge(c, ratios, [](double x) { return x >= 1.10 && x <= 1.43; }, "t(peak-dda) / t(postclass)");
+    if (!used.empty()) c.measured += " — rows: " + used;
+    c.why = c.verdict == Verdict::kNotMeasurable ? "needs ct_phantom rows of peak-dda and postclass at the same Δt"
+                                                 : "CPU median frame times of one run (the paper's pairs: 1.13, 1.33, 1.26)";
+    out.push_back(c);
+  }
+  {  // H15: Fig. 9 on combustion4, postclass Δt 0.5 vs peak-chord Δt 1 Δs 2
+    ClaimResult c{"H15", "Fig. 9: t(peak-chord, Δt 1, Δs 2) / t(postclass, Δt 0.5) ∈ [0.9, 1.2] and feature recall of "
+                         "peak-chord > postclass's",
+                  "", "", Verdict::kNotMeasurable, "median frame time; feature recall (vs the feature truth)"};
+    Parts p;
+    for (const std::string& scene : sceneList) {
+      if (!stemIs(scene, "combustion4")) continue;
+      const ResultRow* peak = rowWith(scene, "peak-chord", 1.0, 2.0);
+      const ResultRow* post = rowWith(scene, "postclass", 0.5, std::nullopt);
+      if (!peak || !post || !(post->timeMedian > 0.0)) continue;
+      const double ratio = peak->timeMedian / post->timeMedian;
+      p.add(ratio >= 0.9 && ratio <= 1.2, scene + " time ratio " + fmt(ratio));
+      if (!std::isnan(peak->featRecall) && !std::isnan(post->featRecall))
+        p.add(peak->featRecall > post->featRecall,
+              scene + " feature recall " + fmt(peak->featRecall) + " vs " + fmt(post->featRecall));
+    }
+    c.measured = p.text;
+    c.verdict = p.verdict();
+    c.why = c.verdict == Verdict::kNotMeasurable
+                ? "needs combustion4 rows of peak-chord (Δt 1, Δs 2, peak_opacity constant) and postclass (Δt 0.5)"
+                : std::to_string(p.pass) + " of " + std::to_string(p.measured) + " sub-claims hold";
+    out.push_back(c);
+  }
+  {  // H17: TF samples per segment from the probe (segment_stats.json, peak-chord, Δs 2)
+    ClaimResult c{"H17", "mean TF samples n per segment ≈ 1 + W E|f'| Δt/Δs (within 25%), tending to 1 as Δt → 0", "",
+                  "", Verdict::kNotMeasurable, "mean n per segment over a 16×16 ray grid"};
+    Parts p;
+    std::map<std::string, std::vector<const SegmentStats*>> byScene;
+    for (const SegmentStats& st : segments)
+      if (st.mode == "peak-chord" && st.ds && *st.ds == 2.0 && st.chordSegments > 0) byScene[st.scene].push_back(&st);
+    for (auto& [scene, list] : byScene) {
+      std::sort(list.begin(), list.end(), [](auto* a, auto* b) { return a->dt < b->dt; });
+      for (const SegmentStats* st : list)
+        p.add(std::abs(st->meanN / st->predictedN() - 1.0) <= 0.25,
+              scene + " Δt " + fmt(st->dt) + ": n " + fmt(st->meanN) + " vs " + fmt(st->predictedN()) +
+                  " (classified " + fmt(st->meanClassifications) + ")");
+      if (list.size() >= 2) {
+        bool monotone = true;
+        for (std::size_t k = 0; k + 1 < list.size(); ++k) monotone = monotone && list[k]->meanN <= list[k + 1]->meanN;
+        p.add(monotone && list.front()->meanN - 1.0 < list.back()->meanN - 1.0,
+              scene + " n − 1 falls with Δt: " + fmt(list.back()->meanN - 1.0) + " at Δt " + fmt(list.back()->dt) +
+                  " → " + fmt(list.front()->meanN - 1.0) + " at Δt " + fmt(list.front()->dt));
+      }
+    }
+    c.measured = p.text;
+    c.verdict = p.verdict();
+    c.why = c.verdict == Verdict::kNotMeasurable
+                ? "needs peak-chord segment statistics (segment_stats.json) at Δs 2"
+                : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
+                      " sub-claims hold; n = max(1, ⌈‖W ⊙ Δf‖/Δs⌉) per segment, W E|f'| Δt measured as E‖W ⊙ Δf‖; "
+                      "'classified' counts what monotonic skipping leaves";
+    out.push_back(c);
+  }
   const std::vector<std::tuple<const char*, const char*, const char*>> others{
       {"H4", "the recommended setting (1024², chord, Δt 2, Δs 2) is within 10% of the best of equal or lower cost",
        "needs the H4 grid Δt ∈ {0.5,1,2,4} × Δs ∈ {0.5,1,2,4,8} × W ∈ {256,512,1024} (the paper sweep)"},
       {"H7", "chord on an analytic TF is faster than texture + DDA at equal error", "needs paired analytic/texture scenes"},
-      {"H8", "Fig. 5 frame ratios; peak-chord error at Δt 4 within 10% of Δt 1", "needs the ftle_pair figure frames"},
       {"H9", "t_sep / t_peak1d ≤ 1.1; differences where both channels cross 0.5", "needs a per-segment double-crossing mask"},
-      {"H10", "Fig. 7 frame-time ratios", "needs the cosmo_pair figure frames"},
-      {"H11", "splines less aliased on noisy data, chord better at equal time on smooth data", "needs noisy and smooth scenes"},
-      {"H13", "Fig. 8 paired frame-rate drops", "needs the ct_phantom figure frames"},
-      {"H15", "Fig. 9 time ratio and feature recall", "needs the combustion4 figure frames"},
       {"H16", "feature mask IoU between Δs and Δs/2 ≥ 0.95", "needs the images of both Δs (mask comparison)"},
-      {"H17", "mean TF samples per segment ≈ 1 + W E|f'| Δt/Δs", "needs E|f'| per ray (probe statistics)"},
       {"H18", "postclass error knee near Δt ≈ 1/(2ν)", "needs ν(ρ) of the scene's TF"},
       {"H19", "Fig. 1 uses Δs = 4, W = 1024", "a recorded scenario setting (eval/scenes/vortex_jet.json), no number"}};
-  for (const auto& [id, h, why] : others) out.push_back({id, h, "–", why, Verdict::kNotMeasurable});
-  std::sort(out.begin(), out.end(), [](const ClaimResult& a, const ClaimResult& b) {
+  for (const auto& [id, h, why] : others) out.push_back({id, h, "–", why, Verdict::kNotMeasurable, "–"});
+  std::stable_sort(out.begin(), out.end(), [](const ClaimResult& a, const ClaimResult& b) {
     return std::stoi(a.id.substr(1)) < std::stoi(b.id.substr(1));
   });
   return out;
@@ -285,10 +559,14 @@ std::string renderClaims(const std::vector<ClaimResult>& claims) {
   std::ostringstream md;
   md << "# The paper's claims on this sweep\n\nALGORITHMS.md §16, evaluated on results.csv. Only ratios measured in "
         "this run on this machine count; absolute frame rates are not comparable with the paper's GTX 285.\n\n"
-     << "| id | hypothesis | measured | verdict | why |\n| --- | --- | --- | --- | --- |\n";
+     << "Every verdict names its metric (ALGORITHMS.md §13.1): peak modes with peak_opacity `constant` model features "
+        "(one surface per TF peak) and are judged first by feature F1 against the feature truth; `corrected` converges "
+        "to the postclass integral and is judged first by RMSE against the converged truth.\n\n"
+     << "| id | hypothesis (the paper's words) | metric | measured (and the rows it rests on) | verdict | why |\n"
+        "| --- | --- | --- | --- | --- | --- |\n";
   for (const ClaimResult& c : claims)
-    md << "| " << c.id << " | " << c.hypothesis << " | " << (c.measured.empty() ? "–" : c.measured) << " | **"
-       << verdictName(c.verdict) << "** | " << c.why << " |\n";
+    md << "| " << c.id << " | " << c.hypothesis << " | " << (c.metric.empty() ? "–" : c.metric) << " | "
+       << (c.measured.empty() ? "–" : c.measured) << " | **" << verdictName(c.verdict) << "** | " << c.why << " |\n";
   return md.str();
 }
 

@@ -23,7 +23,28 @@ struct EqualQuality {
 };
 EqualQuality equalQualitySpeedup(const ResultRow& row, const std::vector<ResultRow>& post);
 
+/// The quality metrics an equal-quality comparison can be made under (ALGORITHMS.md §13.1).
+enum class QualityMetric { kRmse, kFlip, kF1 };
+const char* qualityMetricName(QualityMetric m);  ///< "RMSE vs gt", "FLIP vs gt", "feature F1"
+/// The row's value of `m` (NaN where the row has none).
+double qualityOf(const ResultRow& r, QualityMetric m);
+
+/// §13.1's equal quality under a metric: the smallest k ∈ {1, 2, 4, …, 64} such that postclass at
+/// Δt/k (a row of the same scene, precision, backend, W and size) is at least as good as `row`
+/// (≥ for F1, ≤ for RMSE and FLIP); speed-up = t(postclass at Δt/k) / t(row).
+struct EqualQualityK {
+  enum class Kind {
+    kFound,         ///< k and speedup as defined
+    kBeyondFinest,  ///< no swept Δt/k is as good: k > kMax, speedup ≥ the value (finest postclass)
+    kNoPostclass,   ///< no postclass row at any Δt/k, or the metric is missing
+  } kind = Kind::kNoPostclass;
+  int k = 0;     ///< kFound: k_eq; kBeyondFinest: the largest k swept
+  double postclassDt = 0.0, postclassTime = 0.0, speedup = 0.0;
+};
+EqualQualityK equalQualityK(const ResultRow& row, const std::vector<ResultRow>& rows, QualityMetric metric);
+
 std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
-                         const std::vector<io::Json>& groundTruths, const io::Json& notApplicable);
+                         const std::vector<io::Json>& groundTruths, const io::Json& notApplicable,
+                         const std::vector<io::Json>& featureTruths = {});
 
 }  // namespace peakcast::eval

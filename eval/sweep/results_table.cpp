@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -88,7 +89,9 @@ const std::vector<std::string>& resultColumns() {
       "threads",     "repeats",     "time_median_s", "time_min_s",    "time_max_s",    "table_s",
       "samples",     "segments",    "samples_per_segment", "samples_per_s", "cap_hits", "solver_iterations",
       "rmse",        "psnr",        "max_abs",      "ssim",           "frac_above",    "threshold",
-      "feature_recall", "gt_key",   "gt_dt",        "gt_converged",   "gt_last_diff",  "backend"};
+      "feature_recall", "gt_key",   "gt_dt",        "gt_converged",   "gt_last_diff",  "backend",
+      "feat_recall", "feat_precision", "feat_f1", "hole_rate", "false_rate", "late_rate",
+      "depth_err_mean_vox", "depth_err_max_vox", "tau_z", "ft_key", "ft_self_check_changed", "flip_gt", "flip_feat"};
   return kColumns;
 }
 
@@ -103,7 +106,10 @@ std::string formatRow(const ResultRow& r) {
     << r.capHits << ',' << r.solverIterations << ',' << num(r.rmse) << ',' << num(r.psnr) << ',' << num(r.maxAbs)
     << ',' << num(r.ssim) << ',' << num(r.fracAbove) << ',' << num(r.threshold) << ',' << num(r.featureRecall)
     << ',' << r.gtKey << ',' << num(r.gtDt) << ',' << (r.gtConverged ? "true" : "false") << ','
-    << num(r.gtLastDiff) << ',' << r.backend;
+    << num(r.gtLastDiff) << ',' << r.backend << ',' << num(r.featRecall) << ',' << num(r.featPrecision) << ','
+    << num(r.featF1) << ',' << num(r.holeRate) << ',' << num(r.falseRate) << ',' << num(r.lateRate) << ','
+    << num(r.depthErrMean) << ',' << num(r.depthErrMax) << ',' << num(r.tauZ) << ',' << r.ftKey << ','
+    << r.ftSelfCheckChanged << ',' << num(r.flipGt) << ',' << num(r.flipFeat);
   return s.str();
 }
 
@@ -154,6 +160,25 @@ std::optional<ResultRow> parseRow(const std::string& line) {
     r.gtLastDiff = toDouble(f[i++]);
     r.backend = f[i++];
     if (r.backend != "cpu" && r.backend != "gpu") return std::nullopt;
+    // The feature and FLIP columns: empty in a row upgraded from an earlier table.
+    auto opt = [&](double& v) {
+      v = f[i].empty() ? kNaN : toDouble(f[i]);
+      ++i;
+    };
+    opt(r.featRecall);
+    opt(r.featPrecision);
+    opt(r.featF1);
+    opt(r.holeRate);
+    opt(r.falseRate);
+    opt(r.lateRate);
+    opt(r.depthErrMean);
+    opt(r.depthErrMax);
+    opt(r.tauZ);
+    r.ftKey = f[i++];
+    r.ftSelfCheckChanged = f[i].empty() ? -1 : std::stoll(f[i]);
+    ++i;
+    opt(r.flipGt);
+    opt(r.flipFeat);
     return r;
   } catch (...) {
     return std::nullopt;
@@ -180,15 +205,32 @@ Status ResultsTable::open(const std::string& path, const std::function<void(cons
       warning(path + ": dropped a partial last row (" + std::to_string(torn) +
               " bytes without a line end, cut off by a kill); its configuration runs again");
   }
-  // A table written before the `backend` column: every row was rendered on the CPU.
-  const std::string current = header(), before = current.substr(0, current.rfind(','));
-  if (text.compare(0, before.size() + 1, before + "\n") == 0) {
-    std::istringstream old(text);
-    std::string l, upgraded = current + "\n";
-    std::getline(old, l);
-    while (std::getline(old, l)) upgraded += l + ",cpu\n";
-    text = upgraded;
-    repaired = true;
+  // A table from an earlier peakcast: its header is a prefix of this one's, ending at
+  // `gt_last_diff` (every row rendered on the CPU) or at `backend`. Its rows get the missing
+  // columns ("cpu", then empty feature and FLIP values: read as NaN, never recomputed).
+  {
+    const std::vector<std::string>& cols = resultColumns();
+    const std::size_t firstLine = text.find('\n');
+    const std::vector<std::string> have = splitCsv(text.substr(0, firstLine));
+    const auto backendAt = std::find(cols.begin(), cols.end(), "backend") - cols.begin();
+    if (firstLine != std::string::npos && have.size() < cols.size() && have.size() >= std::size_t(backendAt) &&
+        std::equal(have.begin(), have.end(), cols.begin())) {
+      std::istringstream old(text);
+      std::string l, upgraded = header() + "\n";
+      std::getline(old, l);
+      std::size_t rowsUpgraded = 0;
+      while (std::getline(old, l)) {
+        if (have.size() == std::size_t(backendAt)) l += ",cpu";
+        l += std::string(cols.size() - std::max(have.size(), std::size_t(backendAt) + 1), ',');
+        upgraded += l + "\n";
+        ++rowsUpgraded;
+      }
+      text = upgraded;
+      repaired = true;
+      if (warning && rowsUpgraded)
+        warning(path + ": " + std::to_string(rowsUpgraded) + " rows from an earlier peakcast have no feature or FLIP "
+                "metrics (their columns are left empty; delete those rows to recompute them)");
+    }
   }
   std::istringstream lines(text);
   std::string line;

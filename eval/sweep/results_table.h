@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <set>
 #include <string>
@@ -13,6 +14,8 @@
 #include "peakcast/status.h"
 
 namespace peakcast::eval {
+
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct ResultRow {
   std::string key, sweep, scene, sceneHash, mode, precision;
@@ -30,6 +33,15 @@ struct ResultRow {
   bool gtConverged = false;
   double gtLastDiff = 0.0;
   std::string backend = "cpu";  ///< "cpu" or "gpu" (the GLSL path, float)
+  // Against the feature truth (ALGORITHMS.md §13.1, oracle::scoreFeatures); NaN where the row
+  // has none (a GLSL row has no Z_hit; a table from an earlier peakcast).
+  double featRecall = kNaN, featPrecision = kNaN, featF1 = kNaN, holeRate = kNaN, falseRate = kNaN,
+         lateRate = kNaN, depthErrMean = kNaN, depthErrMax = kNaN, tauZ = kNaN;
+  std::string ftKey;
+  std::int64_t ftSelfCheckChanged = -1;  ///< rays the truth's self-check changed (−1: none)
+  /// Mean LDR-FLIP of the row's sRGB preview against the postclass truth's and the feature
+  /// image's (§13.1 "Perceptual"); NaN when flip-evaluator is not installed.
+  double flipGt = kNaN, flipFeat = kNaN;
 };
 
 /// The column names, in order (README "Sweeps" documents each).
@@ -41,7 +53,9 @@ std::optional<ResultRow> parseRow(const std::string& line);
 class ResultsTable {
  public:
   /// Opens (creating with a header) `path`. An existing file must have the same header (a
-  /// table from before the `backend` column is upgraded in place, its rows marked "cpu"); a
+  /// table from an earlier peakcast is upgraded in place: rows before the `backend` column are
+  /// marked "cpu", rows before the feature and FLIP columns get them empty, read as NaN, and
+  /// `warning` says so); a
   /// trailing partial line (a row cut off by a kill) is removed first, atomically.
   /// `warning` (if given) hears of a dropped partial row, naming the file and its bytes.
   Status open(const std::string& path, const std::function<void(const std::string&)>& warning = {});

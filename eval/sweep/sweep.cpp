@@ -14,6 +14,8 @@
 #include <sstream>
 
 #include "eval/sweep/claims.h"
+#include "eval/sweep/feature_truth.h"
+#include "eval/sweep/flip.h"
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/mosaic.h"
 #include "eval/sweep/report.h"
@@ -174,6 +176,18 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
       }
       g.finish();
     }
+    if (o.has("feature_truth")) {
+      JsonObject g = o.object("feature_truth");
+      oracle::FeatureOracleOptions& f = spec.featureTruth;
+      f.floor = g.number("floor", f.floor);
+      if (!(f.floor > 0.0 && f.floor <= 1.0)) g.fail("floor", "must lie in (0, 1]");
+      f.prominence = g.number("prominence", f.prominence);
+      if (!(f.prominence >= 0.0 && f.prominence <= 1.0)) g.fail("prominence", "must lie in [0, 1]");
+      f.step = g.optionalNumber("step");
+      if (f.step && !(*f.step > 0.0)) g.fail("step", "must be > 0 (world units)");
+      f.selfCheckRays = int(g.integer("self_check_rays", f.selfCheckRays, 0, 4096));
+      g.finish();
+    }
     o.finish();
     return spec;
   } catch (const InputError& e) {
@@ -319,6 +333,12 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   io::VolumeCache volumes;
   Json notApplicable = Json::array();
   std::map<std::string, GroundTruth> truths;  // by truth patch + scene
+  std::map<std::string, CachedFeatureTruth> featureTruths;  // the same key
+  oracle::FeatureOracleOptions ftOptions = spec.featureTruth;
+  ftOptions.threads = spec.threads;
+  const Status flip = flipAvailable();
+  if (!flip && options.warning)
+    options.warning("FLIP columns left empty: " + flip.message());
   const auto start = std::chrono::steady_clock::now();
   double workSeconds = 0.0;
   std::size_t worked = 0;
@@ -357,6 +377,21 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       it = truths.emplace(truthId, std::move(*gt)).first;
     }
     const GroundTruth& truth = it->second;
+    // The feature truth (§13.1), once per (scene, size, W) too.
+    auto ft = featureTruths.find(truthId);
+    if (ft == featureTruths.end()) {
+      if (options.progress) {
+        progress.what = "feature truth: " + c.sceneName;
+        options.progress(progress);
+      }
+      Expected<CachedFeatureTruth> f = featureTruthFor(c.scene, truthPatch(spec, c), ftOptions, gtOptions.cacheDir, &volumes);
+      if (!f) return f.status();
+      if (Status s = io::writeFileAtomic((gtDir / ("ft_" + f->key + ".json")).string(), f->record.dump(2) + "\n"); !s)
+        return s;
+      ft = featureTruths.emplace(truthId, std::move(*f)).first;
+      progress.what = c.key();
+    }
+    const CachedFeatureTruth& features = ft->second;
 
     Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
     const auto renderRow = [&](const Scene& scene, RenderStats* st) -> Expected<Film> {
@@ -380,6 +415,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       if (Expected<Film> f = renderRow(loaded->scene, &s); !f) return f.status();
       times.push_back(s.wallSeconds);
     }
+    double flipGt = kNaN, flipFeat = kNaN;
     MetricOptions mo;
     mo.threshold = spec.threshold;
     Expected<ImageMetrics> m = computeMetrics(*film, truth.image, mo);
@@ -398,6 +434,25 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       const fs::path gtPng = images / ("gt_" + truth.key + ".png");
       if (!fs::exists(gtPng))
         if (Status s = io::writePng(truth.image, gtPng.string()); !s) return s;
+      const fs::path ftPng = images / ("ft_" + features.key + ".png");
+      if (!fs::exists(ftPng))
+        if (Status s = io::writePng(features.image, ftPng.string()); !s) return s;
+      // §13.1 "Perceptual": LDR-FLIP of the sRGB previews against both truths.
+      if (flip) {
+        Expected<std::vector<double>> f =
+            meanFlip({{gtPng.string(), (images / (id + ".png")).string()}, {ftPng.string(), (images / (id + ".png")).string()}});
+        if (!f) return f.status();
+        flipGt = (*f)[0];
+        flipFeat = (*f)[1];
+      }
+    }
+    // §13.1 feature metrics: the row's Z_hit against the feature truth, τ_z = max(Δt, 1 voxel).
+    std::optional<oracle::FeatureScore> score;
+    if (film->depthHit.size() == film->pixelCount()) {
+      Expected<oracle::FeatureScore> sc = oracle::scoreFeatures(*film, features.rays, features.width, features.height,
+                                                                std::max(c.dt, features.voxel), features.voxel);
+      if (!sc) return sc.status();
+      score = *sc;
     }
 
     ResultRow row;
@@ -436,6 +491,21 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     row.gtDt = truth.finalDt;
     row.gtConverged = truth.converged;
     row.gtLastDiff = truth.lastDiff;
+    row.ftKey = features.key;
+    row.ftSelfCheckChanged = features.record.value("self_check", Json::object()).value("changed", std::int64_t(-1));
+    if (score) {
+      row.featRecall = score->recall;
+      row.featPrecision = score->precision;
+      row.featF1 = score->f1;
+      row.holeRate = score->holeRate;
+      row.falseRate = score->falseRate;
+      row.lateRate = score->lateRate;
+      row.depthErrMean = score->depthErrorMean;
+      row.depthErrMax = score->depthErrorMax;
+      row.tauZ = score->tauZ;
+    }
+    row.flipGt = flipGt;
+    row.flipFeat = flipFeat;
     if (Status s = table.append(row); !s) return s;
     ++summary.rowsWritten;
     ++worked;
@@ -477,6 +547,19 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       segJson.push_back(segmentStatsJson(*st, so));
       segStats.push_back(*st);
     }
+    // §16 H17: peak-chord's TF samples per segment at every swept Δt (Δs 2), the tested mode
+    // only (no dense reference).
+    const auto dtList = spec.dtByMode.count("peak-chord") ? spec.dtByMode.at("peak-chord") : spec.dt;
+    for (double dt : dtList) {
+      if (dt == loaded->scene.render.dt) continue;  // above, with the dense reference
+      SegmentStatsOptions so;
+      so.dense = false;
+      Expected<SegmentStats> st =
+          segmentPeakStats(loaded->scene, fs::path(spec.scenes[si]).filename().string(), "peak-chord", dt, 2.0, so);
+      if (!st) continue;
+      segJson.push_back(segmentStatsJson(*st, so));
+      segStats.push_back(*st);
+    }
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "segment_stats.json").string(), segJson.dump(2) + "\n"); !s)
     return s;
@@ -486,10 +569,12 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     return s;
   std::vector<Json> records;
   for (const auto& [id, gt] : truths) records.push_back(gt.record());
+  std::vector<Json> featureRecords;
+  for (const auto& [id, ft] : featureTruths) featureRecords.push_back(ft.record);
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)
     return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "report.md").string(),
-                                     renderReport(spec, *rows, records, notApplicable));
+                                     renderReport(spec, *rows, records, notApplicable, featureRecords));
       !s)
     return s;
   return summary;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/json_reader.h"
+#include "oracle/feature_oracle.h"
 #include "peakcast/renderer.h"
 #include "peakcast/status.h"
 
@@ -49,6 +50,9 @@ struct SweepSpec {
   int threads = 0;                    ///< 0: every core
   double threshold = 1e-2;            ///< a pixel is "above" when some RGBA value errs by more
   GroundTruthOptions groundTruth;
+  /// The feature truth's options (spec key "feature_truth": floor, prominence, step,
+  /// self_check_rays; ALGORITHMS.md §13.1); cached beside the ground truth.
+  oracle::FeatureOracleOptions featureTruth;
   io::Json document;                  ///< the spec as read (copied into the output folder)
 };
 

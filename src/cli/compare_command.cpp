@@ -8,9 +8,13 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "cli/report.h"
+#include "eval/sweep/flip.h"
+#include "oracle/feature_oracle.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/image_metrics.h"
@@ -126,6 +130,12 @@ CLI::App* addCompareCommand(CLI::App& app, CompareArgs& args) {
                 "Error mapped to the top (yellow) of the heat map; larger errors saturate (default: --threshold, "
                 "else the max error if the threshold is 0)");
   c->add_option("--json", args.json, "Write every metric, the criteria and the verdict as JSON here");
+  c->add_option("--feature-truth", args.featureTruth,
+                "Score TEST's Z_hit channel against this feature truth (a sweep's gt_cache/ft_<key>.features; "
+                "ALGORITHMS.md §13.1): feature recall, precision, F1, hole/false/late rates, depth error");
+  c->add_option("--tau-z", args.tauZ, "Feature matching tolerance, world units (with --feature-truth; default: --voxel)");
+  c->add_option("--voxel", args.voxel, "World units per voxel, for depth errors in voxels (default: 1)");
+  c->add_flag("--no-flip", args.noFlip, "Do not compute FLIP (LDR-FLIP of the sRGB previews via flip-evaluator)");
   c->add_flag("-q,--quiet", args.quiet, "Print only errors (the exit code gives the verdict)");
   return c;
 }
@@ -151,6 +161,38 @@ int runCompare(const CompareArgs& args) {
   if (!refStats) return fail(refStats.status());
   const bool depth = testChannels.depth && refChannels.depth;
   const DepthDiff dd = depth ? compareDepth(*test, *ref) : DepthDiff{};
+  // §13.1 feature metrics, against a feature truth file.
+  std::optional<oracle::FeatureScore> featureScore;
+  if (!args.featureTruth.empty()) {
+    if (!(args.voxel > 0.0 && std::isfinite(args.voxel))) return fail(Status::badInput("--voxel: must be finite and > 0"));
+    const double tau = args.tauZ.value_or(args.voxel);
+    if (!(tau > 0.0 && std::isfinite(tau))) return fail(Status::badInput("--tau-z: must be finite and > 0"));
+    int w = 0, h = 0;
+    Expected<std::vector<std::vector<oracle::Feature>>> truth = oracle::readFeatureFile(args.featureTruth, w, h);
+    if (!truth) return fail(truth.status());
+    Expected<oracle::FeatureScore> sc = oracle::scoreFeatures(*test, *truth, w, h, tau, args.voxel);
+    if (!sc) return fail(Status::badInput(args.test + ": " + sc.status().message()));
+    featureScore = *sc;
+  }
+  // §13.1 perceptual: LDR-FLIP of the two images' 8-bit sRGB previews (the reference first).
+  std::optional<double> flip;
+  std::string flipNote;
+  if (!args.noFlip) {
+    if (Status avail = eval::flipAvailable(); !avail) {
+      flipNote = avail.message();
+    } else {
+      std::error_code ec;
+      const fs::path dir = fs::temp_directory_path() / ("peakcast-compare-" + std::to_string(::getpid()));
+      fs::create_directories(dir, ec);
+      const std::string a = (dir / "reference.png").string(), b = (dir / "test.png").string();
+      Status written = io::writePng(*ref, a);
+      if (written) written = io::writePng(*test, b);
+      Expected<std::vector<double>> f = written ? eval::meanFlip({{a, b}}) : Expected<std::vector<double>>(written);
+      fs::remove_all(dir, ec);
+      if (!f) return fail(f.status());
+      flip = f->front();
+    }
+  }
 
   const bool fractionOk = args.allowFraction ? m.fracAbove <= *args.allowFraction : m.pixelsAbove == 0;
   const bool ssimOk = !args.ssimMin || m.ssim >= *args.ssimMin;
@@ -177,7 +219,21 @@ int runCompare(const CompareArgs& args) {
                   {"feature_recall", m.featureRecall},
                   {"recall_pixels", m.recallPixels},
                   {"recalled_pixels", m.recalledPixels},
-                  {"non_finite_pairs", m.nonFinite}};
+                  {"non_finite_pairs", m.nonFinite},
+                  {"flip", flip ? Json(*flip) : Json()}};
+  if (!flipNote.empty()) j["metrics"]["flip_unavailable"] = flipNote;
+  if (featureScore) {
+    const oracle::FeatureScore& f = *featureScore;
+    j["features"] = {{"truth", args.featureTruth},     {"tau_z", f.tauZ},
+                     {"voxel", args.voxel},            {"feature_rays", f.featureRays},
+                     {"render_hits", f.renderHits},    {"hits", f.hits},
+                     {"holes", f.holes},               {"late", f.late},
+                     {"false", f.falseHits},           {"recall", f.recall},
+                     {"precision", f.precision},       {"f1", f.f1},
+                     {"hole_rate", f.holeRate},        {"false_rate", f.falseRate},
+                     {"late_rate", f.lateRate},        {"depth_err_mean_vox", f.depthErrorMean},
+                     {"depth_err_max_vox", f.depthErrorMax}};
+  }
   j["definitions"] = {
       {"errors", "|test - reference| over all pixels and R, G, B, A values (A = 1 where an EXR has none)"},
       {"psnr", "-20 log10(rmse), peak 1; null when rmse = 0 (identical) or rmse = inf"},
@@ -186,7 +242,12 @@ int runCompare(const CompareArgs& args) {
       {"above", "a pixel is above when some RGBA value differs by more than the threshold"},
       {"feature_recall", "recalled_pixels / recall_pixels: pixels with reference A > 0.1 where test A > 0.05; 1 when "
                          "there are none"},
-      {"non_finite", "a differing pair with a NaN or Inf member differs by +inf; JSON null = not finite"}};
+      {"non_finite", "a differing pair with a NaN or Inf member differs by +inf; JSON null = not finite"},
+      {"flip", "mean LDR-FLIP (flip-evaluator) of the 8-bit sRGB previews, the reference first; null when not "
+               "computed (flip_unavailable says why)"},
+      {"features", "ALGORITHMS.md §13.1: hit = test Z_hit within tau_z of the ray's first feature; hole = a feature "
+                   "and no Z_hit; late = Z_hit near a later feature; false = no feature within tau_z; recall = "
+                   "hits / feature_rays, precision = hits / (hits + false)"}};
   j["criteria"] = {{"threshold", args.threshold},
                    {"allow_fraction", args.allowFraction ? Json(*args.allowFraction) : Json()},
                    {"ssim_min", args.ssimMin ? Json(*args.ssimMin) : Json()},
@@ -258,6 +319,13 @@ int runCompare(const CompareArgs& args) {
      << "feature recall: " << m.featureRecall << " (" << m.recalledPixels << " of " << m.recallPixels
      << " pixels with reference alpha > 0.1 have alpha > 0.05)\n";
   if (m.nonFinite) os << "non-finite: " << m.nonFinite << " differing values with a NaN or Inf\n";
+  if (flip) os << "flip:      " << *flip << " (mean LDR-FLIP of the sRGB previews)\n";
+  if (!flipNote.empty()) os << "flip:      not computed: " << flipNote << "\n";
+  if (featureScore)
+    os << "features:  F1 " << featureScore->f1 << ", recall " << featureScore->recall << ", precision "
+       << featureScore->precision << " (" << featureScore->hits << " hits, " << featureScore->holes << " holes, "
+       << featureScore->late << " late, " << featureScore->falseHits << " false; tau_z " << featureScore->tauZ
+       << "), depth error mean " << featureScore->depthErrorMean << " max " << featureScore->depthErrorMax << " voxels\n";
   os << "test range:      " << rangeText(*testStats) << "\n"
      << "reference range: " << rangeText(*refStats) << "\n";
   if (depth)

@@ -19,6 +19,12 @@ struct CompareArgs {
   std::optional<double> heatScale;      ///< error at the top of the heat map (default: threshold)
   std::string output;  ///< heat map, .exr or .png; empty: none
   std::string json;    ///< metrics JSON; empty: none
+  /// ALGORITHMS.md §13.1: a feature truth (ft_<key>.features from a sweep's truth cache) to
+  /// score the test image's Z_hit against, with τ_z and the voxel size (world units).
+  std::string featureTruth;
+  std::optional<double> tauZ;
+  double voxel = 1.0;
+  bool noFlip = false;  ///< skip FLIP (it runs a Python process)
   bool quiet = false;
 };
 

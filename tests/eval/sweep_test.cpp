@@ -85,26 +85,44 @@ TEST(Sweep, GpuBackendRowsAreFloatAndKeyedApart) {
   EXPECT_NE(run.status().message().find("GLSL path"), std::string::npos) << run.status().message();
 }
 
-// A results table from before the backend column opens, upgraded, its rows marked cpu.
-TEST(Sweep, TablesWithoutTheBackendColumnAreUpgraded) {
-  test::TempDir dir;
+// Results tables of earlier peakcasts open, upgraded: rows before the backend column are marked
+// cpu; rows before the feature and FLIP columns get them empty (read as NaN); a warning says so.
+TEST(Sweep, TablesOfEarlierVersionsAreUpgraded) {
   ResultRow r;
   r.key = "k";
   r.mode = "postclass";
   r.precision = "double";
-  const std::string cur = formatRow(r);
+  const std::vector<std::string>& cols = resultColumns();
+  const std::size_t backendAt = std::size_t(std::find(cols.begin(), cols.end(), "backend") - cols.begin());
+  auto firstFields = [](const std::string& line, std::size_t n) {
+    std::size_t pos = 0;
+    for (std::size_t k = 0; k < n; ++k) pos = line.find(',', pos) + 1;
+    return line.substr(0, pos - 1);
+  };
   std::string header;
-  for (const std::string& col : resultColumns()) header += (header.empty() ? "" : ",") + col;
-  const std::string oldHeader = header.substr(0, header.rfind(','));
-  test::writeText(dir.file("results.csv"), oldHeader + "\n" + cur.substr(0, cur.rfind(',')) + "\n");
-  ResultsTable t;
-  ASSERT_TRUE(t.open(dir.file("results.csv")));
-  EXPECT_TRUE(t.has("k"));
-  EXPECT_EQ(test::readText(dir.file("results.csv")), header + "\n" + cur + "\n");
-  Expected<std::vector<ResultRow>> rows = readResults(dir.file("results.csv"));
-  ASSERT_TRUE(rows);
-  ASSERT_EQ(rows->size(), 1u);
-  EXPECT_EQ((*rows)[0].backend, "cpu");
+  for (const std::string& col : cols) header += (header.empty() ? "" : ",") + col;
+  for (std::size_t keep : {backendAt, backendAt + 1}) {
+    test::TempDir dir;
+    test::writeText(dir.file("results.csv"), firstFields(header, keep) + "\n" + firstFields(formatRow(r), keep) + "\n");
+    ResultsTable t;
+    std::string warned;
+    ASSERT_TRUE(t.open(dir.file("results.csv"), [&](const std::string& w) { warned += w; }));
+    EXPECT_TRUE(t.has("k"));
+    EXPECT_NE(warned.find("1 rows from an earlier peakcast"), std::string::npos) << warned;
+    Expected<std::vector<ResultRow>> rows = readResults(dir.file("results.csv"));
+    ASSERT_TRUE(rows) << rows.status().message();
+    ASSERT_EQ(rows->size(), 1u);
+    EXPECT_EQ((*rows)[0].backend, "cpu");
+    EXPECT_TRUE(std::isnan((*rows)[0].featF1));
+    EXPECT_TRUE(std::isnan((*rows)[0].flipGt));
+    EXPECT_EQ((*rows)[0].ftSelfCheckChanged, -1);
+    // Rewritten with this version's header, and opened again without another upgrade.
+    EXPECT_EQ(test::readText(dir.file("results.csv")).substr(0, header.size() + 1), header + "\n");
+    warned.clear();
+    ResultsTable again;
+    ASSERT_TRUE(again.open(dir.file("results.csv"), [&](const std::string& w) { warned += w; }));
+    EXPECT_TRUE(warned.empty()) << warned;
+  }
 }
 
 // dt_by_mode replaces the Δt list for the modes it names only.
@@ -220,8 +238,10 @@ TEST(Sweep, ResumesWithoutLosingOrDuplicatingRows) {
   // A finished sweep rerun writes nothing new.
   EXPECT_EQ(runAndRead(spec, dir.file("part")).size(), full.size());
   EXPECT_TRUE(fs::exists(dir.file("part/report.md")));
-  // Mosaic inputs: a preview and an error heat map per row, and the truth's preview once.
-  EXPECT_EQ(test::countFiles(dir.file("part/images")), 2 * int(full.size()) + 1);
+  // Mosaic inputs: a preview and an error heat map per row, and the truth's and the feature
+  // image's previews once (FLIP's references).
+  EXPECT_EQ(test::countFiles(dir.file("part/images")), 2 * int(full.size()) + 2);
+  EXPECT_TRUE(fs::exists(dir.file("part/images/ft_" + full[0].ftKey + ".png")));
   EXPECT_GT(fs::file_size(dir.file("part/figures/scene_mosaic.png")), 1000u);
   EXPECT_GT(fs::file_size(dir.file("part/figures/scene_errors.png")), 1000u);
   EXPECT_NE(test::readText(dir.file("part/report.md")).find("peak-chord"), std::string::npos);
@@ -336,23 +356,53 @@ TEST(SegmentStats, DenseReferenceAndScanlineOrdering) {
   EXPECT_FALSE(segmentPeakStats(l->scene, "s", "peak1d", dt, std::nullopt, o));
 }
 
-// With both peak-opacity rules swept, H1–H3 and H14 list both; the verdict is the default's.
-TEST(Claims, EveryPeakOpacityRuleIsListedAndTheDefaultDecides) {
+// H2 and H3 get one verdict per metric and peak-opacity rule (ALGORITHMS.md §13.1): the
+// headline is F1 for `constant` and RMSE for `corrected`; every verdict names its metric.
+ClaimResult claimOf(const std::vector<ClaimResult>& c, const std::string& id, const std::string& metric) {
+  for (const ClaimResult& x : c)
+    if (x.id == id && x.metric.rfind(metric, 0) == 0) return x;
+  ADD_FAILURE() << "no claim " << id << " under " << metric;
+  return ClaimResult{};
+}
+
+TEST(Claims, H2AndH3HaveOneVerdictPerMetricAndRule) {
   std::vector<ResultRow> rows;
-  for (double dt : {0.125, 0.25, 0.5, 1.0, 2.0}) rows.push_back(row("postclass", dt, 0.1 * dt, 1.0 / dt));
+  for (double dt : {0.125, 0.25, 0.5, 1.0, 2.0}) {
+    ResultRow p = row("postclass", dt, 0.1 * dt, 1.0 / dt);
+    p.featF1 = 1.0 - 0.1 * dt;   // 0.8 at Δt 2 … 0.9875 at Δt 0.125
+    p.flipGt = 0.05 * dt;        // 0.1 at Δt 2 … 0.00625 at Δt 0.125
+    rows.push_back(p);
+  }
   ResultRow constant = row("peak-chord", 2.0, 0.1, 0.6), corrected = row("peak-chord", 2.0, 0.025, 0.6);
-  constant.peakOpacity = "constant";    // error of postclass at Δt 1: k_eq = 2
-  corrected.peakOpacity = "corrected";  // error of postclass at Δt 0.25: k_eq = 8
+  constant.peakOpacity = "constant";    // RMSE of postclass at Δt 1: k_eq 2
+  corrected.peakOpacity = "corrected";  // RMSE of postclass at Δt 0.25: k_eq 8
+  constant.featF1 = 0.949;              // postclass F1 ≥ 0.949 first at Δt 0.5: k_eq 4
+  corrected.featF1 = 0.999;             // better than every postclass row: k_eq > 16
+  constant.flipGt = 0.02;               // postclass FLIP ≤ 0.02 first at Δt 0.25: k_eq 8
+  corrected.flipGt = 0.05;              // at Δt 1: k_eq 2
   rows.push_back(constant);
   rows.push_back(corrected);
   const std::vector<ClaimResult> c = evaluateClaims(rows);
-  const ClaimResult& h2 = c[1];
-  ASSERT_EQ(h2.id, "H2");
-  EXPECT_EQ(h2.verdict, Verdict::kRefuted) << h2.measured;
-  EXPECT_NE(h2.measured.find("peak_opacity constant: "), std::string::npos) << h2.measured;
-  EXPECT_NE(h2.measured.find("peak_opacity corrected: "), std::string::npos) << h2.measured;
-  EXPECT_NE(h2.measured.find("median 8"), std::string::npos) << h2.measured;
-  EXPECT_NE(h2.why.find("verdict under peak_opacity constant"), std::string::npos) << h2.why;
+  EXPECT_EQ(claimOf(c, "H2", "feature F1, peak_opacity constant (headline)").verdict, Verdict::kConfirmed);
+  EXPECT_NE(claimOf(c, "H2", "feature F1, peak_opacity constant").measured.find("k 4"), std::string::npos);
+  const ClaimResult f1Corrected = claimOf(c, "H2", "feature F1, peak_opacity corrected");
+  EXPECT_EQ(f1Corrected.verdict, Verdict::kRefuted);
+  EXPECT_NE(f1Corrected.measured.find("k > 16"), std::string::npos) << f1Corrected.measured;
+  EXPECT_NE(f1Corrected.why.find("better than claimed"), std::string::npos) << f1Corrected.why;
+  EXPECT_EQ(claimOf(c, "H2", "FLIP vs gt, peak_opacity constant").verdict, Verdict::kConfirmed);
+  EXPECT_EQ(claimOf(c, "H2", "FLIP vs gt, peak_opacity corrected").verdict, Verdict::kRefuted);
+  EXPECT_EQ(claimOf(c, "H2", "RMSE vs gt, peak_opacity constant").verdict, Verdict::kRefuted);
+  EXPECT_EQ(claimOf(c, "H2", "RMSE vs gt, peak_opacity corrected (headline)").verdict, Verdict::kConfirmed);
+  // H3: speed-up t_post(Δt/k) / 0.6: F1 constant 2 / 0.6 = 3.3 (refuted); F1 corrected ≥ 8 / 0.6
+  // (a lower bound that already holds); RMSE corrected 4 / 0.6 = 6.7 (refuted).
+  EXPECT_EQ(claimOf(c, "H3", "feature F1, peak_opacity constant").verdict, Verdict::kRefuted);
+  EXPECT_EQ(claimOf(c, "H3", "feature F1, peak_opacity corrected").verdict, Verdict::kConfirmed);
+  EXPECT_EQ(claimOf(c, "H3", "RMSE vs gt, peak_opacity corrected").verdict, Verdict::kRefuted);
+  // Rows without the metric leave it unmeasured, never judged.
+  for (ResultRow& r : rows) r.flipGt = std::nan("");
+  EXPECT_EQ(claimOf(evaluateClaims(rows), "H2", "FLIP vs gt, peak_opacity constant").verdict, Verdict::kNotMeasurable);
+  const std::string md = renderClaims(c);
+  EXPECT_NE(md.find("| feature F1, peak_opacity constant (headline) |"), std::string::npos);
 }
 
 // H6 and H12 from constructed statistics and rows.
@@ -398,6 +448,94 @@ namespace {
 
 // claims.md on constructed rows: H1 from the equal-Δt time ratio, H2/H3 from the
 // equal-quality interpolation, H14 from equal-Δt errors; the rest not measurable.
+// The figure claims (H8, H10, H11, H13, H15) from constructed rows of the scenes that stand for
+// the paper's figures, and H17 from constructed segment statistics.
+TEST(Claims, FigureClaimsReadTheirScenesRows) {
+  auto on = [](const std::string& scene, ResultRow r) {
+    r.scene = scene;
+    return r;
+  };
+  auto f1 = [](ResultRow r, double f) {
+    r.featF1 = f;
+    r.featRecall = f;
+    return r;
+  };
+  std::vector<ResultRow> rows;
+  // ftle_pair (Fig. 5): b = postclass Δt 0.25 at 10 s, the Δt 4 frames at 0.5–1 s: ratios 10–20.
+  const std::string ftle = "ftle_pair.json";
+  rows.push_back(on(ftle, row("postclass", 0.25, 0.01, 10.0)));
+  rows.push_back(on(ftle, row("postclass", 4.0, 0.2, 0.5)));
+  rows.push_back(on(ftle, row("peak-separable", 4.0, 0.1, 0.6)));
+  rows.push_back(on(ftle, f1(row("peak-chord", 4.0, 0.1, 0.8), 0.95)));
+  rows.push_back(on(ftle, f1(row("peak-chord", 1.0, 0.09, 3.0), 0.954)));  // 1 − F1: 0.05 ≤ 1.1 × 0.046
+  rows.push_back(on(ftle, row("peak-spline", 4.0, 0.1, 1.0)));
+  // cosmo_pair (Fig. 7): c = peak-chord Δt 2 at 1 s; b = postclass Δt 0.125 at 11 s.
+  const std::string cosmo = "cosmo_pair.json";
+  rows.push_back(on(cosmo, f1(row("peak-chord", 2.0, 0.05, 1.0), 0.9)));
+  rows.push_back(on(cosmo, f1(row("postclass", 0.125, 0.04, 11.0), 0.85)));
+  rows.push_back(on(cosmo, row("chord-integrate", 2.0, 0.1, 1.0 / 0.83)));
+  rows.push_back(on(cosmo, f1(row("peak-spline", 2.0, 0.03, 1.0 / 0.59), 0.95)));
+  rows.push_back(on(cosmo, row("peak-dda", 2.0, 0.05, 1.0 / 0.98)));
+  rows.push_back(on(cosmo, row("peak-slab", 2.0, 0.05, 1.0 / 0.4)));  // 0.4 vs the paper's 0.66: off by 39%
+  // vortex_jet (smooth): spline Δt 2 at 2 s; chord Δt 2 at 1 s and Δt 1 at 3 s → at 2 s chord
+  // runs Δt ≈ 1.29 with RMSE between 0.04 and 0.02, below the spline's 0.05.
+  const std::string jet = "vortex_jet.json";
+  rows.push_back(on(jet, row("peak-spline", 2.0, 0.05, 2.0)));
+  rows.push_back(on(jet, row("peak-chord", 2.0, 0.04, 1.0)));
+  rows.push_back(on(jet, row("peak-chord", 1.0, 0.02, 3.0)));
+  // ct_phantom (Fig. 8): DDA costs 1.2× and 1.5× postclass.
+  const std::string ct = "ct_phantom_u8.json";
+  rows.push_back(on(ct, row("postclass", 1.0, 0.1, 1.0)));
+  rows.push_back(on(ct, row("peak-dda", 1.0, 0.1, 1.2)));
+  rows.push_back(on(ct, row("postclass", 2.0, 0.1, 1.0)));
+  rows.push_back(on(ct, row("peak-dda", 2.0, 0.1, 1.5)));
+  // combustion4 (Fig. 9): peak-chord Δt 1 at 1.05× postclass Δt 0.5, recall 0.9 vs 0.6.
+  const std::string comb = "combustion4_blocks.json";
+  rows.push_back(on(comb, f1(row("peak-chord", 1.0, 0.1, 1.05), 0.9)));
+  rows.push_back(on(comb, f1(row("postclass", 0.5, 0.1, 1.0), 0.6)));
+  // H17: n = 1 + texels/Δs within 25% at Δt 1 and 4, n − 1 falling with Δt.
+  auto chordStats = [](double dt, double n, double texels) {
+    SegmentStats s;
+    s.scene = "vortex_jet.json";
+    s.mode = "peak-chord";
+    s.dt = dt;
+    s.ds = 2.0;
+    s.dense = false;
+    s.chordSegments = 100;
+    s.meanN = n;
+    s.meanTexels = texels;
+    return s;
+  };
+  std::vector<SegmentStats> seg{chordStats(1.0, 1.6, 1.0), chordStats(4.0, 3.4, 4.0)};
+  std::vector<ClaimResult> c = evaluateClaims(rows, seg);
+  const ClaimResult h8 = claimOf(c, "H8", "feature F1, peak_opacity constant (headline)");
+  EXPECT_EQ(h8.verdict, Verdict::kConfirmed) << h8.measured;
+  EXPECT_NE(h8.measured.find("t_b / t(a postclass Δt 4) 20"), std::string::npos) << h8.measured;
+  EXPECT_EQ(claimOf(c, "H8", "RMSE vs gt, peak_opacity constant").verdict, Verdict::kRefuted);  // 0.1 > 1.1 × 0.09
+  const ClaimResult h10 = claimOf(c, "H10", "feature F1, peak_opacity constant");
+  EXPECT_EQ(h10.verdict, Verdict::kRefuted) << h10.measured;  // only the slab ratio fails
+  EXPECT_EQ(h10.measured.find("fps(peak-dda) / fps(c) 0.98 (paper 0.98) ✗"), std::string::npos) << h10.measured;
+  EXPECT_NE(h10.measured.find("fps(peak-slab) / fps(c) 0.4 (paper 0.66) ✗"), std::string::npos) << h10.measured;
+  EXPECT_NE(h10.measured.find("t_b / t_c 11 ✓"), std::string::npos) << h10.measured;
+  const ClaimResult h11 = claimOf(c, "H11", "RMSE vs gt, peak_opacity constant");
+  EXPECT_EQ(h11.verdict, Verdict::kConfirmed) << h11.measured;  // cosmo 0.03 < 0.05; jet chord ≈ 0.027 < 0.05
+  EXPECT_NE(h11.measured.find("chord at equal time (Δt ≈ 1.29)"), std::string::npos) << h11.measured;
+  const ClaimResult h13 = claimOf(c, "H13", "median frame time");
+  EXPECT_EQ(h13.verdict, Verdict::kRefuted) << h13.measured;  // 1.5 > 1.43
+  EXPECT_NE(h13.measured.find("1 satisfy it"), std::string::npos) << h13.measured;
+  EXPECT_EQ(claimOf(c, "H15", "median frame time").verdict, Verdict::kConfirmed);
+  const ClaimResult h17 = claimOf(c, "H17", "mean n");
+  EXPECT_EQ(h17.verdict, Verdict::kConfirmed) << h17.measured;  // 1.6/1.5, 3.4/3
+  seg[1].meanN = 4.0;  // 4 / 3 = 1.33: outside 25%
+  EXPECT_EQ(claimOf(evaluateClaims(rows, seg), "H17", "mean n").verdict, Verdict::kRefuted);
+  // Without the scenes' rows every figure claim is unmeasured.
+  for (ResultRow& r : rows) r.scene = "other.json";
+  c = evaluateClaims(rows);
+  for (const char* id : {"H8", "H10", "H11", "H13", "H15", "H17"})
+    for (const ClaimResult& x : c)
+      if (x.id == id) EXPECT_EQ(x.verdict, Verdict::kNotMeasurable) << id << " " << x.measured;
+}
+
 TEST(Claims, VerdictsFollowTheMeasuredRatios) {
   // postclass: error ∝ Δt, time ∝ 1/Δt; peak-chord at Δt 2 costs 1.2× postclass at Δt 2 and
   // has postclass's error at Δt 0.25 (k_eq = 8), so the speedup is 8/1.2.
@@ -406,16 +544,18 @@ TEST(Claims, VerdictsFollowTheMeasuredRatios) {
   rows.push_back(row("peak-chord", 2.0, 0.025, 0.6));
   rows.push_back(row("chord-integrate", 2.0, 0.05, 0.5));
   std::vector<ClaimResult> c = evaluateClaims(rows);
-  ASSERT_EQ(c.size(), 19u);
+  ASSERT_EQ(c.size(), 32u);  // H2, H3 three times each (F1, FLIP, RMSE); H8, H10, H11 four times
   auto byId = [&](const std::string& id) {
     for (const ClaimResult& x : c)
       if (x.id == id) return x;
     return ClaimResult{};
   };
   EXPECT_EQ(byId("H1").verdict, Verdict::kConfirmed) << byId("H1").measured;  // 0.6 / 0.5 = 1.2
-  EXPECT_EQ(byId("H2").verdict, Verdict::kConfirmed) << byId("H2").measured;  // k_eq = 8
-  EXPECT_NE(byId("H2").measured.find("median 8"), std::string::npos) << byId("H2").measured;
-  EXPECT_EQ(byId("H3").verdict, Verdict::kRefuted) << byId("H3").measured;    // 4 / 0.6 = 6.67 < 8
+  const ClaimResult h2 = claimOf(c, "H2", "RMSE vs gt");
+  EXPECT_EQ(h2.verdict, Verdict::kConfirmed) << h2.measured;  // k_eq = 8
+  EXPECT_NE(h2.measured.find("median 8"), std::string::npos) << h2.measured;
+  EXPECT_EQ(claimOf(c, "H3", "RMSE vs gt").verdict, Verdict::kRefuted);  // 4 / 0.6 = 6.67 < 8
+  EXPECT_EQ(claimOf(c, "H2", "feature F1").verdict, Verdict::kNotMeasurable);  // the rows carry no F1
   EXPECT_EQ(byId("H14").verdict, Verdict::kConfirmed) << byId("H14").measured;
   EXPECT_EQ(byId("H5").verdict, Verdict::kNotMeasurable);
   EXPECT_EQ(byId("H19").verdict, Verdict::kNotMeasurable);
