@@ -7,6 +7,10 @@ DIR/figures/, one set per scene:
   <scene>_error_dt.png    RMSE against Δt per mode (log-log), the speed-for-accuracy trade
   <scene>_time_ds.png     median time against Δs per Δs-stepping mode (when Δs was swept)
   <scene>_time_w.png      median time against W per mode (when W was swept)
+  <scene>_f1_time.png     feature F1 (ALGORITHMS.md §13.1) against median time, with the
+                          Pareto front (higher F1 is better), when the rows carry it
+  <scene>_flip_time.png   mean LDR-FLIP against the postclass truth against median time,
+                          with the Pareto front, when the rows carry it
 
 Prints a JSON summary (files written, points per plot) on stdout. Needs matplotlib
 (Debian: python3-matplotlib).
@@ -32,6 +36,9 @@ def read_rows(path):
             r[k] = float(r[k])
         r["ds"] = float(r["ds"]) if r["ds"] else None
         r["tf_res"] = int(r["tf_res"]) if r["tf_res"] else None
+        for k in ("feat_f1", "flip_gt"):  # empty or nan where a row has none
+            v = r.get(k, "")
+            r[k] = float(v) if v not in ("", "nan") else None
     return rows
 
 
@@ -140,6 +147,29 @@ def main():
             ax.set_title("%s: time against %s" % (scene, xlabel.split(" ")[0]))
             ax.legend(fontsize=7)
             save(fig, stem + fname, len(swept))
+        # Feature F1 and FLIP against time (§13.1), markers by peak-opacity rule.
+        for col, fname, ylabel, higher in (("feat_f1", "_f1_time.png", "feature F1 vs feature truth", True),
+                                           ("flip_gt", "_flip_time.png", "mean LDR-FLIP vs ground truth", False)):
+            have = [r for r in rs if r[col] is not None]
+            if not have:
+                continue
+            fig, ax = plt.subplots(figsize=(6.4, 4.4))
+            markers = {"": "o", "constant": "^", "corrected": "s"}
+            for m in modes:
+                for rule, mk in markers.items():
+                    pts = [r for r in have if r["mode"] == m and (r["peak_opacity"] or "") == rule]
+                    if pts:
+                        ax.scatter([r["time_median_s"] for r in pts], [r[col] for r in pts], color=colours[m], marker=mk,
+                                   s=22, label=m + (" (%s)" % rule if rule else ""))
+            sign = -1.0 if higher else 1.0
+            front = pareto_front([(r["time_median_s"], sign * r[col], label(r)) for r in have])
+            ax.plot([p[0] for p in front], [sign * p[1] for p in front], "k--", lw=1, label="Pareto front")
+            ax.set_xscale("log")
+            ax.set_xlabel("median render time (s)")
+            ax.set_ylabel(ylabel)
+            ax.set_title("%s: %s against time" % (scene, "F1" if higher else "FLIP"))
+            ax.legend(fontsize=7)
+            save(fig, stem + fname, len(have))
     print(json.dumps(summary, indent=2, ensure_ascii=False))
     return 0
 
