@@ -308,9 +308,12 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
     const double q = qualityOf(r, m);
     return m == QualityMetric::kF1 ? 1.0 - q : q;
   };
-  const std::vector<std::pair<QualityMetric, std::string>> metricRules{
-      {QualityMetric::kF1, "constant"}, {QualityMetric::kFlip, "constant"}, {QualityMetric::kRmse, "corrected"},
-      {QualityMetric::kRmse, "constant"}};
+  // Per metric, the rules the rows have: F1 and FLIP for `constant`, RMSE for both.
+  std::vector<std::pair<QualityMetric, std::string>> metricRules;
+  for (const auto& [m, rule] : std::vector<std::pair<QualityMetric, std::string>>{
+           {QualityMetric::kF1, "constant"}, {QualityMetric::kFlip, "constant"}, {QualityMetric::kRmse, "corrected"},
+           {QualityMetric::kRmse, "constant"}})
+    if (std::find(rules.begin(), rules.end(), rule) != rules.end()) metricRules.push_back({m, rule});
   auto metricLabel = [&](QualityMetric m, const std::string& rule) {
     const bool headline = (m == QualityMetric::kF1 && rule == "constant") || (m == QualityMetric::kRmse && rule == "corrected");
     return std::string(qualityMetricName(m)) + ", peak_opacity " + rule + (headline ? " (headline)" : "");
@@ -564,9 +567,18 @@ std::string renderClaims(const std::vector<ClaimResult>& claims) {
         "to the postclass integral and is judged first by RMSE against the converged truth.\n\n"
      << "| id | hypothesis (the paper's words) | metric | measured (and the rows it rests on) | verdict | why |\n"
         "| --- | --- | --- | --- | --- | --- |\n";
+  // A '|' inside a cell (|E_dda − E_chord|, E|f'|) would end it: escaped.
+  const auto cell = [](const std::string& text) {
+    std::string out;
+    for (char ch : text) {
+      if (ch == '|') out += '\\';
+      out += ch;
+    }
+    return out.empty() ? std::string("–") : out;
+  };
   for (const ClaimResult& c : claims)
-    md << "| " << c.id << " | " << c.hypothesis << " | " << (c.metric.empty() ? "–" : c.metric) << " | "
-       << (c.measured.empty() ? "–" : c.measured) << " | **" << verdictName(c.verdict) << "** | " << c.why << " |\n";
+    md << "| " << c.id << " | " << cell(c.hypothesis) << " | " << cell(c.metric) << " | " << cell(c.measured) << " | **"
+       << verdictName(c.verdict) << "** | " << cell(c.why) << " |\n";
   return md.str();
 }
 

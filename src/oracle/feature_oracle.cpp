@@ -471,7 +471,9 @@ Expected<FeatureTruth> featureTruth(const Scene& scene, const FeatureOracleOptio
   // Self-check (§13.1): the same rays at h0/2 must find the same features.
   if (options.selfCheckRays > 0) {
     const int nx = std::min(W, options.selfCheckRays), ny = std::min(H, options.selfCheckRays);
-    truth.selfCheckTolerance = 1e-6 * truth.step.voxel;
+    // 10⁻⁵ voxel: golden section on a flat top resolves t only to about √ε times the peak's
+    // width (the demo scenes' refinements differ by up to 2·10⁻⁶ voxel), far below any τ_z.
+    truth.selfCheckTolerance = 1e-5 * truth.step.voxel;
     std::vector<std::array<int, 2>> pixels;
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) pixels.push_back({int((2 * std::int64_t(i) + 1) * W / (2 * nx)), int((2 * std::int64_t(j) + 1) * H / (2 * ny))});

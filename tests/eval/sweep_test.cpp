@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -544,7 +545,7 @@ TEST(Claims, VerdictsFollowTheMeasuredRatios) {
   rows.push_back(row("peak-chord", 2.0, 0.025, 0.6));
   rows.push_back(row("chord-integrate", 2.0, 0.05, 0.5));
   std::vector<ClaimResult> c = evaluateClaims(rows);
-  ASSERT_EQ(c.size(), 32u);  // H2, H3 three times each (F1, FLIP, RMSE); H8, H10, H11 four times
+  ASSERT_EQ(c.size(), 29u);  // H2, H3, H8, H10, H11 three times each (F1, FLIP, RMSE; one rule)
   auto byId = [&](const std::string& id) {
     for (const ClaimResult& x : c)
       if (x.id == id) return x;
@@ -565,6 +566,15 @@ TEST(Claims, VerdictsFollowTheMeasuredRatios) {
   const std::string md = renderClaims(c);
   EXPECT_NE(md.find("| H1 |"), std::string::npos);
   EXPECT_NE(md.find("**confirmed**"), std::string::npos);
+  // A '|' in a cell is escaped (H12's |E_dda − E_chord|): every row has the table's 6 columns.
+  EXPECT_NE(md.find("\\|E_dda − E_chord\\|"), std::string::npos);
+  std::istringstream lines(md);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| H", 0) != 0) continue;
+    std::size_t bars = 0;
+    for (std::size_t i = 0; i < line.size(); ++i) bars += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
+    EXPECT_EQ(bars, 7u) << line;
+  }
 }
 
 }  // namespace
