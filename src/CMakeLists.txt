@@ -67,6 +67,8 @@ target_sources(peakcast PRIVATE cli/gen_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_datagen)
 # `peakcast sweep` (eval/sweep).
 target_sources(peakcast PRIVATE cli/sweep_command.cpp)
+# `peakcast figure` (eval/sweep/figure.h).
+target_sources(peakcast PRIVATE cli/figure_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_eval)
 # `peakcast compare` (image-quality metrics, heat map).
 target_sources(peakcast PRIVATE cli/compare_command.cpp)

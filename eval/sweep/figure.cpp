@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -49,6 +50,7 @@ std::string shortest(double x) {
     std::snprintf(b, sizeof b, "%.*g", p, x);
     if (std::strtod(b, nullptr) == x) break;
   }
+  if (std::strchr(b, 'e') && x == std::floor(x) && std::fabs(x) < 1e15) std::snprintf(b, sizeof b, "%.0f", x);
   return b;
 }
 std::string fixed1(double x) {
@@ -98,10 +100,10 @@ std::string csvField(const std::string& s) {
   return q + "\"";
 }
 
-/// "(a) postclass Δt 4 Δs 2 W 1024".
+/// "(a) postclass dt 4 ds 2 W 1024" (ASCII: OIIO 2.4's render_text draws Δ and − as boxes).
 std::string frameTitle(const FigureFrame& f) {
-  std::string s = "(" + f.label + ") " + f.mode + " Δt " + shortest(f.dt);
-  if (f.ds) s += " Δs " + shortest(*f.ds);
+  std::string s = "(" + f.label + ") " + f.mode + " dt " + shortest(f.dt);
+  if (f.ds) s += " ds " + shortest(*f.ds);
   if (f.tfRes) s += " W " + std::to_string(*f.tfRes);
   return s;
 }
@@ -170,6 +172,7 @@ Film tfTile(const TransferFunction& tf, int w, int h) {
   /// The most opaque of kTfSub (1-D) or kTfSub² sub-samples of a pixel: opacity, colour.
   const auto sample = [&](double u0a, double u0b, double u1a, double u1b, double& alpha, glm::dvec3& color) {
     alpha = -1.0;
+    color = glm::dvec3(0.0);
     double u[kMaxTfDims] = {0.5, 0.5, 0.5, 0.5};
     for (int j = 0; j < (dims == 1 ? 1 : kTfSub); ++j)
       for (int i = 0; i < kTfSub; ++i) {
@@ -182,6 +185,7 @@ Film tfTile(const TransferFunction& tf, int w, int h) {
           color = v.color;
         }
       }
+    alpha = std::max(alpha, 0.0);  // NaN opacities everywhere: transparent
   };
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) set(x, y, 1.0, 1.0, 1.0);
@@ -189,8 +193,8 @@ Film tfTile(const TransferFunction& tf, int w, int h) {
     const int strip = std::max(1, h / 6), plot = std::max(1, h - strip - 1);
     int prev = -1;
     for (int x = 0; x < w; ++x) {
-      double a;
-      glm::dvec3 c;
+      double a = 0.0;
+      glm::dvec3 c(0.0);
       sample(double(x) / w, double(x + 1) / w, 0.0, 0.0, a, c);
       for (int y = h - strip; y < h; ++y) set(x, y, c.r, c.g, c.b);
       const int top = int(std::lround(std::clamp(a, 0.0, 1.0) * (plot - 1)));  // rows above the plot's bottom
@@ -204,8 +208,8 @@ Film tfTile(const TransferFunction& tf, int w, int h) {
   const int s = std::min(w, h), x0 = (w - s) / 2, y0 = (h - s) / 2;
   for (int j = 0; j < s; ++j)
     for (int i = 0; i < s; ++i) {
-      double a;
-      glm::dvec3 c;
+      double a = 0.0;
+      glm::dvec3 c(0.0);
       sample(double(i) / s, double(i + 1) / s, 1.0 - double(j + 1) / s, 1.0 - double(j) / s, a, c);
       set(x0 + i, y0 + j, a * c.r, a * c.g, a * c.b);
     }
@@ -436,12 +440,12 @@ Expected<FigureResult> renderFigure(const std::string& scenePath, const std::str
   io::AtomicOutputs outputs;
   std::vector<std::string> pngTemp(runs.size()), diffTemp(runs.size()), cropTemp(runs.size());
   const FigureFrame& refFrame = runs[std::size_t(ref)].frame;
-  const std::string refName = refFrame.label + ": " + refFrame.mode + " Δt " + shortest(refFrame.dt) +
-                              (postclassRef ? "" : " (no postclass frame: the smallest Δt)");
+  const std::string refName = refFrame.label + ": " + refFrame.mode + " dt " + shortest(refFrame.dt) +
+                              (postclassRef ? "" : " (no postclass frame: the smallest dt)");
   std::vector<std::string> captions(runs.size());
   int heatW = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    captions[i] = "|" + runs[i].frame.label + " − " + refFrame.label + "|, reference " + refName;
+    captions[i] = "|" + runs[i].frame.label + " - " + refFrame.label + "|, reference " + refName;
     heatW = std::max(heatW, IBA::text_size(captions[i], kFontSize, kFont).width() + 2 * kPad);
   }
   heatW = std::max(heatW, kPad + W + kPad + kBarWidth + kPad + IBA::text_size(sig3(result.heatScale), kFontSize, kFont).width() + kPad);
@@ -500,7 +504,7 @@ Expected<FigureResult> renderFigure(const std::string& scenePath, const std::str
 
   std::vector<MosaicTile> diffTiles;
   for (std::size_t i = 0; i < runs.size(); ++i)
-    diffTiles.push_back({diffTemp[i], "(" + runs[i].frame.label + ") " + runs[i].frame.mode + " Δt " +
+    diffTiles.push_back({diffTemp[i], "(" + runs[i].frame.label + ") " + runs[i].frame.mode + " dt " +
                                           shortest(runs[i].frame.dt) + "\nRMSE " + sig3(runs[i].frame.rmseVsReference) +
                                           ", max " + sig3(runs[i].frame.maxAbsVsReference)});
   if (Status s = writeMosaic(diffTiles, std::min<int>(kMaxColumns, int(diffTiles.size())), outputs.add(result.diffs)); !s)

@@ -8,6 +8,7 @@
 #include "cli/compare_command.h"
 #include "cli/conformance_command.h"
 #include "cli/convert_command.h"
+#include "cli/figure_command.h"
 #include "cli/gen_command.h"
 #include "cli/histogram_command.h"
 #include "cli/probe_command.h"
@@ -130,6 +131,8 @@ int main(int argc, char** argv) {
 
   SweepArgs sweep;
   CLI::App* sw = addSweepCommand(app, sweep);
+  FigureArgs figure;
+  CLI::App* fg = addFigureCommand(app, figure);
 
   HistogramArgs histogram;
   CLI::App* h = addHistogramCommand(app, histogram);
@@ -140,7 +143,7 @@ int main(int argc, char** argv) {
   ConformanceArgs conformance; const ConformanceCommands conf = addConformanceCommand(app, conformance);
   for (int k = 0; k < argc; ++k) conformance.commandLine += (k ? " " : "") + std::string(argv[k]);
   std::optional<std::string> maxMemory;
-  for (CLI::App* cmd : {r, d, i, pr, sw, h, cv, gn, cmp, conf.check, conf.render})
+  for (CLI::App* cmd : {r, d, i, pr, sw, fg, h, cv, gn, cmp, conf.check, conf.render})
     addMaxMemory(cmd, maxMemory);
 
   try {
@@ -162,7 +165,7 @@ int main(int argc, char** argv) {
   }
   // SIGINT/SIGTERM: the commands that poll the flag stop cleanly and write nothing (exit 130 /
   // 143); the others die at once, after their temporary files are unlinked.
-  const bool polls = r->parsed() || d->parsed() || pr->parsed() || sw->parsed() || h->parsed() || conf.render->parsed();
+  const bool polls = r->parsed() || d->parsed() || pr->parsed() || sw->parsed() || fg->parsed() || h->parsed() || conf.render->parsed();
   peakcast::installInterruptHandlers(polls);
   try {
     if (r->parsed()) return runRender(render);
@@ -174,6 +177,7 @@ int main(int argc, char** argv) {
     if (pr->parsed()) return runProbe(probe);
     if (cmp->parsed()) return runCompare(compare);
     if (sw->parsed()) return runSweep(sweep);
+    if (fg->parsed()) return runFigure(figure);
     if (conf.check->parsed()) return runConformanceCheck(conformance);
     if (conf.render->parsed()) return runConformanceRender(conformance);
     if (conf.list->parsed()) return runConformanceList(conformance);
