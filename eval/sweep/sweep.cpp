@@ -15,6 +15,7 @@
 
 #include "eval/sweep/claims.h"
 #include "eval/sweep/feature_truth.h"
+#include "eval/sweep/figure.h"
 #include "eval/sweep/flip.h"
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/mosaic.h"
@@ -187,6 +188,19 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
       if (f.step && !(*f.step > 0.0)) g.fail("step", "must be > 0 (world units)");
       f.selfCheckRays = int(g.integer("self_check_rays", f.selfCheckRays, 0, 4096));
       g.finish();
+    }
+    if (o.has("figures")) {
+      const Json& fj = o.raw("figures");
+      if (fj.is_boolean()) {
+        spec.figures = fj.get<bool>();
+        o.resolve("figures", fj);
+      } else {
+        JsonObject g = o.object("figures");
+        spec.figures = true;
+        spec.figureRepeats = int(g.integer("repeats", spec.figureRepeats, 1, 1000));
+        spec.figureWarmup = int(g.integer("warmup", spec.figureWarmup, 0, 1000));
+        g.finish();
+      }
     }
     o.finish();
     return spec;
@@ -563,6 +577,22 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "segment_stats.json").string(), segJson.dump(2) + "\n"); !s)
     return s;
+  // The paper's figures (spec key "figures"): every scene with a figure block, at the spec's size.
+  for (std::size_t si = 0; spec.figures && si < spec.scenes.size(); ++si) {
+    const Json doc = io::parseJsonFile(spec.scenes[si]);
+    if (!doc.is_object() || !doc.contains("figure")) continue;
+    if (options.progress) {
+      progress.what = "figure: " + spec.sceneNames[si];
+      options.progress(progress);
+    }
+    FigureOptions fo;
+    fo.size = spec.size;
+    fo.repeats = spec.figureRepeats;
+    fo.warmup = spec.figureWarmup;
+    fo.threads = spec.threads;
+    const fs::path dir = fs::path(outDir) / "figures" / fs::path(spec.scenes[si]).stem();
+    if (Expected<FigureResult> fr = renderFigure(spec.scenes[si], dir.string(), fo); !fr) return fr.status();
+  }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(),
                                      renderClaims(evaluateClaims(*rows, segStats)));
       !s)

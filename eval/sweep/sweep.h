@@ -53,6 +53,11 @@ struct SweepSpec {
   /// The feature truth's options (spec key "feature_truth": floor, prominence, step,
   /// self_check_rays; ALGORITHMS.md §13.1); cached beside the ground truth.
   oracle::FeatureOracleOptions featureTruth;
+  /// Spec key "figures" ({"repeats": N, "warmup": N} or true): render every scene's
+  /// figure.frames (eval/sweep/figure.h) into DIR/figures/<scene stem>/ at the spec's size,
+  /// after the rows. Absent: no figures.
+  bool figures = false;
+  int figureRepeats = 5, figureWarmup = 1;
   io::Json document;                  ///< the spec as read (copied into the output folder)
 };
 

@@ -153,6 +153,9 @@ TEST(Sweep, BadSpecsNameTheField) {
       {Json{{"dt_by_mode", {{"peak1d", {1.0}}}}}, "dt_by_mode"},
       {Json{{"dt_by_mode", {{"postclass", {0.0}}}}}, "dt_by_mode"},
       {Json{{"ground_truth", {{"tolerance", -1.0}}}}, "tolerance"},
+      {Json{{"figures", {{"repeats", 0}}}}, "repeats"},
+      {Json{{"figures", {{"size", {4, 4}}}}}, "size"},  // the spec's size applies; no key of its own
+      {Json{{"figures", 3}}, "figures"},
   };
   for (const auto& [patch, field] : cases) {
     auto spec = loadSweepSpec(writeSpec(dir, patch));
