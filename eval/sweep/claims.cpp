@@ -331,6 +331,15 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
     Verdict verdict() const {
       return measured == 0 ? Verdict::kNotMeasurable : pass == measured ? Verdict::kConfirmed : Verdict::kRefuted;
     }
+    /// Fills c's numbers, verdict and why: `needs` when nothing was measured, else how many
+    /// sub-claims hold and `note`.
+    void finish(ClaimResult& c, const std::string& needs, const std::string& note) const {
+      c.measured = text;
+      c.verdict = verdict();
+      c.why = c.verdict == Verdict::kNotMeasurable
+                  ? needs
+                  : std::to_string(pass) + " of " + std::to_string(measured) + " sub-claims hold" + note;
+    }
   };
   {  // H8: Fig. 5 on ftle_pair
     for (const auto& [metric, rule] : metricRules) {
@@ -359,14 +368,11 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                                     (metric == QualityMetric::kF1 ? " (E = 1 − F1)" : ""));
         }
       }
-      c.measured = p.text;
-      c.verdict = p.verdict();
-      c.why = c.verdict == Verdict::kNotMeasurable
-                  ? "needs ftle_pair rows: postclass Δt 0.25 and 4, peak-separable, peak-chord and peak-spline at Δt 4 "
-                    "(Δs 2) and peak-chord at Δt 1, carrying the metric"
-                  : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
-                        " sub-claims hold; frames d and f (the TF rasterised at 1024², a patched scene) have no sweep "
-                        "row: `peakcast figure` renders them";
+      p.finish(c,
+               "needs ftle_pair rows: postclass Δt 0.25 and 4, peak-separable, peak-chord and peak-spline at Δt 4 "
+               "(Δs 2) and peak-chord at Δt 1, carrying the metric",
+               "; frames d and f (the TF rasterised at 1024², a patched scene) have no sweep row: "
+               "`peakcast figure` renders them");
       out.push_back(c);
     }
   }
@@ -403,13 +409,10 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
             }
         }
       }
-      c.measured = p.text;
-      c.verdict = p.verdict();
-      c.why = c.verdict == Verdict::kNotMeasurable
-                  ? "needs cosmo_pair rows: peak-chord at Δt 2 (Δs 2), postclass at Δt 0.125, chord-integrate, "
-                    "peak-spline, peak-dda and peak-slab at Δt 2"
-                  : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
-                        " sub-claims hold (CPU times of one run; the paper's are a GTX 285's)";
+      p.finish(c,
+               "needs cosmo_pair rows: peak-chord at Δt 2 (Δs 2), postclass at Δt 0.125, chord-integrate, "
+               "peak-spline, peak-dda and peak-slab at Δt 2",
+               " (CPU times of one run; the paper's are a GTX 285's)");
       out.push_back(c);
     }
   }
@@ -460,13 +463,10 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
           }
         }
       }
-      c.measured = p.text;
-      c.verdict = p.verdict();
-      c.why = c.verdict == Verdict::kNotMeasurable
-                  ? "needs peak-chord and peak-spline rows (Δs 2) on cosmo_pair (noisy) and vortex_jet or ftle_pair "
-                    "(smooth)"
-                  : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
-                        " comparisons hold; noisy = cosmo_pair (high-frequency data), smooth = vortex_jet, ftle_pair";
+      p.finish(c,
+               "needs peak-chord and peak-spline rows (Δs 2) on cosmo_pair (noisy) and vortex_jet or ftle_pair "
+               "(smooth)",
+               "; noisy = cosmo_pair (high-frequency data), smooth = vortex_jet, ftle_pair");
       out.push_back(c);
     }
   }
@@ -506,11 +506,8 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
         p.add(peak->featRecall > post->featRecall,
               scene + " feature recall " + fmt(peak->featRecall) + " vs " + fmt(post->featRecall));
     }
-    c.measured = p.text;
-    c.verdict = p.verdict();
-    c.why = c.verdict == Verdict::kNotMeasurable
-                ? "needs combustion4 rows of peak-chord (Δt 1, Δs 2, peak_opacity constant) and postclass (Δt 0.5)"
-                : std::to_string(p.pass) + " of " + std::to_string(p.measured) + " sub-claims hold";
+    p.finish(c, "needs combustion4 rows of peak-chord (Δt 1, Δs 2, peak_opacity constant) and postclass (Δt 0.5)",
+             "");
     out.push_back(c);
   }
   {  // H17: TF samples per segment from the probe (segment_stats.json, peak-chord, Δs 2)
@@ -534,13 +531,9 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                   " → " + fmt(list.front()->meanN - 1.0) + " at Δt " + fmt(list.front()->dt));
       }
     }
-    c.measured = p.text;
-    c.verdict = p.verdict();
-    c.why = c.verdict == Verdict::kNotMeasurable
-                ? "needs peak-chord segment statistics (segment_stats.json) at Δs 2"
-                : std::to_string(p.pass) + " of " + std::to_string(p.measured) +
-                      " sub-claims hold; n = max(1, ⌈‖W ⊙ Δf‖/Δs⌉) per segment, W E|f'| Δt measured as E‖W ⊙ Δf‖; "
-                      "'classified' counts what monotonic skipping leaves";
+    p.finish(c, "needs peak-chord segment statistics (segment_stats.json) at Δs 2",
+             "; n = max(1, ⌈‖W ⊙ Δf‖/Δs⌉) per segment, W E|f'| Δt measured as E‖W ⊙ Δf‖; "
+             "'classified' counts what monotonic skipping leaves");
     out.push_back(c);
   }
   const std::vector<std::tuple<const char*, const char*, const char*>> others{
