@@ -31,7 +31,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(PeakcastDeps)
 
-# ALGORITHMS.md §1.5: the reference runs without fast-math and without FP contraction, so
+# docs/algorithms.md §1.5: the reference runs without fast-math and without FP contraction, so
 # float results do not depend on vectorisation or on the compiler's FMA choices.
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
 

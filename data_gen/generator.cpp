@@ -123,7 +123,7 @@ Expected<Params> paramsFromJson(const io::Json& object, const std::string& where
 Status validateGenerateDims(const glm::ivec3& dims, const std::string& where) {
   for (int m = 0; m < 3; ++m)
     if (dims[m] < 2)
-      return Status::badInput(where + ": every dimension must be ≥ 2 (ALGORITHMS.md §1.2), got " +
+      return Status::badInput(where + ": every dimension must be ≥ 2 (docs/algorithms.md §1.2), got " +
                               std::to_string(dims.x) + "," + std::to_string(dims.y) + "," + std::to_string(dims.z));
   const double nodes = double(dims.x) * double(dims.y) * double(dims.z);
   if (nodes > double(kMaxGeneratedNodes))

@@ -36,7 +36,7 @@ class MarschnerLobb final : public Generator {
  public:
   std::string name() const override { return "marschner-lobb"; }
   std::string summary() const override {
-    return "Marschner-Lobb test signal (ALGORITHMS.md §12.4), plus its (y,z,x) permutation";
+    return "Marschner-Lobb test signal (docs/algorithms.md §12.4), plus its (y,z,x) permutation";
   }
   std::vector<ChannelInfo> channels() const override {
     return {{"value", 0.0, 1.0, "rho_ML(x, y, z), box mapped onto [-1,1]^3"},

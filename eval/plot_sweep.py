@@ -7,7 +7,7 @@ DIR/figures/, one set per scene:
   <scene>_error_dt.png    RMSE against Δt per mode (log-log), the speed-for-accuracy trade
   <scene>_time_ds.png     median time against Δs per Δs-stepping mode (when Δs was swept)
   <scene>_time_w.png      median time against W per mode (when W was swept)
-  <scene>_f1_time.png     feature F1 (ALGORITHMS.md §13.1) against median time, with the
+  <scene>_f1_time.png     feature F1 (docs/algorithms.md §13.1) against median time, with the
                           Pareto front (higher F1 is better), when the rows carry it
   <scene>_flip_time.png   mean LDR-FLIP against the postclass truth against median time,
                           with the Pareto front, when the rows carry it

@@ -30,3 +30,6 @@ endif()
 set(PEAKCAST_TEST_EXCLUDE "" CACHE STRING "GoogleTest tests (Suite.Test;...) that ctest leaves out")
 include(PeakcastTestSuites)
 peakcast_add_test_suites(peakcast_tests TIMEOUT 1500 EXCLUDE ${PEAKCAST_TEST_EXCLUDE})
+# The repository's Markdown (scripts/check_docs.py): every relative link and anchor resolves,
+# README.md ≤ 150 lines, docs/algorithms.md present.
+add_test(NAME docs.links COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --root ${PROJECT_SOURCE_DIR})

@@ -41,7 +41,7 @@ struct CliResult {
 /// Runs `peakcast <args>` through the shell (args are passed verbatim) and captures output.
 CliResult runCli(const std::string& args);
 
-/// The slab test of ALGORITHMS.md §1.4, the tests' own (double, independent of the renderer's
+/// The slab test of docs/algorithms.md §1.4, the tests' own (double, independent of the renderer's
 /// clipRay): false when the ray o + t·d, t ≥ 0, misses the box [lo, hi]; else its extent.
 inline bool referenceSlab(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo, const glm::dvec3& hi,
                           double& tIn, double& tOut) {

@@ -72,7 +72,7 @@ void frameBenchmark(benchmark::State& state, std::string_view mode, int threads)
 }
 
 /// skip/<mode>/<lane>/skipping:<off|empty|monotonic|both>: one-thread frames with each kind
-/// of skipping (ALGORITHMS.md §14.4) on or off; the images are bit-identical (I7), so the
+/// of skipping (docs/algorithms.md §14.4) on or off; the images are bit-identical (I7), so the
 /// time ratios are the gain. Items = the samples the frame would take with skipping off, so
 /// items/s compare across the four rows; counters give the skipped shares.
 template <class L>

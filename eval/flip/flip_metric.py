@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Mean LDR-FLIP of PNG pairs, through NVIDIA's reference implementation (ALGORITHMS.md §13.1).
+"""Mean LDR-FLIP of PNG pairs, through NVIDIA's reference implementation (docs/algorithms.md §13.1).
 
     flip_metric.py REF.png TEST.png [REF2.png TEST2.png ...]
     flip_metric.py --version

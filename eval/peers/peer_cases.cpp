@@ -13,7 +13,7 @@ namespace {
 ///  * `transparent`: a ≈ 0.002…0.006 per voxel everywhere, so no sample is skipped, no ray
 ///    terminates early and every sample is composited (T stays ≥ 0.996^443 ≈ 0.17 along the
 ///    256³ diagonal);
-///  * `band`: the opaque band of ALGORITHMS.md's ML scenes (a peak 0.7 at ρ = 0.5, zero outside
+///  * `band`: the opaque band of docs/algorithms.md's ML scenes (a peak 0.7 at ρ = 0.5, zero outside
 ///    [0.45, 0.55]), where VTK's min-max space leaping and early termination act.
 const char* tfJson(const std::string& tf) {
   if (tf == "transparent")

@@ -39,7 +39,7 @@ constexpr double kFpScale = 32767.0;
 /// Near plane of a perspective peer camera, world units. vtkFixedPointVolumeRayCastMapper.cxx
 /// ComputeRayInfo() starts every ray on the near plane (view z = 0) and places samples at
 /// whole steps from there, so its lattice is anchored at near/cos θ along the ray instead of
-/// at the eye (peakcast, ALGORITHMS.md §1.4): the nearer the better. But the mapper maps
+/// at the eye (peakcast, docs/algorithms.md §1.4): the nearer the better. But the mapper maps
 /// view to voxel coordinates with a float 4×4 matrix, which loses the ray directions when
 /// far/near is large (measured here: near = 10⁻³ scrambles the image, RMSE 0.13 on the quick
 /// band case; 0.01 still gives max 0.85; 0.1 … 1 are stable). 1 world unit (1 voxel in
@@ -98,7 +98,7 @@ Expected<std::unique_ptr<VtkPeer>> VtkPeer::create(const Scene& scene) {
   Impl& im = *peer->impl_;
   im.scene = &scene;
 
-  // Node-centred grid (ALGORITHMS.md §1.2): VTK's vtkImageData points are the same nodes.
+  // Node-centred grid (docs/algorithms.md §1.2): VTK's vtkImageData points are the same nodes.
   im.image = vtkSmartPointer<vtkImageData>::New();
   im.image->SetDimensions(vol.dims.x, vol.dims.y, vol.dims.z);
   im.image->SetOrigin(vol.origin.x, vol.origin.y, vol.origin.z);

@@ -553,9 +553,9 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
 
 std::string renderClaims(const std::vector<ClaimResult>& claims) {
   std::ostringstream md;
-  md << "# The paper's claims on this sweep\n\nALGORITHMS.md §16, evaluated on results.csv. Only ratios measured in "
+  md << "# The paper's claims on this sweep\n\ndocs/algorithms.md §16, evaluated on results.csv. Only ratios measured in "
         "this run on this machine count; absolute frame rates are not comparable with the paper's GTX 285.\n\n"
-     << "Every verdict names its metric (ALGORITHMS.md §13.1): peak modes with peak_opacity `constant` model features "
+     << "Every verdict names its metric (docs/algorithms.md §13.1): peak modes with peak_opacity `constant` model features "
         "(one surface per TF peak) and are judged first by feature F1 against the feature truth; `corrected` converges "
         "to the postclass integral and is judged first by RMSE against the converged truth.\n\n"
      << "| id | hypothesis (the paper's words) | metric | measured (and the rows it rests on) | verdict | why |\n"

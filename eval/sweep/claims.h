@@ -1,4 +1,4 @@
-// peakcast — claims.md: the paper's claims (ALGORITHMS.md §16, H1–H19) evaluated on a sweep's
+// peakcast — claims.md: the paper's claims (docs/algorithms.md §16, H1–H19) evaluated on a sweep's
 // rows. Each claim is confirmed, refuted or not measurable, with the numbers and the reason.
 #pragma once
 
@@ -16,7 +16,7 @@ const char* verdictName(Verdict v);
 struct ClaimResult {
   std::string id, hypothesis, measured, why;
   Verdict verdict = Verdict::kNotMeasurable;
-  /// The metric the verdict rests on (ALGORITHMS.md §13.1: every verdict names one), e.g.
+  /// The metric the verdict rests on (docs/algorithms.md §13.1: every verdict names one), e.g.
   /// "feature F1", "FLIP vs gt", "RMSE vs gt", "median frame time".
   std::string metric;
 };
@@ -26,7 +26,7 @@ struct ClaimResult {
 /// paper's figures, matched by scene stem: ftle_pair, cosmo_pair, vortex_jet, ct_phantom,
 /// combustion4), and, with per-segment statistics (segment_stats.h), H6, H12 and H17; the
 /// others are listed as not measurable from a sweep, with what they need. H2, H3, H8, H10 and
-/// H11 get one verdict per metric and peak-opacity rule (ALGORITHMS.md §13.1).
+/// H11 get one verdict per metric and peak-opacity rule (docs/algorithms.md §13.1).
 std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows,
                                         const std::vector<SegmentStats>& segments = {});
 std::string renderClaims(const std::vector<ClaimResult>& claims);

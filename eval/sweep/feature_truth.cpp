@@ -24,7 +24,7 @@ std::string num(double x) {
 Json recordOf(const oracle::FeatureTruth& t, const std::string& key) {
   const oracle::FeatureOracleOptions& o = t.options;
   return Json{{"key", key},
-              {"method", "feature oracle (ALGORITHMS.md §13.1): local maxima of A(t) = a(F(t)) per ray in double on the "
+              {"method", "feature oracle (docs/algorithms.md §13.1): local maxima of A(t) = a(F(t)) per ray in double on the "
                          "exact field, pieces split at grid planes, golden-section refinement; plus Dirac crossings"},
               {"options",
                {{"floor", o.floor},

@@ -1,4 +1,4 @@
-// peakcast — the feature truth of a sweep's scene (ALGORITHMS.md §13.1, src/oracle/feature_oracle.h),
+// peakcast — the feature truth of a sweep's scene (docs/algorithms.md §13.1, src/oracle/feature_oracle.h),
 // computed once per (scene, size, W) and cached beside the postclass truth (ground_truth.h).
 #pragma once
 

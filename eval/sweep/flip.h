@@ -1,4 +1,4 @@
-// peakcast — perceptual error, LDR-FLIP of 8-bit sRGB previews (ALGORITHMS.md §13.1
+// peakcast — perceptual error, LDR-FLIP of 8-bit sRGB previews (docs/algorithms.md §13.1
 // "Perceptual"), through NVIDIA's reference implementation: the PyPI package flip-evaluator,
 // run by eval/flip/flip_metric.py in a Python process (no FLIP code of our own).
 //

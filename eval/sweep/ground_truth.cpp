@@ -56,7 +56,7 @@ Json GroundTruth::record() const {
                           {"seconds", l.seconds}});
   return Json{{"key", key},
               {"method", "postclass, tag_rule mid, double, ert 0, dt halved until two consecutive max-abs "
-                         "RGBA differences are <= tolerance (ALGORITHMS.md §13 gt; no grid-plane splitting)"},
+                         "RGBA differences are <= tolerance (docs/algorithms.md §13 gt; no grid-plane splitting)"},
               {"converged", converged},
               {"final_dt", finalDt},
               {"last_max_abs_diff", lastDiff},

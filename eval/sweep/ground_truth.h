@@ -1,4 +1,4 @@
-// peakcast — converged reference images for sweeps (ALGORITHMS.md §13 algorithm `gt`).
+// peakcast — converged reference images for sweeps (docs/algorithms.md §13 algorithm `gt`).
 #pragma once
 
 #include <string>

@@ -136,10 +136,10 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
   md << "# Sweep `" << spec.name << "`\n\n"
      << "Spec: `" << spec.path << "`. " << rows.size() << " configurations; times are the median of " << spec.repeats
      << " renders after " << spec.warmup << " warm-up (rays only, no loading or tables), on " << "this machine; "
-     << "errors are against the converged ground truth (postclass, rule mid, double; ALGORITHMS.md §13) over "
+     << "errors are against the converged ground truth (postclass, rule mid, double; docs/algorithms.md §13) over "
         "linear RGBA. `above` = share of pixels with some RGBA error > "
      << fmt(spec.threshold) << "; α-recall = §13's pixel recall (reference α > 0.1 shown with α > 0.05). Against the "
-        "feature truth (ALGORITHMS.md §13.1, one surface per local maximum of the TF opacity along each ray): F1, "
+        "feature truth (docs/algorithms.md §13.1, one surface per local maximum of the TF opacity along each ray): F1, "
         "precision P and the mean first-feature depth error (voxels) of each render's Z_hit, τ_z = max(Δt, 1 voxel). "
         "FLIP = mean LDR-FLIP of the sRGB previews against the postclass truth (gt) and the feature image (feat). "
         "k_eq = the smallest k ∈ {1, 2, …, 64} with postclass at Δt/k at least as good under that metric, with the "

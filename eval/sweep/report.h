@@ -23,7 +23,7 @@ struct EqualQuality {
 };
 EqualQuality equalQualitySpeedup(const ResultRow& row, const std::vector<ResultRow>& post);
 
-/// The quality metrics an equal-quality comparison can be made under (ALGORITHMS.md §13.1).
+/// The quality metrics an equal-quality comparison can be made under (docs/algorithms.md §13.1).
 enum class QualityMetric { kRmse, kFlip, kF1 };
 const char* qualityMetricName(QualityMetric m);  ///< "RMSE vs gt", "FLIP vs gt", "feature F1"
 /// The row's value of `m` (NaN where the row has none).

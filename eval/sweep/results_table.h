@@ -33,7 +33,7 @@ struct ResultRow {
   bool gtConverged = false;
   double gtLastDiff = 0.0;
   std::string backend = "cpu";  ///< "cpu" or "gpu" (the GLSL path, float)
-  // Against the feature truth (ALGORITHMS.md §13.1, oracle::scoreFeatures); NaN where the row
+  // Against the feature truth (docs/algorithms.md §13.1, oracle::scoreFeatures); NaN where the row
   // has none (a GLSL row has no Z_hit; a table from an earlier peakcast).
   double featRecall = kNaN, featPrecision = kNaN, featF1 = kNaN, holeRate = kNaN, falseRate = kNaN,
          lateRate = kNaN, depthErrMean = kNaN, depthErrMax = kNaN, tauZ = kNaN;
@@ -44,7 +44,7 @@ struct ResultRow {
   double flipGt = kNaN, flipFeat = kNaN;
 };
 
-/// The column names, in order (README "Sweeps" documents each).
+/// The column names, in order (docs/sweeps.md documents each).
 const std::vector<std::string>& resultColumns();
 std::string formatRow(const ResultRow& row);
 /// Parses one CSV line written by formatRow; std::nullopt if it is not one.

@@ -1,4 +1,4 @@
-// peakcast — per-segment peak statistics for ALGORITHMS.md §16 H6 and H12: on a grid of probed
+// peakcast — per-segment peak statistics for docs/algorithms.md §16 H6 and H12: on a grid of probed
 // rays (include/peakcast/probe.h), each segment's composited peak opacity ρ̄ under a mode is
 // compared with the supremum found by a dense peak-chord march over the same segment.
 #pragma once

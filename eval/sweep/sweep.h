@@ -1,5 +1,5 @@
 // peakcast — sweeps: scenes × modes × Δt × Δs × W (× precision × peak opacity rule), each
-// timed and scored against a converged ground truth (ALGORITHMS.md §13), one row per
+// timed and scored against a converged ground truth (docs/algorithms.md §13), one row per
 // configuration in a resumable results.csv.
 #pragma once
 
@@ -51,7 +51,7 @@ struct SweepSpec {
   double threshold = 1e-2;            ///< a pixel is "above" when some RGBA value errs by more
   GroundTruthOptions groundTruth;
   /// The feature truth's options (spec key "feature_truth": floor, prominence, step,
-  /// self_check_rays; ALGORITHMS.md §13.1); cached beside the ground truth.
+  /// self_check_rays; docs/algorithms.md §13.1); cached beside the ground truth.
   oracle::FeatureOracleOptions featureTruth;
   /// Spec key "figures" ({"repeats": N, "warmup": N} or true): render every scene's
   /// figure.frames (eval/sweep/figure.h) into DIR/figures/<scene stem>/ at the spec's size,

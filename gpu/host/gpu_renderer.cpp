@@ -22,7 +22,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-/// ALGORITHMS.md §14.1 (as the CPU renderer): a ray with more than 2^31 segments is refused.
+/// docs/algorithms.md §14.1 (as the CPU renderer): a ray with more than 2^31 segments is refused.
 constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
 int pcMode(Mode m, const RenderOptions& o) {
@@ -310,7 +310,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   const glm::dvec3 boxLo = vol.boxLo(volumeBox), boxHi = vol.boxHi(volumeBox);
   const glm::dvec3 diag = boxHi - boxLo;
   if (std::sqrt(diag.x * diag.x + diag.y * diag.y + diag.z * diag.z) / opt.dt + 2.0 > kMaxSegmentsPerRay)
-    return Status::badInput(where + ": render.dt: a ray through the box would have more than 2^31 segments (ALGORITHMS.md §14.1)");
+    return Status::badInput(where + ": render.dt: a ray through the box would have more than 2^31 segments (docs/algorithms.md §14.1)");
   {
     // pcLatticeRange holds k in a double: exact while |t/Δt| < 2^52. t never exceeds the
     // distance from the eye (or the image plane) to the farthest box corner.

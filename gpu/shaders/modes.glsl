@@ -1,4 +1,4 @@
-// peakcast GLSL — the segment integrators (ALGORITHMS.md §2–§4, §8, §9), one function per
+// peakcast GLSL — the segment integrators (docs/algorithms.md §2–§4, §8, §9), one function per
 // mode as in src/integrators/, in the CPU float lane's order of operations.
 
 struct Segment {

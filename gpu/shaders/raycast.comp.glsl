@@ -1,5 +1,5 @@
 // peakcast GLSL — the ray caster: one compute invocation per pixel, the march loop of
-// ALGORITHMS.md §1.4–§1.6 written once (src/render/march.h), the mode's segment integrator
+// docs/algorithms.md §1.4–§1.6 written once (src/render/march.h), the mode's segment integrator
 // chosen at compile time (PC_MODE). The host prepends #version, the defines (PC_MODE, PC_M, PC_SHADING,
 // PC_NORMAL, PC_EXACT_TRILINEAR, …) and expands the includes itself (gpu/host/shader_program.cpp).
 

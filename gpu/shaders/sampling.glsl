@@ -1,5 +1,5 @@
 // peakcast GLSL — parameters, the ray's context, volume reconstruction and the TF-space point
-// (ALGORITHMS.md §1.2, §11.2, §11.3). Mirrors src/volume/sampler.h in the CPU float lane.
+// (docs/algorithms.md §1.2, §11.2, §11.3). Mirrors src/volume/sampler.h in the CPU float lane.
 
 layout(std430, binding = PC_BINDING_PARAMS) readonly buffer PcParamsBuffer { PcParams P; };
 layout(binding = PC_UNIT_CHANNEL0) uniform sampler3D uChannel[PC_MAX_CHANNELS];

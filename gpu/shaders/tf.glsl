@@ -1,4 +1,4 @@
-// peakcast GLSL — transfer-function building blocks (ALGORITHMS.md §1.3, C8, §12.1, §12.2),
+// peakcast GLSL — transfer-function building blocks (docs/algorithms.md §1.3, C8, §12.1, §12.2),
 // as src/tf/tf_eval.h evaluates them in the float lane. The host generates pcEvalTf from
 // these for the scene's TF (gpu/host/tf_codegen.cpp).
 

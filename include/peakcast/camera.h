@@ -1,4 +1,4 @@
-// peakcast — pinhole and orthographic cameras (ALGORITHMS.md §1.4, C1).
+// peakcast — pinhole and orthographic cameras (docs/algorithms.md §1.4, C1).
 #pragma once
 
 #include <glm/vec3.hpp>

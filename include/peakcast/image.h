@@ -6,7 +6,7 @@
 
 namespace peakcast {
 
-/// a_hit of ALGORITHMS.md §13.1: a ray "hits" at the first segment after which its accumulated
+/// a_hit of docs/algorithms.md §13.1: a ray "hits" at the first segment after which its accumulated
 /// alpha is at least this (the depth a feature is matched at; `depth` instead marks the first
 /// segment that contributed anything, so a faint segment would decide).
 inline constexpr double kHitAlpha = 0.05;
@@ -19,7 +19,7 @@ inline constexpr double kHitAlpha = 0.05;
 /// counts the TF classifications made for the pixel. `normal` is an optional AOV: empty unless
 /// a renderer fills it (the isosurface-mesh oracle does), else 3 values per pixel, a unit
 /// world-space normal facing the camera, (0, 0, 0) where the ray hit nothing. `depthHit` is the
-/// feature-matching depth Z_hit of ALGORITHMS.md §13.1: the t of the segment at which the
+/// feature-matching depth Z_hit of docs/algorithms.md §13.1: the t of the segment at which the
 /// accumulated alpha 1 − T first reaches kHitAlpha (+∞ where it never does); the CPU renderer
 /// fills it, other producers may leave it empty.
 struct Film {

@@ -1,4 +1,4 @@
-// peakcast — image comparison metrics over linear, un-tonemapped floats (ALGORITHMS.md §13).
+// peakcast — image comparison metrics over linear, un-tonemapped floats (docs/algorithms.md §13).
 #pragma once
 
 #include <array>
@@ -38,7 +38,7 @@ struct DepthDiff {
 DepthDiff compareDepth(const Film& test, const Film& reference);
 
 // ---------------------------------------------------------------------------------------------
-// Image-quality metrics of a test image against a reference (ALGORITHMS.md §13), computed in
+// Image-quality metrics of a test image against a reference (docs/algorithms.md §13), computed in
 // double precision by src/render/metrics.cpp.
 
 /// Options of computeMetrics(). Defaults: the §13 recall thresholds, SSIM as in Wang, Bovik,

@@ -37,7 +37,7 @@ struct ModeInfo {
 /// Every implemented mode, in the order of DESIGN.md's table.
 inline constexpr ModeInfo kModes[] = {
     {Mode::kPostclass, "postclass",
-     "Riemann sum of postclassified samples with opacity correction (ALGORITHMS.md §2)"},
+     "Riemann sum of postclassified samples with opacity correction (docs/algorithms.md §2)"},
     {Mode::kPreclass, "preclass", "classify at the nodes, interpolate the classified field (§2)"},
     {Mode::kPreint, "preint",
      "1D preintegration: (C, α) table over (s_f, s_b), or the exact segment quadrature (§3)"},
@@ -60,7 +60,7 @@ inline constexpr ModeInfo kModes[] = {
      "scanline peak finding: every texel the step's slab of the ideal line covers (§10)"},
     {Mode::kIsosurfaceMesh, "isosurface-mesh",
      "oracle, not a DVR mode: the channel's isosurface at v extracted with VTK (flying edges or "
-     "marching cubes) and traced with Embree; depth, normal and shaded colour (ALGORITHMS.md §15 I4)",
+     "marching cubes) and traced with Embree; depth, normal and shaded colour (docs/algorithms.md §15 I4)",
      false},
 };
 

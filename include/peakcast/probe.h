@@ -58,7 +58,7 @@ struct ProbeResult {
   /// depth (+∞ where nothing contributed) and TF samples.
   std::array<double, 4> rgba{};
   double depth = 0.0;
-  double depthHit = 0.0;  ///< Z_hit (ALGORITHMS.md §13.1; +∞ where 1 − T never reached kHitAlpha)
+  double depthHit = 0.0;  ///< Z_hit (docs/algorithms.md §13.1; +∞ where 1 − T never reached kHitAlpha)
   std::uint64_t samples = 0;
   std::uint64_t solverIterations = 0;
   /// Who traced it: "cpu" (probePixel, every field) or "gpu" (the GLSL path,

@@ -57,7 +57,7 @@ struct ShadingOptions {
   double ka = 0.2, kd = 0.8, ks = 0.2, shininess = 32.0;
 };
 
-/// `preint` options (`render.preint`, ALGORITHMS.md §3). `table` (default, C9) looks the
+/// `preint` options (`render.preint`, docs/algorithms.md §3). `table` (default, C9) looks the
 /// segment up in a (C, α) table over (s_f, s_b) built once for ℓ = Δt; `exact` evaluates §3.2's
 /// quadrature per segment with K = max(1, ⌈|s_b − s_f|·W/Δs⌉) ≤ max_tf_samples.
 enum class PreintVariant { kTable, kExact };
@@ -110,7 +110,7 @@ inline const char* splineTangentsName(SplineTangents t) { return t == SplineTang
 enum class SplineLength { kChord, kPolygon };
 inline const char* splineLengthName(SplineLength l) { return l == SplineLength::kChord ? "chord" : "polygon-length"; }
 
-/// `peak1d` options (`render.peak1d`, ALGORITHMS.md §6). Detection `exact` (binary search in
+/// `peak1d` options (`render.peak1d`, docs/algorithms.md §6). Detection `exact` (binary search in
 /// the sorted peak list, default) or `table` (Knoll-faithful W_p × W_p table, candidates
 /// verified by the exact half-open rule, §6.2). Solver `reference` iterates Illinois regula
 /// falsi until |Δc| ≤ 10⁻⁹ℓ or 64 iterations; `gpu` runs plain regula falsi for `iterations`
@@ -169,7 +169,7 @@ struct IsosurfaceOptions {
   IsoNormals normals = IsoNormals::kVertex;
 };
 
-/// `render.skipping` (ALGORITHMS.md §14.4): exact empty-space skipping over macrocells of
+/// `render.skipping` (docs/algorithms.md §14.4): exact empty-space skipping over macrocells of
 /// `macrocell` cells, and monotonic-segment skipping of peak searches. Neither changes a
 /// pixel (I7); both only save work. A scene that does not name the block is not changed by
 /// it (its hash stays), and the values used are recorded in the render's stats.

@@ -1,4 +1,4 @@
-// peakcast — TF space and transfer functions (ALGORITHMS.md §1.2, §1.3, C7, C8).
+// peakcast — TF space and transfer functions (docs/algorithms.md §1.2, §1.3, C7, C8).
 #pragma once
 
 #include <array>
@@ -84,7 +84,7 @@ struct TextureTf {
   TfFilter filter = TfFilter::kLinear;
   AlphaMeaning alpha = AlphaMeaning::kOpacity;
   /// The C7 control points a piecewise-linear texture was rasterised from, sorted stably by u
-  /// (empty for other textures); `peak1d` finds C7 peaks on them (ALGORITHMS.md §6.1).
+  /// (empty for other textures); `peak1d` finds C7 peaks on them (docs/algorithms.md §6.1).
   std::vector<ControlPoint> controlPoints;
   std::uint64_t texelCount() const;
 };

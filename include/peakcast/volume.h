@@ -1,5 +1,5 @@
 // peakcast — volumes: named channels on a node-centred grid, or analytic fields
-// (ALGORITHMS.md §1.2, §12.4, C6).
+// (docs/algorithms.md §1.2, §12.4, C6).
 #pragma once
 
 #include <cstdint>

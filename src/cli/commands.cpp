@@ -134,7 +134,7 @@ void warnSanitized(const Volume& v) {
     if (c.sanitized.total() == 0) continue;
     std::cerr << "peakcast: warning: " << v.source << ": channel '" << c.name << "': replaced "
               << c.sanitized.nan << " NaN, " << c.sanitized.negInf << " −Inf and " << c.sanitized.posInf
-              << " +Inf voxels (NaN/−Inf → " << c.lo << ", +Inf → " << c.hi << ", ALGORITHMS.md §1.2)\n";
+              << " +Inf voxels (NaN/−Inf → " << c.lo << ", +Inf → " << c.hi << ", docs/algorithms.md §1.2)\n";
   }
 }
 

@@ -1,5 +1,5 @@
 // peakcast CLI subcommands. Each returns the process exit code: 0 success, 2 bad input,
-// 1 any other failure (README.md "Exit codes").
+// 1 any other failure (docs/cli.md "Exit codes").
 #pragma once
 
 #include <optional>

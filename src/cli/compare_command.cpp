@@ -132,7 +132,7 @@ CLI::App* addCompareCommand(CLI::App& app, CompareArgs& args) {
   c->add_option("--json", args.json, "Write every metric, the criteria and the verdict as JSON here");
   c->add_option("--feature-truth", args.featureTruth,
                 "Score TEST's Z_hit channel against this feature truth (a sweep's gt_cache/ft_<key>.features; "
-                "ALGORITHMS.md §13.1): feature recall, precision, F1, hole/false/late rates, depth error");
+                "docs/algorithms.md §13.1): feature recall, precision, F1, hole/false/late rates, depth error");
   c->add_option("--tau-z", args.tauZ, "Feature matching tolerance, world units (with --feature-truth; default: --voxel)");
   c->add_option("--voxel", args.voxel, "World units per voxel, for depth errors in voxels (default: 1)");
   c->add_flag("--no-flip", args.noFlip, "Do not compute FLIP (LDR-FLIP of the sRGB previews via flip-evaluator)");
@@ -245,7 +245,7 @@ int runCompare(const CompareArgs& args) {
       {"non_finite", "a differing pair with a NaN or Inf member differs by +inf; JSON null = not finite"},
       {"flip", "mean LDR-FLIP (flip-evaluator) of the 8-bit sRGB previews, the reference first; null when not "
                "computed (flip_unavailable says why)"},
-      {"features", "ALGORITHMS.md §13.1: hit = test Z_hit within tau_z of the ray's first feature; hole = a feature "
+      {"features", "docs/algorithms.md §13.1: hit = test Z_hit within tau_z of the ray's first feature; hole = a feature "
                    "and no Z_hit; late = Z_hit near a later feature; false = no feature within tau_z; recall = "
                    "hits / feature_rays, precision = hits / (hits + false)"}};
   j["criteria"] = {{"threshold", args.threshold},

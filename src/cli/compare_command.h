@@ -1,4 +1,4 @@
-// peakcast compare: image-quality metrics of a test EXR against a reference EXR (ALGORITHMS.md
+// peakcast compare: image-quality metrics of a test EXR against a reference EXR (docs/algorithms.md
 // §13; include/peakcast/metrics.h), an error heat map, and a pass/fail exit code.
 #pragma once
 
@@ -19,7 +19,7 @@ struct CompareArgs {
   std::optional<double> heatScale;      ///< error at the top of the heat map (default: threshold)
   std::string output;  ///< heat map, .exr or .png; empty: none
   std::string json;    ///< metrics JSON; empty: none
-  /// ALGORITHMS.md §13.1: a feature truth (ft_<key>.features from a sweep's truth cache) to
+  /// docs/algorithms.md §13.1: a feature truth (ft_<key>.features from a sweep's truth cache) to
   /// score the test image's Z_hit against, with τ_z and the voxel size (world units).
   std::string featureTruth;
   std::optional<double> tauZ;

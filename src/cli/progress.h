@@ -1,4 +1,4 @@
-// peakcast CLI — a progress line with an ETA on stderr (README "Progress").
+// peakcast CLI — a progress line with an ETA on stderr (docs/cli.md "Progress").
 //
 // Shown when stderr is a terminal and the work has run for kAutoDelaySeconds (quick renders
 // stay quiet), or always with --progress; never with -q unless --progress is given. On a

@@ -1,4 +1,4 @@
-// peakcast — interruption without data loss (README "Interruption").
+// peakcast — interruption without data loss (docs/cli.md "Interruption").
 //
 // One process-wide flag, set by an async-signal-safe SIGINT/SIGTERM handler and polled by the
 // renderer's tile loop (per pixel row), the sweep loop and the CLI before it commits outputs.

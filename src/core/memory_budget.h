@@ -1,4 +1,4 @@
-// peakcast — the memory budget (README "Memory budget").
+// peakcast — the memory budget (docs/cli.md "Memory budget").
 //
 // Every large allocation whose size comes from input — volume channels, TF textures, the
 // modes' tables, the film — is checked against one process-wide budget before it is made,

@@ -1,4 +1,4 @@
-// peakcast — opacity correction (ALGORITHMS.md §1.5, S2) and its variants.
+// peakcast — opacity correction (docs/algorithms.md §1.5, S2) and its variants.
 #pragma once
 
 #include <cmath>

@@ -1,5 +1,5 @@
 // peakcast — `chord-integrate`: colour and opacity integrated along the TF-space chord of a
-// segment, on the fly ("dynamic" M-D preintegration, paper Fig. 7d; ALGORITHMS.md §4, S8).
+// segment, on the fly ("dynamic" M-D preintegration, paper Fig. 7d; docs/algorithms.md §4, S8).
 #pragma once
 
 #include <string_view>

@@ -1,4 +1,4 @@
-// peakcast — `peak1d`: 1D peak finding (Knoll 2009), M = 1 (ALGORITHMS.md §6). Per segment:
+// peakcast — `peak1d`: 1D peak finding (Knoll 2009), M = 1 (docs/algorithms.md §6). Per segment:
 // the peaks whose value lies between the endpoint values (§6.2, half-open by C5), each solved
 // for t by bracketed regula falsi (§6.3) and composited with constant opacity a(v) (§6.4), then
 // the regular sample at t1 exactly as `postclass` rule `back` (I11).

@@ -1,5 +1,5 @@
 // peakcast — `peak-chord`: peak finding by ray marching along the TF-space chord of a segment
-// (paper Sec. 4.3, Eq. 8–10 as corrected in ALGORITHMS.md §8 and §17 items 5–7, 9).
+// (paper Sec. 4.3, Eq. 8–10 as corrected in docs/algorithms.md §8 and §17 items 5–7, 9).
 #pragma once
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // peakcast — `peak-dda`: scanline peak finding over the TF texture, Bresenham, one texel per step
-// (ALGORITHMS.md §10; the shared scan is in peak_scanline.h).
+// (docs/algorithms.md §10; the shared scan is in peak_scanline.h).
 #pragma once
 
 #include "integrators/peak_scanline.h"

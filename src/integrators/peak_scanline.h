@@ -1,4 +1,4 @@
-// peakcast — the scanline peak modes `peak-dda`, `peak-wu`, `peak-slab` (ALGORITHMS.md §10,
+// peakcast — the scanline peak modes `peak-dda`, `peak-wu`, `peak-slab` (docs/algorithms.md §10,
 // paper Sec. 4.5, Fig. 6), generalised to M-D: each scans the nearest texels of the TF texture
 // between the texels of the segment's endpoints and composites the maximum with §8's peak
 // rules (peakComposite). peak_dda.h, peak_wu.h and peak_slab.h name the three modes.

@@ -1,5 +1,5 @@
 // peakcast — `peak-separable`: peak finding for separable M-D TFs with one shared bisection per
-// segment over all channels (paper Sec. 4.1, ALGORITHMS.md §7). Per segment: the first peak v_m
+// segment over all channels (paper Sec. 4.1, docs/algorithms.md §7). Per segment: the first peak v_m
 // of every channel m on [f0^m, f1^m) (§6.2 half-open, C5; the ray's last segment also accepts
 // v_m = f1^m), one bisection over the candidate channels C, linear refinement in the root's
 // channel m*, the snapped point classified with constant opacity and shaded with ∇f^{m*}
@@ -54,7 +54,7 @@ struct PeakSeparable {
     } else {
       if (M != 1 || tfDims(scene.tf) != 1)
         return Status::badInput(where + ": needs a separable TF a(u) = max_m a^m(u^m) — a sup-gaussian TF (any M) or "
-                                        "a 1-D TF with peaks (ALGORITHMS.md §7); this " + std::to_string(M) +
+                                        "a 1-D TF with peaks (docs/algorithms.md §7); this " + std::to_string(M) +
                                 "-D TF is not separable (use peak-chord)");
       Expected<std::vector<Peak>> p = findTfPeaks(scene.tf, where);
       if (!p) return p.status();

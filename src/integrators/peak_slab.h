@@ -1,5 +1,5 @@
 // peakcast — `peak-slab`: scanline peak finding over the TF texture, slab, every texel the step's column covers
-// (ALGORITHMS.md §10; the shared scan is in peak_scanline.h).
+// (docs/algorithms.md §10; the shared scan is in peak_scanline.h).
 #pragma once
 
 #include "integrators/peak_scanline.h"

@@ -1,5 +1,5 @@
 // peakcast — `peak-spline`: peak finding along a Catmull–Rom curve through the 4-sample
-// stencil f−1, f0, f1, f2 (paper Sec. 4.4; ALGORITHMS.md §9, §17 item 8).
+// stencil f−1, f0, f1, f2 (paper Sec. 4.4; docs/algorithms.md §9, §17 item 8).
 #pragma once
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // peakcast — `peak-wu`: scanline peak finding over the TF texture, Wu, the texels straddling the ideal line
-// (ALGORITHMS.md §10; the shared scan is in peak_scanline.h).
+// (docs/algorithms.md §10; the shared scan is in peak_scanline.h).
 #pragma once
 
 #include "integrators/peak_scanline.h"

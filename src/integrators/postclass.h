@@ -1,5 +1,5 @@
 // peakcast — `postclass`: postclassified Riemann sum with opacity correction
-// (ALGORITHMS.md §2, S4).
+// (docs/algorithms.md §2, S4).
 #pragma once
 
 #include <string_view>

@@ -1,5 +1,5 @@
 // peakcast — `preclass`: classify at the grid nodes, interpolate the classified field
-// (ALGORITHMS.md §2, optional baseline; invariant I18).
+// (docs/algorithms.md §2, optional baseline; invariant I18).
 #pragma once
 
 #include <cmath>

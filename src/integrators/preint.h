@@ -1,4 +1,4 @@
-// peakcast — `preint`: 1D preintegration, M = 1 (ALGORITHMS.md §3). Variant `table` (default,
+// peakcast — `preint`: 1D preintegration, M = 1 (docs/algorithms.md §3). Variant `table` (default,
 // C9) looks segments up in a (C, α) table over (s_f, s_b) built once for ℓ = Δt (§3.3);
 // variant `exact` evaluates §3.2's TF-space quadrature per segment — the same code as
 // `chord-integrate` (integrators/tf_quadrature.h), so the two agree bit for bit (I3).
@@ -33,7 +33,7 @@ struct Preint {
                               std::to_string(scene.tfSpace.dims()) + " (use chord-integrate for M-D TFs)");
     if (o.preint.resolution && *o.preint.resolution < 2)
       return Status::badInput(where + ".preint.resolution = " + std::to_string(*o.preint.resolution) +
-                              ": a preintegration table needs W_pi ≥ 2 nodes (ALGORITHMS.md §14.2)");
+                              ": a preintegration table needs W_pi ≥ 2 nodes (docs/algorithms.md §14.2)");
     if (o.preint.substeps && *o.preint.substeps < 1)
       return Status::badInput(where + ".preint.substeps = " + std::to_string(*o.preint.substeps) + ": must be ≥ 1");
     Tables t;

@@ -1,4 +1,4 @@
-// peakcast — `preint-box`: the simplified Kraus-style box integral (ALGORITHMS.md §5).
+// peakcast — `preint-box`: the simplified Kraus-style box integral (docs/algorithms.md §5).
 //
 // Scope: the segment's TF-space box is the axis-aligned hull of its two endpoints; its mean
 // extinction and emission come from summed-area tables of a 2-D nearest-texel texture. Kraus

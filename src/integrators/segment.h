@@ -1,4 +1,4 @@
-// peakcast — the segment: the unit every mode integrates (ALGORITHMS.md §1.4, DESIGN.md).
+// peakcast — the segment: the unit every mode integrates (docs/algorithms.md §1.4, DESIGN.md).
 #pragma once
 
 #include <algorithm>

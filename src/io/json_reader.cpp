@@ -218,7 +218,7 @@ JsonObject JsonObject::object(const std::string& key) {
 void JsonObject::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it) {
     if (!used_.count(it.key())) {
-      fail(it.key(), "unknown key (README.md \"Scene format\" lists every key)");
+      fail(it.key(), "unknown key (docs/scene-format.md lists every key)");
     }
   }
 }

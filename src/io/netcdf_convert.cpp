@@ -162,7 +162,7 @@ Expected<Converted> convertNetcdf(const std::string& path, const ConvertOptions&
   p["axes"] = {axisJson(f, dims[2], "x"), axisJson(f, dims[1], "y"), axisJson(f, dims[0], "z")};
   if (anyMissing)
     p["mask"] = {{"channel", "mask"}, {"meaning", "1 where every field has a value, 0 where any is missing"},
-                 {"masked_nodes", masked}, {"value_channels_there", "NaN (peakcast replaces NaN by the channel's lo at load, ALGORITHMS.md §1.2)"}};
+                 {"masked_nodes", masked}, {"value_channels_there", "NaN (peakcast replaces NaN by the channel's lo at load, docs/algorithms.md §1.2)"}};
   for (const netcdf::Attribute& a : f.attributes) p["global_attributes"][a.name] = attributeJson(a);
   return out;
 }

@@ -539,7 +539,7 @@ struct SceneParser {
     return c;
   }
 
-  // render.preint (ALGORITHMS.md §3): every key defaulted and recorded; resolution and
+  // render.preint (docs/algorithms.md §3): every key defaulted and recorded; resolution and
   // substeps default from the TF and are recorded once it is known (loadSceneText).
   void preint(JsonObject& render, PreintOptions& po) {
     const Json empty = Json::object();
@@ -558,7 +558,7 @@ struct SceneParser {
                      : PreintBuilder::kBruteForce;
     if (auto w = p.optionalInteger("resolution", LLONG_MIN, 1 << 20)) {
       if (*w < 2)
-        p.fail("resolution", "= " + std::to_string(*w) + ": a preintegration table needs W_pi ≥ 2 nodes (ALGORITHMS.md §14.2)");
+        p.fail("resolution", "= " + std::to_string(*w) + ": a preintegration table needs W_pi ≥ 2 nodes (docs/algorithms.md §14.2)");
       po.resolution = int(*w);
     }
     if (auto q = p.optionalInteger("substeps", 1, 1 << 20)) po.substeps = int(*q);
@@ -566,7 +566,7 @@ struct SceneParser {
     if (!given) render.resolve("preint", resolved);
   }
 
-  // render.peak1d (ALGORITHMS.md §6): every key defaulted and recorded.
+  // render.peak1d (docs/algorithms.md §6): every key defaulted and recorded.
   void peak1d(JsonObject& render, Peak1dOptions& po) {
     const Json empty = Json::object();
     Json resolved = Json::object();
@@ -689,7 +689,7 @@ struct SceneParser {
     if (o.has("preint") || r.mode == Mode::kPreint) preint(o, r.preint);
     if (o.has("peak1d") || r.mode == Mode::kPeak1d) peak1d(o, r.peak1d);
     if (o.has("isosurface") || r.mode == Mode::kIsosurfaceMesh) isosurface(o, r.isosurface);
-    // Peak-mode options (ALGORITHMS.md §8): recorded for the peak modes, or wherever given.
+    // Peak-mode options (docs/algorithms.md §8): recorded for the peak modes, or wherever given.
     const bool peakMode = r.mode == Mode::kPeakChord || r.mode == Mode::kPeakSpline;
     const bool scanMode = r.mode == Mode::kPeakDda || r.mode == Mode::kPeakWu || r.mode == Mode::kPeakSlab;
     const bool solvedPeakMode = r.mode == Mode::kPeak1d || r.mode == Mode::kPeakSeparable;

@@ -225,7 +225,7 @@ Expected<Converted> convertVtu(const std::string& path, const ConvertOptions& op
   p["axes"] = "x, y, z = the mesh's own coordinates (world units)";
   p["mask"] = {{"channel", "mask"}, {"meaning", "vtkValidPointMask: 1 where a cell contains the node, 0 outside the mesh (or in an unmeshed hole)"},
                {"valid_nodes", validCount}, {"masked_nodes", std::uint64_t(n) - validCount},
-               {"value_channels_there", "NaN (peakcast replaces NaN by the channel's lo at load, ALGORITHMS.md §1.2)"}};
+               {"value_channels_there", "NaN (peakcast replaces NaN by the channel's lo at load, docs/algorithms.md §1.2)"}};
   return out;
 }
 

@@ -1,4 +1,4 @@
-// peakcast — the feature oracle (ALGORITHMS.md §13.1): per ray, in double, on the exact field,
+// peakcast — the feature oracle (docs/algorithms.md §13.1): per ray, in double, on the exact field,
 // every local maximum of the TF's reference opacity A(t) = a(F(t)) with its depth, TF point,
 // opacity and colour; from them the feature image, the feature mask and the first-feature depth.
 // The ground truth peak modes are judged against, beside the converged postclass image (§13).
@@ -101,7 +101,7 @@ Expected<FeatureTruth> featureTruth(const Scene& scene, const FeatureOracleOptio
 Film featureImage(int width, int height, const std::vector<std::vector<Feature>>& rays,
                   const glm::dvec3& background);
 
-/// A render scored against the feature truth, pixel by pixel (ALGORITHMS.md §13.1). The render's
+/// A render scored against the feature truth, pixel by pixel (docs/algorithms.md §13.1). The render's
 /// depth is its Z_hit AOV (Film::depthHit: where 1 − T first reached kHitAlpha); τ_z is the
 /// matching tolerance in world units (the sweep uses max(Δt, 1 voxel)).
 ///  * hit: Z_hit within τ_z of the ray's first feature;

@@ -1,6 +1,6 @@
 // peakcast oracle — `isosurface-mesh`: the isosurface of one channel at v, extracted with VTK
 // and traced with Embree from the scene's camera; the geometric truth peak modes are checked
-// against (ALGORITHMS.md §13 "Peak modes ... their geometric truth is the analytic isosurface
+// against (docs/algorithms.md §13 "Peak modes ... their geometric truth is the analytic isosurface
 // depth", §15 I4). Not a DVR mode: peakcast::render() refuses it, the CLI routes it here.
 #pragma once
 

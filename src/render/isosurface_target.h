@@ -1,5 +1,5 @@
 // peakcast — what the isosurface-mesh oracle extracts: a channel, a value in that channel's
-// units and a base colour, resolved from `render.isosurface` and the scene's TF (ALGORITHMS.md
+// units and a base colour, resolved from `render.isosurface` and the scene's TF (docs/algorithms.md
 // §15 I4). Pure scene logic, no VTK: the scene loader records the result and the oracle
 // (src/oracle) uses it.
 #pragma once

@@ -1,4 +1,4 @@
-// peakcast — the march loop, written once for every mode and lane (ALGORITHMS.md §1.4–§1.6).
+// peakcast — the march loop, written once for every mode and lane (docs/algorithms.md §1.4–§1.6).
 #pragma once
 
 #include <cmath>

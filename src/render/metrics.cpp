@@ -1,4 +1,4 @@
-// Image-quality metrics (ALGORITHMS.md §13): max-abs, mean-abs, RMSE, PSNR (peak 1), the
+// Image-quality metrics (docs/algorithms.md §13): max-abs, mean-abs, RMSE, PSNR (peak 1), the
 // fraction of pixels above a threshold, SSIM and feature recall; and the error heat map.
 //
 // Why by hand and not with OpenImageIO's ImageBufAlgo (peakcast_core does not link OIIO, but

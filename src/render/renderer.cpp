@@ -30,7 +30,7 @@ namespace peakcast {
 
 namespace {
 
-/// ALGORITHMS.md §14.1: a ray with more than 2^31 segments is rejected.
+/// docs/algorithms.md §14.1: a ray with more than 2^31 segments is rejected.
 constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
 struct TileCounters {
@@ -261,7 +261,7 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
   if (maxPath / opt.dt + 2.0 > kMaxSegmentsPerRay) {
     std::ostringstream s;
     s << where << ": render.dt = " << opt.dt << ": a ray through the box (length " << maxPath
-      << ") would have more than 2^31 segments (ALGORITHMS.md §14.1)";
+      << ") would have more than 2^31 segments (docs/algorithms.md §14.1)";
     return Status::badInput(s.str());
   }
 

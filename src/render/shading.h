@@ -1,4 +1,4 @@
-// peakcast — Blinn–Phong shading with central-difference gradients (ALGORITHMS.md §11).
+// peakcast — Blinn–Phong shading with central-difference gradients (docs/algorithms.md §11).
 #pragma once
 
 #include <algorithm>

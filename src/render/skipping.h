@@ -1,4 +1,4 @@
-// peakcast — exact empty-space skipping and monotonic-segment skipping (ALGORITHMS.md §14.4).
+// peakcast — exact empty-space skipping and monotonic-segment skipping (docs/algorithms.md §14.4).
 //
 // Empty space: the ray walks the macrocell grid (src/volume/macrocells.h) and collects runs
 // of consecutive macrocells over whose union box of TF ranges the function the mode evaluates

@@ -1,4 +1,4 @@
-// peakcast — the packet lane's SIMD classification (`render.packet_math: "simd"`; ALGORITHMS.md
+// peakcast — the packet lane's SIMD classification (`render.packet_math: "simd"`; docs/algorithms.md
 // §1.3, §1.5, S2, S4; DESIGN.md "Lanes").
 //
 // With packet_math `simd`, postclass (tag rule `back`) classifies the breakpoints of one

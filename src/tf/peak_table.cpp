@@ -74,7 +74,7 @@ Expected<std::vector<Peak>> findTfPeaks(const TransferFunction& tf, const std::s
   } else {
     return Status::badInput(where + ": peak1d finds peaks of piecewise-linear, texture, gaussian and sup-gaussian "
                                     "TFs; a " + std::string(std::holds_alternative<BoxTf>(tf) ? "box" : "product") +
-                            " TF has no peaks (ALGORITHMS.md §6.1) — give render.peak1d.diracs and set "
+                            " TF has no peaks (docs/algorithms.md §6.1) — give render.peak1d.diracs and set "
                             "render.peak1d.tf_peaks false");
   }
   for (Peak& p : out) p.alpha = tfOpacityAt(tf, p.value);

@@ -1,5 +1,5 @@
 // peakcast — the peaks of a 1-D TF and their detection on a segment, for `peak1d`
-// (ALGORITHMS.md §6.1, §6.2, C5, C7): the sorted peak list (exact, binary-search detection) and
+// (docs/algorithms.md §6.1, §6.2, C5, C7): the sorted peak list (exact, binary-search detection) and
 // the Knoll-faithful W_p × W_p table over the endpoint bins, whose candidates are verified by
 // the exact half-open rule, so table results ⊆ exact results (I23).
 #pragma once

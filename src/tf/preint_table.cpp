@@ -135,7 +135,7 @@ Expected<PreintTable> buildPreintTable(const TransferFunction& tf, const PreintT
   if (p.resolution < 2) {
     std::ostringstream s;
     s << where << ".preint.resolution = " << p.resolution
-      << ": a preintegration table needs W_pi ≥ 2 nodes (ALGORITHMS.md §14.2)";
+      << ": a preintegration table needs W_pi ≥ 2 nodes (docs/algorithms.md §14.2)";
     return Status::badInput(s.str());
   }
   if (p.substeps < 1) {

@@ -1,4 +1,4 @@
-// peakcast — the 1D preintegration table of `preint` (ALGORITHMS.md §3.1–§3.3): premultiplied
+// peakcast — the 1D preintegration table of `preint` (docs/algorithms.md §3.1–§3.3): premultiplied
 // (C, α) for every pair of node values (s_f, s_b), s_i = i/(W_pi − 1) (node-centred, §1.3),
 // for segments of length ℓ = Δt.
 #pragma once

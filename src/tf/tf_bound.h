@@ -1,5 +1,5 @@
 // peakcast — upper bounds of a transfer function's opacity over a box of TF space, for exact
-// empty-space and monotonic-segment skipping (ALGORITHMS.md §14.4).
+// empty-space and monotonic-segment skipping (docs/algorithms.md §14.4).
 //
 // maxOpacity(box) bounds the reference opacity a = 1 − e^{−κ} that either lane can compute at
 // any point of the box, through the lookup rule the mode uses (the texture's own filter,

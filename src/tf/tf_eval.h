@@ -1,4 +1,4 @@
-// peakcast — transfer-function evaluation over any lane type (ALGORITHMS.md §1.3, C8).
+// peakcast — transfer-function evaluation over any lane type (docs/algorithms.md §1.3, C8).
 #pragma once
 
 #include <algorithm>

@@ -145,7 +145,7 @@ Status checkBudget(int dims, const std::array<int, 3>& res, std::uint64_t budget
     s << where << ": a " << dims << "-D texture of ";
     for (int m = 0; m < dims; ++m) s << (m ? "×" : "") << res[m];
     s << " RGBA float texels exceeds the TF memory budget of " << (budget >> 20)
-      << " MiB (ALGORITHMS.md §14.2); use an analytic TF or a smaller resolution";
+      << " MiB (docs/algorithms.md §14.2); use an analytic TF or a smaller resolution";
     return Status::badInput(s.str());
   }
   // The process-wide budget (--max-memory) may be smaller than the TF's own.

@@ -1,4 +1,4 @@
-// peakcast — analytic fields evaluated exactly, over any lane type (ALGORITHMS.md §12.4, C6).
+// peakcast — analytic fields evaluated exactly, over any lane type (docs/algorithms.md §12.4, C6).
 #pragma once
 
 #include <cmath>

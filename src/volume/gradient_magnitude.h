@@ -1,4 +1,4 @@
-// peakcast — g_norm of a gradient-magnitude TF-space axis (ALGORITHMS.md §11.3).
+// peakcast — g_norm of a gradient-magnitude TF-space axis (docs/algorithms.md §11.3).
 #pragma once
 
 #include "peakcast/volume.h"

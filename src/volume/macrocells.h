@@ -1,4 +1,4 @@
-// peakcast — macrocells for exact empty-space skipping (ALGORITHMS.md §14.4).
+// peakcast — macrocells for exact empty-space skipping (docs/algorithms.md §14.4).
 //
 // A macrocell covers B×B×B grid cells. It stores, per TF axis, a closed interval of the
 // normalised TF coordinate u_m that contains every value the sampler can return at any point

@@ -1,5 +1,5 @@
 // peakcast — reconstruction of the TF-space point f(x) ∈ [0,1]^M at a world point
-// (ALGORITHMS.md §1.2), templated over the lane type.
+// (docs/algorithms.md §1.2), templated over the lane type.
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// peakcast — the packet lane's breakpoint evaluator (ALGORITHMS.md §1.2, §1.6; DESIGN.md
+// peakcast — the packet lane's breakpoint evaluator (docs/algorithms.md §1.2, §1.6; DESIGN.md
 // "Lanes"; STYLE.md "Scalar-exact and SIMD share one definition").
 //
 // The packet lane is the `float` lane with one change: the TF-space points f(R(b_k)) of up to

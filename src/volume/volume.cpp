@@ -132,7 +132,7 @@ Status validateGeometry(const glm::ivec3& dims, const glm::dvec3& spacing,
     if (dims[m] < 2) {
       std::ostringstream s;
       s << where << ": dims[" << m << "] = " << dims[m]
-        << ": every dimension needs at least 2 nodes (ALGORITHMS.md §1.2)";
+        << ": every dimension needs at least 2 nodes (docs/algorithms.md §1.2)";
       return Status::badInput(s.str());
     }
     // 2^40 nodes = 4 TiB of float32: far beyond any machine, and safe from 64-bit overflow.

@@ -1,4 +1,4 @@
-// LDR-FLIP through flip-evaluator (eval/sweep/flip.h, ALGORITHMS.md §13.1 "Perceptual"): the
+// LDR-FLIP through flip-evaluator (eval/sweep/flip.h, docs/algorithms.md §13.1 "Perceptual"): the
 // metric's fixed points, the order of a batch, and the errors of a bad file or interpreter.
 // Skipped where the package is not installed, unless PEAKCAST_REQUIRE_FLIP=1 (CI).
 #include <algorithm>

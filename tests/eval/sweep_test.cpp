@@ -332,7 +332,7 @@ TEST(Sweep, CliRunsAndRefusesABadSpec) {
 
 // Per-segment statistics (H6, H12) on the conformance scene with a 64² nearest texture: the
 // dense reference against itself recalls everything with no false peak; per segment
-// ρ̄_dda ≤ ρ̄_slab ≤ ρ̄_wu (README "peak-dda"), so the recalls are ordered the same way.
+// ρ̄_dda ≤ ρ̄_slab ≤ ρ̄_wu (docs/modes.md, "peak-dda"), so the recalls are ordered the same way.
 TEST(SegmentStats, DenseReferenceAndScanlineOrdering) {
   Expected<io::LoadedScene> l =
       io::loadScene(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/peak_dda_2d_nearest.json");
@@ -360,7 +360,7 @@ TEST(SegmentStats, DenseReferenceAndScanlineOrdering) {
   EXPECT_FALSE(segmentPeakStats(l->scene, "s", "peak1d", dt, std::nullopt, o));
 }
 
-// H2 and H3 get one verdict per metric and peak-opacity rule (ALGORITHMS.md §13.1): the
+// H2 and H3 get one verdict per metric and peak-opacity rule (docs/algorithms.md §13.1): the
 // headline is F1 for `constant` and RMSE for `corrected`; every verdict names its metric.
 ClaimResult claimOf(const std::vector<ClaimResult>& c, const std::string& id, const std::string& metric) {
   for (const ClaimResult& x : c)

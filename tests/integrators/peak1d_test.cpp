@@ -1,4 +1,4 @@
-// `peak1d` (ALGORITHMS.md §6): I11, I4, I20, I23, C5 and bad input.
+// `peak1d` (docs/algorithms.md §6): I11, I4, I20, I23, C5 and bad input.
 #include <algorithm>
 #include <cmath>
 #include <random>

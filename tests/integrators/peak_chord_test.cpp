@@ -1,4 +1,4 @@
-// `peak-chord` (ALGORITHMS.md §8): depth (I4), nested refinement (I5), half-open ownership
+// `peak-chord` (docs/algorithms.md §8): depth (I4), nested refinement (I5), half-open ownership
 // (C5), peak opacity rules (I21), empty TF (I10), determinism (I8), the sample cap (§14.2).
 #include <cmath>
 #include <string>

@@ -1,4 +1,4 @@
-// Scanline peak modes `peak-dda`, `peak-wu`, `peak-slab` (ALGORITHMS.md §10): I6 per segment,
+// Scanline peak modes `peak-dda`, `peak-wu`, `peak-slab` (docs/algorithms.md §10): I6 per segment,
 // C10's 1-D equality with the dense chord on the ray's last segment, §14.1 (f0 = f1: one
 // texel), I10 (empty TF), I8 (threads/tiles), §12.3 (analytic TFs are rejected).
 #include <cmath>

@@ -1,4 +1,4 @@
-// `peak-separable` (ALGORITHMS.md §7): depth agreement with peak-chord (I17), empty TF (I10),
+// `peak-separable` (docs/algorithms.md §7): depth agreement with peak-chord (I17), empty TF (I10),
 // determinism (I8), rejection of non-separable TFs, recorded bisection options.
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// `peak-spline` (ALGORITHMS.md §9): equal to `peak-chord` on affine fields with κ = 1 (I13),
+// `peak-spline` (docs/algorithms.md §9): equal to `peak-chord` on affine fields with κ = 1 (I13),
 // the κ = 2 reparameterisation, the stencil on curved data, I10, I8.
 #include <cmath>
 #include <string>

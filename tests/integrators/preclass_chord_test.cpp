@@ -1,4 +1,4 @@
-// `preclass` and `chord-integrate` (ALGORITHMS.md §2, §4) and the peers' opacity laws.
+// `preclass` and `chord-integrate` (docs/algorithms.md §2, §4) and the peers' opacity laws.
 #include <cmath>
 #include <string>
 

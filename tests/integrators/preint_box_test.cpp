@@ -1,4 +1,4 @@
-// `preint-box` (ALGORITHMS.md §5) and invariant I22.
+// `preint-box` (docs/algorithms.md §5) and invariant I22.
 #include <cmath>
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// `preint` (ALGORITHMS.md §3): the table builders (I15), convergence to the exact segment
+// `preint` (docs/algorithms.md §3): the table builders (I15), convergence to the exact segment
 // integral (I14), I1, I3 (M = 1), the colour rules of (S7), opaque texels and bad input.
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-// The feature oracle and the feature metrics (src/oracle/feature_oracle.h, ALGORITHMS.md
+// The feature oracle and the feature metrics (src/oracle/feature_oracle.h, docs/algorithms.md
 // §13.1) on cases with known answers: a ramp crossed by Diracs, nested sphere shells with
 // grazing rays, a TF peak exactly on a sample breakpoint; the self-check; the metrics on
 // constructed images (perfect, a feature missing, an extra one, depths shifted by a known

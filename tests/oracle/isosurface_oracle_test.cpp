@@ -1,4 +1,4 @@
-// The isosurface-mesh oracle (src/oracle, ALGORITHMS.md §15 I4): its own depth error on the
+// The isosurface-mesh oracle (src/oracle, docs/algorithms.md §15 I4): its own depth error on the
 // ramp and sphere fields, I4 for peak1d / peak-chord / peak-spline against both the analytic
 // depth and the oracle, the target resolution (render.isosurface), --compare-oracle through
 // the CLI, misses and determinism.

@@ -1,4 +1,4 @@
-// The extremes matrix: every DVR mode × every extreme of ALGORITHMS.md §14 — Δt, Δs, W, a
+// The extremes matrix: every DVR mode × every extreme of docs/algorithms.md §14 — Δt, Δs, W, a
 // zero-length chord, grazing / edge / face-plane rays, the eye inside the box, both
 // projections, reference opacity 1, Gaussians of exponent 2^14 and 2^30, NaN/Inf voxels, a
 // channel with no finite value, denormal opacities, 8- and 16-bit data.

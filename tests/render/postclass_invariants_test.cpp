@@ -1,4 +1,4 @@
-// Invariants of ALGORITHMS.md §15 for `postclass` and the shared march loop.
+// Invariants of docs/algorithms.md §15 for `postclass` and the shared march loop.
 #include <cmath>
 #include <cstring>
 #include <iomanip>

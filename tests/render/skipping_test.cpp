@@ -1,4 +1,4 @@
-// Exact skipping (ALGORITHMS.md §14.4): macrocell ranges contain every value either lane
+// Exact skipping (docs/algorithms.md §14.4): macrocell ranges contain every value either lane
 // reconstructs, TF bounds are never below the true maximum, and images are bit-identical with
 // empty-space and monotonic-segment skipping on and off (I7) — on every conformance scene in
 // both lanes, and on scenes built to be mostly empty, where most segments are skipped.

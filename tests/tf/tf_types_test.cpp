@@ -1,4 +1,4 @@
-// The analytic and composite TF types (ALGORITHMS.md §12.1, §12.2, C8) and ParaView colour-map
+// The analytic and composite TF types (docs/algorithms.md §12.1, §12.2, C8) and ParaView colour-map
 // presets (vtkPiecewiseFunction / vtkColorTransferFunction interpolation).
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-// Derived TF-space axes (ALGORITHMS.md §11.3): g = ‖∇f̂‖ on the fly in normalised value per
+// Derived TF-space axes (docs/algorithms.md §11.3): g = ‖∇f̂‖ on the fly in normalised value per
 // voxel, ĝ = min(1, g/g_norm) or the given range, u = 1 − ĝ for the inverse axis; g_norm over
 // the nodes, computed only when a derived axis exists; the resolved JSON records it; scenes
 // with derived axes load, shade and render.

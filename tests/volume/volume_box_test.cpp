@@ -1,4 +1,4 @@
-// render.volume_box (ALGORITHMS.md §1.2): the node-centred box (default) and the labelled
+// render.volume_box (docs/algorithms.md §1.2): the node-centred box (default) and the labelled
 // OpenGL compatibility box [−½, N − ½] voxels with clamp-to-edge — box extents, reconstruction
 // in the half-texel shell (grid and analytic, both lanes), gradients there, the scene key and
 // what a render sees (a longer path through the box, rays that only cross the shell).
