@@ -56,7 +56,33 @@ const char* verdictName(Verdict v) {
   return "?";
 }
 
-std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, const std::vector<SegmentStats>& segments) {
+ErrorKnee errorKnee(const std::vector<double>& dt, const std::vector<double>& error, double minSlope) {
+  ErrorKnee k;
+  std::vector<std::pair<double, double>> pts;
+  for (std::size_t i = 0; i < dt.size() && i < error.size(); ++i)
+    if (dt[i] > 0.0 && error[i] > 0.0 && std::isfinite(error[i])) pts.push_back({dt[i], error[i]});
+  std::sort(pts.begin(), pts.end());
+  if (pts.size() < 2) return k;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+    k.slopes.push_back(std::log(pts[i + 1].second / pts[i].second) / std::log(pts[i + 1].first / pts[i].first));
+  std::size_t n = 0;  // pairs converging from the smallest Δt up
+  while (n < k.slopes.size() && k.slopes[n] >= minSlope) ++n;
+  if (n == 0) {
+    k.where = ErrorKnee::Where::kBelow;
+    k.dt = pts.front().first;
+  } else if (n == k.slopes.size()) {
+    k.where = ErrorKnee::Where::kAbove;
+    k.dt = pts.back().first;
+  } else {
+    k.where = ErrorKnee::Where::kInside;
+    k.dt = pts[n].first;
+  }
+  return k;
+}
+
+std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, const std::vector<SegmentStats>& segments,
+                                        const std::vector<FigureEvidence>& figures,
+                                        const std::vector<SceneBandwidth>& bandwidths) {
   std::vector<ClaimResult> out;
   std::map<std::string, std::vector<const ResultRow*>> bySetting;
   for (const ResultRow& r : rows) bySetting[setting(r)].push_back(&r);
@@ -536,13 +562,164 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
              "'classified' counts what monotonic skipping leaves");
     out.push_back(c);
   }
+  {  // H4: the recommended setting against every row of equal or lower time on its scene
+    for (const auto& [metric, rule] : metricRules) {
+      ClaimResult c{"H4", "recommended setting: 1024² TF, chord marching, Δt 2, Δs 2 — its error within 10% of the best "
+                          "setting of equal or lower cost on the sweep",
+                    "", "", Verdict::kNotMeasurable, metricLabel(metric, rule) + "; median frame time"};
+      Parts p;
+      for (const std::string& scene : sceneList) {
+        const ResultRow* rec = nullptr;
+        for (const ResultRow& r : rows)
+          if (r.scene == scene && r.mode == "peak-chord" && r.tfRes && *r.tfRes == 1024 && r.dt == 2.0 && r.ds &&
+              *r.ds == 2.0 && r.precision == "double" && r.backend == "cpu" && r.peakOpacity.value_or(rule) == rule &&
+              !std::isnan(errorOf(r, metric)) && r.timeMedian > 0.0)
+            rec = &r;
+        if (!rec) continue;
+        const ResultRow* best = nullptr;
+        std::size_t candidates = 0;
+        for (const ResultRow& r : rows) {
+          if (r.scene != scene || r.precision != "double" || r.backend != "cpu" || r.width != rec->width ||
+              r.peakOpacity.value_or(rule) != rule || !(r.timeMedian > 0.0) || r.timeMedian > rec->timeMedian ||
+              std::isnan(errorOf(r, metric)))
+            continue;
+          ++candidates;
+          if (!best || errorOf(r, metric) < errorOf(*best, metric)) best = &r;
+        }
+        const double e = errorOf(*rec, metric), eb = errorOf(*best, metric);
+        std::ostringstream what;
+        what << scene << ": E(recommended) " << fmt(e) << " at " << fmt(rec->timeMedian * 1e3) << " ms; best of "
+             << candidates << " rows at ≤ that time: " << best->mode << " Δt " << fmt(best->dt)
+             << (best->ds ? " Δs " + fmt(*best->ds) : std::string()) << " W "
+             << (best->tfRes ? std::to_string(*best->tfRes) : std::string("scene's")) << ", E " << fmt(eb) << " at "
+             << fmt(best->timeMedian * 1e3) << " ms" << (metric == QualityMetric::kF1 ? " (E = 1 − F1)" : "");
+        p.add(e <= 1.1 * eb, what.str());
+      }
+      p.finish(c,
+               "needs the H4 grid: peak-chord rows at tf_res 1024, Δt 2, Δs 2 (and the other settings), as the paper "
+               "spec's grid \"H4/H5\" renders them",
+               "; grid rows of every W are scored against the scene's own truth (its TF at the scene's W)");
+      out.push_back(c);
+    }
+  }
+  {  // H7: Fig. 5's analytic chord frame against its rasterised DDA frame
+    ClaimResult c{"H7", "for analytic TFs, chord marching is more efficient than texture + DDA (t_chord,analytic < "
+                        "t_dda,1024² at equal error)",
+                  "", "", Verdict::kNotMeasurable, "median frame time; RMSE vs the figure's reference frame"};
+    std::size_t faster = 0, noWorse = 0, pairs = 0;
+    for (const FigureEvidence& fig : figures)
+      for (const FigureFrameEvidence& ch : fig.frames) {
+        if (ch.mode != "peak-chord" || ch.tfPatched || !(ch.timeMedian > 0.0)) continue;
+        for (const FigureFrameEvidence& dd : fig.frames) {
+          if (dd.mode != "peak-dda" || !dd.tfPatched || dd.dt != ch.dt || !(dd.timeMedian > 0.0)) continue;
+          ++pairs;
+          faster += ch.timeMedian < dd.timeMedian;
+          noWorse += ch.rmseVsReference <= dd.rmseVsReference;
+          c.measured += (c.measured.empty() ? "" : "; ") + fig.scene + " frames " + ch.label + " (chord, analytic) vs " +
+                        dd.label + " (DDA, rasterised TF), Δt " + fmt(ch.dt) + ": t " + fmt(ch.timeMedian * 1e3) +
+                        " vs " + fmt(dd.timeMedian * 1e3) + " ms, RMSE vs frame " + fig.reference + " " +
+                        fmt(ch.rmseVsReference) + " vs " + fmt(dd.rmseVsReference);
+        }
+      }
+    if (pairs > 0) {
+      // Faster and no worse: faster at equal error. Slower and worse: slower at equal error. A
+      // trade (faster but worse, or slower but better) needs a Δt sweep of both to decide.
+      c.verdict = faster == pairs && noWorse == pairs ? Verdict::kConfirmed
+                  : faster == 0 && noWorse == 0      ? Verdict::kRefuted
+                                                     : Verdict::kNotMeasurable;
+      c.why = c.verdict == Verdict::kConfirmed ? "chord on the analytic TF is faster and no worse, so faster at equal error"
+              : c.verdict == Verdict::kRefuted ? "chord on the analytic TF is slower and worse, so slower at equal error"
+                                               : "one is faster, the other more accurate: equal error needs a Δt sweep of "
+                                                 "both frames";
+    } else {
+      c.why = "needs a figure with a peak-chord frame on the analytic TF and a peak-dda frame on the TF rasterised "
+              "(Fig. 5, eval/scenes/ftle_pair.json, frames e and f; spec key \"figures\")";
+    }
+    out.push_back(c);
+  }
+  {  // H16: feature masks at Δs and Δs/2 from a figure's frames
+    ClaimResult c{"H16", "features found by peak finding persist when Δs is refined: feature-mask IoU between Δs and Δs/2 "
+                         "≥ 0.95",
+                  "", "", Verdict::kNotMeasurable, "IoU of the masks alpha > 0.05"};
+    std::vector<double> ious;
+    for (const FigureEvidence& fig : figures)
+      for (const FigureFrameEvidence& a : fig.frames)
+        for (const FigureFrameEvidence& b : fig.frames) {
+          if (a.mode != b.mode || a.dt != b.dt || !a.ds || !b.ds || *a.ds != 2.0 * *b.ds || a.tfPatched != b.tfPatched ||
+              a.mask.empty() || a.mask.size() != b.mask.size())
+            continue;
+          std::size_t both = 0, either = 0;
+          for (std::size_t i = 0; i < a.mask.size(); ++i) {
+            both += a.mask[i] && b.mask[i];
+            either += a.mask[i] || b.mask[i];
+          }
+          if (either == 0) continue;
+          ious.push_back(double(both) / double(either));
+          c.measured += (c.measured.empty() ? "" : "; ") + fig.scene + " frames " + a.label + " (Δs " + fmt(*a.ds) +
+                        ") and " + b.label + " (Δs " + fmt(*b.ds) + "), " + a.mode + " Δt " + fmt(a.dt) + ": IoU " +
+                        fmt(ious.back()) + " (" + std::to_string(either) + " pixels in either mask)";
+        }
+    if (!ious.empty()) {
+      const std::string rows_ = c.measured;
+      judge(c, ious, [](double x) { return x >= 0.95; }, "IoU");
+      c.measured += " — " + rows_;
+      c.why = "masks of the figure's EXRs (alpha > 0.05), at the sweep's size";
+    } else {
+      c.why = "needs a figure with two frames of one peak mode and Δt at Δs and Δs/2 (Fig. 9, "
+              "eval/scenes/combustion4_*.json, frames peak and peak-ds1; spec key \"figures\")";
+    }
+    out.push_back(c);
+  }
+  {  // H18: the knee of postclass's error against Δt, predicted at 1/(2ν)
+    for (QualityMetric metric : {QualityMetric::kRmse, QualityMetric::kFlip}) {
+      ClaimResult c{"H18", "composite sampling needs ν = ν(ρ)·max|f'| (Bergner): postclass error vs Δt has its knee near "
+                           "Δt ≈ 1/(2ν)",
+                    "", "", Verdict::kNotMeasurable,
+                    std::string(qualityMetricName(metric)) + " of postclass against Δt (knee: slope ≥ 0.75 below it)"};
+      Parts p;
+      for (const SceneBandwidth& bw : bandwidths) {
+        if (!stemIs(bw.scene, "ftle_pair") || !(bw.bandwidth > 0.0)) continue;
+        std::vector<double> dts, errs;
+        for (const ResultRow& r : rows)
+          if (r.scene == bw.scene && r.mode == "postclass" && r.precision == "double" && !r.tfRes && r.backend == "cpu" &&
+              !std::isnan(qualityOf(r, metric))) {
+            dts.push_back(r.dt);
+            errs.push_back(qualityOf(r, metric));
+          }
+        const ErrorKnee k = errorKnee(dts, errs);
+        if (k.where == ErrorKnee::Where::kUnknown) continue;
+        const double predicted = 1.0 / (2.0 * bw.bandwidth);
+        std::vector<double> sorted = dts;
+        std::sort(sorted.begin(), sorted.end());
+        std::ostringstream what;
+        what << bw.scene << ": ν(ρ) " << fmt(bw.tfBandwidth) << " /u × max|f'| " << fmt(bw.maxSlope) << " u per unit = ν "
+             << fmt(bw.bandwidth) << " per world unit, predicted knee Δt " << fmt(predicted) << "; slopes";
+        for (std::size_t i = 0; i < k.slopes.size(); ++i) what << (i ? ", " : " ") << fmt(k.slopes[i]);
+        bool ok = false;
+        if (k.where == ErrorKnee::Where::kInside) {
+          what << "; measured knee Δt " << fmt(k.dt);
+          ok = std::abs(std::log2(k.dt / predicted)) <= 1.0;
+        } else if (k.where == ErrorKnee::Where::kBelow) {
+          what << "; no converging pair: knee below the smallest swept Δt " << fmt(sorted.front());
+          ok = predicted <= 2.0 * sorted.front();
+        } else {
+          what << "; every pair converges: knee above the largest swept Δt " << fmt(sorted.back());
+          ok = predicted >= 0.5 * sorted.back();
+        }
+        p.add(ok, what.str());
+      }
+      p.finish(c,
+               "needs postclass rows of ftle_pair (the sup-of-Gaussians scene) at several Δt and its feature truth's "
+               "bandwidth",
+               "; within a factor 2 counts as near; ν from the feature truth (oracle::featureStep: the TF's spectral "
+               "extent where its spectrum falls to 1e-3, times the largest node gradient of u)");
+      out.push_back(c);
+    }
+  }
   const std::vector<std::tuple<const char*, const char*, const char*>> others{
-      {"H4", "the recommended setting (1024², chord, Δt 2, Δs 2) is within 10% of the best of equal or lower cost",
-       "needs the H4 grid Δt ∈ {0.5,1,2,4} × Δs ∈ {0.5,1,2,4,8} × W ∈ {256,512,1024} (the paper sweep)"},
-      {"H7", "chord on an analytic TF is faster than texture + DDA at equal error", "needs paired analytic/texture scenes"},
-      {"H9", "t_sep / t_peak1d ≤ 1.1; differences where both channels cross 0.5", "needs a per-segment double-crossing mask"},
-      {"H16", "feature mask IoU between Δs and Δs/2 ≥ 0.95", "needs the images of both Δs (mask comparison)"},
-      {"H18", "postclass error knee near Δt ≈ 1/(2ν)", "needs ν(ρ) of the scene's TF"},
+      {"H9", "t_sep / t_peak1d ≤ 1.1; differences where both channels cross 0.5",
+       "needs a single-channel separable scene rendered by peak-separable and peak1d (every paper scene has M ≥ 2) and "
+       "a per-segment double-crossing mask (not implemented)"},
       {"H19", "Fig. 1 uses Δs = 4, W = 1024", "a recorded scenario setting (eval/scenes/vortex_jet.json), no number"}};
   for (const auto& [id, h, why] : others) out.push_back({id, h, "–", why, Verdict::kNotMeasurable, "–"});
   std::stable_sort(out.begin(), out.end(), [](const ClaimResult& a, const ClaimResult& b) {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 namespace peakcast::eval {
 
@@ -129,6 +130,61 @@ std::string kCell(const EqualQualityK& q) {
 
 }  // namespace
 
+TruthConvergence truthConvergence(const io::Json& record) {
+  TruthConvergence cv;
+  std::vector<double> d;
+  if (record.contains("levels") && record["levels"].is_array())
+    for (const io::Json& l : record["levels"])
+      if (l.contains("max_abs_diff_to_previous") && l["max_abs_diff_to_previous"].is_number())
+        d.push_back(l["max_abs_diff_to_previous"].get<double>());
+  for (std::size_t k = 1; k < d.size(); ++k)
+    if (d[k] > 0.0 && d[k - 1] > 0.0) cv.orders.push_back(std::log2(d[k - 1] / d[k]));
+  if (!cv.orders.empty() && cv.orders.back() > 0.0) cv.remaining = d.back() / (std::exp2(cv.orders.back()) - 1.0);
+  return cv;
+}
+
+std::vector<FixedCost> fixedFrameCosts(const std::vector<ResultRow>& rows) {
+  std::map<std::tuple<std::string, std::string, std::string, std::string, double, int, std::string, int>,
+           std::vector<const ResultRow*>>
+      groups;
+  for (const ResultRow& r : rows)
+    if (r.timeMedian > 0.0)
+      groups[{r.scene, r.mode, r.backend, r.precision, r.ds.value_or(-1.0), r.tfRes.value_or(-1),
+              r.peakOpacity.value_or(""), r.width * 100000 + r.height}]
+          .push_back(&r);
+  std::vector<FixedCost> out;
+  for (const auto& [key, list] : groups) {
+    if (list.size() < 3) continue;
+    // Least squares on x = 1/Δt: t = a + b x.
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    const double n = double(list.size());
+    for (const ResultRow* r : list) {
+      const double x = 1.0 / r->dt, y = r->timeMedian;
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double den = n * sxx - sx * sx;
+    if (!(std::abs(den) > 0.0)) continue;
+    FixedCost c;
+    c.b = (n * sxy - sx * sy) / den;
+    c.a = (sy - c.b * sx) / n;
+    const ResultRow* coarsest = *std::max_element(list.begin(), list.end(), [](auto* p, auto* q) { return p->dt < q->dt; });
+    c.scene = coarsest->scene;
+    c.mode = coarsest->mode;
+    c.ds = coarsest->ds;
+    c.tfRes = coarsest->tfRes;
+    c.peakOpacity = coarsest->peakOpacity.value_or("");
+    c.points = int(list.size());
+    c.shareAtLargestDt = c.a / coarsest->timeMedian;
+    for (const ResultRow* r : list)
+      c.maxRelResidual = std::max(c.maxRelResidual, std::abs(c.a + c.b / r->dt - r->timeMedian) / r->timeMedian);
+    out.push_back(c);
+  }
+  return out;
+}
+
 std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                          const std::vector<io::Json>& groundTruths, const io::Json& notApplicable,
                          const std::vector<io::Json>& featureTruths) {
@@ -189,13 +245,35 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
     }
     md << "\n";
   }
-  md << "## Ground truth\n\n| key | converged | final Δt | last max-abs diff | Richardson estimate | non-converged "
-        "pixels | levels |\n| --- | --- | --- | --- | --- | --- | --- |\n";
-  for (const io::Json& g : groundTruths)
+  md << "## Ground truth\n\n| key | converged | final Δt | last max-abs diff | Richardson estimate (order 2) | "
+        "measured order p per level | remaining error at the measured order | non-converged pixels | levels |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const io::Json& g : groundTruths) {
+    const TruthConvergence cv = truthConvergence(g);
+    std::string orders;
+    for (double p : cv.orders) orders += (orders.empty() ? "" : ", ") + fmt(p, "%.2f");
     md << "| " << g.value("key", "") << " | " << (g.value("converged", false) ? "yes" : "**no**") << " | "
        << fmt(g.value("final_dt", 0.0)) << " | " << fmt(g.value("last_max_abs_diff", 0.0)) << " | "
-       << fmt(g.value("richardson_max_abs", 0.0)) << " | " << g.value("non_converged_pixels", 0) << " | "
-       << g["levels"].size() << " |\n";
+       << fmt(g.value("richardson_max_abs", 0.0)) << " | " << (orders.empty() ? "–" : orders) << " | "
+       << fmt(cv.remaining) << " | " << g.value("non_converged_pixels", 0) << " | " << g["levels"].size() << " |\n";
+  }
+  md << "\nThe measured order p = log2(d_{k−1} / d_k) of consecutive max-abs differences d_k; the remaining error of "
+        "the finest level at order p is d_last / (2^p − 1) with the last level's p (at p = 2 the stored Richardson "
+        "estimate d_last / 3; at p = 1 it is d_last itself, three times more).\n";
+  // The Δt-independent cost per frame: t(Δt) = a + b/Δt fitted per mode and setting.
+  const std::vector<FixedCost> fixed = fixedFrameCosts(rows);
+  if (!fixed.empty()) {
+    md << "\n## Δt-independent cost per frame\n\nLeast-squares fit t(Δt) = a + b / Δt of the median frame times over "
+          "the swept Δt (≥ 3 of them) per scene, mode, Δs, W and peak opacity: a is the cost no sample count "
+          "explains (ray set-up, entry/exit, per-pixel writes, thread start-up).\n\n"
+          "| scene | mode | Δs | W | peak α | Δt swept | a (ms) | a / t(largest Δt) | b (ms·Δt) | max rel. residual |\n"
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const FixedCost& c : fixed)
+      md << "| " << c.scene << " | " << c.mode << " | " << (c.ds ? fmt(*c.ds) : "") << " | "
+         << (c.tfRes ? std::to_string(*c.tfRes) : "scene") << " | " << c.peakOpacity << " | " << c.points << " | "
+         << fmt(c.a * 1e3, "%.3g") << " | " << fmt(c.shareAtLargestDt, "%.2f") << " | " << fmt(c.b * 1e3, "%.3g")
+         << " | " << fmt(c.maxRelResidual, "%.2f") << " |\n";
+  }
   if (!featureTruths.empty()) {
     md << "\n## Feature truth\n\n| key | rays with a feature | features | step h0 | voxel | ν (cycles/unit) | "
           "self-check rays | changed at h0/2 | max shift | seconds |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";

@@ -2,6 +2,7 @@
 // convergence records, and the equal-quality speedup of every mode over postclass (H2, H3).
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,6 +43,28 @@ struct EqualQualityK {
   double postclassDt = 0.0, postclassTime = 0.0, speedup = 0.0;
 };
 EqualQualityK equalQualityK(const ResultRow& row, const std::vector<ResultRow>& rows, QualityMetric metric);
+
+/// A ground truth's measured convergence (its record's levels, ground_truth.h): the order
+/// p_k = log2(d_{k−1} / d_k) of consecutive max-abs differences, and the finest level's remaining
+/// error at the last measured order, d_last / (2^p − 1) (NaN with fewer than two differences).
+struct TruthConvergence {
+  std::vector<double> orders;
+  double remaining = std::nan("");
+};
+TruthConvergence truthConvergence(const io::Json& record);
+
+/// The Δt-independent cost of a frame: t(Δt) = a + b/Δt fitted by least squares over the rows
+/// of one scene, mode, backend, precision, Δs, W, peak opacity and size (≥ 3 Δt).
+struct FixedCost {
+  std::string scene, mode, peakOpacity;
+  std::optional<double> ds;
+  std::optional<int> tfRes;
+  int points = 0;
+  double a = 0.0, b = 0.0;            ///< seconds, seconds·Δt
+  double shareAtLargestDt = 0.0;      ///< a / t at the largest swept Δt
+  double maxRelResidual = 0.0;        ///< max |fit − t| / t over the rows
+};
+std::vector<FixedCost> fixedFrameCosts(const std::vector<ResultRow>& rows);
 
 std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                          const std::vector<io::Json>& groundTruths, const io::Json& notApplicable,

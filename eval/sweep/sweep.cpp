@@ -98,18 +98,65 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
         o.fail("size", "must be [W, H], whole numbers in [1, 16384]");
       spec.size = std::array<int, 2>{int(sz[0]), int(sz[1])};
     }
-    for (const std::string& m : o.strings("modes")) {
-      const std::optional<Mode> mode = parseMode(m);
-      if (!mode || !isDvrMode(*mode))
-        o.fail("modes", "'" + m + "' is not a DVR mode (implemented: " + modeNameList() + ")");
-      spec.modes.push_back(m);
-    }
-    if (spec.modes.empty()) o.fail("modes", "must name at least one mode");
-    for (const Json& v : listOf(o, "dt", Json())) {
-      if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
-        o.fail("dt", "every Δt must be a finite number > 0");
-      spec.dt.push_back(v.get<double>());
-    }
+    // The lists a product is made of, parsed alike for the main product and each grid.
+    const auto modesOf = [](JsonObject& obj) {
+      std::vector<std::string> out;
+      for (const std::string& m : obj.strings("modes")) {
+        const std::optional<Mode> mode = parseMode(m);
+        if (!mode || !isDvrMode(*mode))
+          obj.fail("modes", "'" + m + "' is not a DVR mode (implemented: " + modeNameList() + ")");
+        out.push_back(m);
+      }
+      if (out.empty()) obj.fail("modes", "must name at least one mode");
+      return out;
+    };
+    const auto dtOf = [](JsonObject& obj) {
+      std::vector<double> out;
+      for (const Json& v : listOf(obj, "dt", Json())) {
+        if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
+          obj.fail("dt", "every Δt must be a finite number > 0");
+        out.push_back(v.get<double>());
+      }
+      if (out.empty()) obj.fail("dt", "must list at least one Δt");
+      return out;
+    };
+    const auto dsOf = [](JsonObject& obj) {
+      std::vector<std::optional<double>> out;
+      for (const Json& v : listOf(obj, "ds", Json::array({nullptr}))) {
+        if (v.is_null()) {
+          out.push_back(std::nullopt);
+          continue;
+        }
+        if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
+          obj.fail("ds", "every Δs must be a finite number > 0 (or null: the scene's)");
+        out.push_back(v.get<double>());
+      }
+      return out;
+    };
+    const auto tfResOf = [](JsonObject& obj) {
+      std::vector<std::optional<int>> out;
+      for (const Json& v : listOf(obj, "tf_res", Json::array({nullptr}))) {
+        if (v.is_null()) {
+          out.push_back(std::nullopt);
+          continue;
+        }
+        if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 65536)
+          obj.fail("tf_res", "every W must be a whole number in [1, 65536] (or null: the scene's)");
+        out.push_back(int(v.get<long long>()));
+      }
+      return out;
+    };
+    const auto peakOpacityOf = [](JsonObject& obj) {
+      std::vector<std::string> out;
+      for (const Json& v : listOf(obj, "peak_opacity", Json::array({"constant"}))) {
+        if (!v.is_string() || (v != "constant" && v != "corrected"))
+          obj.fail("peak_opacity", "must be \"constant\" or \"corrected\"");
+        out.push_back(v.get<std::string>());
+      }
+      return out;
+    };
+    spec.modes = modesOf(o);
+    spec.dt = dtOf(o);
     if (o.has("dt_by_mode")) {
       const Json& byMode = o.raw("dt_by_mode");
       if (!byMode.is_object()) o.fail("dt_by_mode", "must be an object {\"MODE\": [Δt, ...]}");
@@ -125,34 +172,14 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
         }
       }
     }
-    for (const Json& v : listOf(o, "ds", Json::array({nullptr}))) {
-      if (v.is_null()) {
-        spec.ds.push_back(std::nullopt);
-        continue;
-      }
-      if (!v.is_number() || !(v.get<double>() > 0.0) || !std::isfinite(v.get<double>()))
-        o.fail("ds", "every Δs must be a finite number > 0 (or null: the scene's)");
-      spec.ds.push_back(v.get<double>());
-    }
-    for (const Json& v : listOf(o, "tf_res", Json::array({nullptr}))) {
-      if (v.is_null()) {
-        spec.tfRes.push_back(std::nullopt);
-        continue;
-      }
-      if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 65536)
-        o.fail("tf_res", "every W must be a whole number in [1, 65536] (or null: the scene's)");
-      spec.tfRes.push_back(int(v.get<long long>()));
-    }
+    spec.ds = dsOf(o);
+    spec.tfRes = tfResOf(o);
     for (const Json& v : listOf(o, "precision", Json::array({"double"}))) {
       if (!v.is_string() || (v != "double" && v != "float" && v != "packet"))
         o.fail("precision", "must be \"double\", \"float\" or \"packet\"");
       spec.precision.push_back(v.get<std::string>());
     }
-    for (const Json& v : listOf(o, "peak_opacity", Json::array({"constant"}))) {
-      if (!v.is_string() || (v != "constant" && v != "corrected"))
-        o.fail("peak_opacity", "must be \"constant\" or \"corrected\"");
-      spec.peakOpacity.push_back(v.get<std::string>());
-    }
+    spec.peakOpacity = peakOpacityOf(o);
     for (const Json& v : listOf(o, "backend", Json::array({"cpu"}))) {
       if (!v.is_string() || (v != "cpu" && v != "gpu")) o.fail("backend", "must be \"cpu\" or \"gpu\"");
       spec.backend.push_back(v.get<std::string>());
@@ -202,6 +229,33 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
         g.finish();
       }
     }
+    if (o.has("grids")) {
+      const Json& gj = o.raw("grids");
+      if (!gj.is_array() || gj.empty()) o.fail("grids", "must be a non-empty list of grid objects");
+      for (std::size_t gi = 0; gi < gj.size(); ++gi) {
+        const std::string where = "grids[" + std::to_string(gi) + "]";
+        if (!gj[gi].is_object()) o.fail(where, "must be an object {\"scenes\", \"modes\", \"dt\", ...}");
+        Json gResolved;
+        JsonObject g(gj[gi], path, where, &gResolved);
+        SweepGrid grid;
+        grid.name = g.string("name", where);
+        for (const std::string& s : g.strings("scenes")) {
+          const auto it = std::find(spec.sceneNames.begin(), spec.sceneNames.end(), s);
+          if (it == spec.sceneNames.end())
+            g.fail("scenes", "'" + s + "' is not one of the spec's scenes (name it as \"scenes\" does)");
+          grid.scenes.push_back(std::size_t(it - spec.sceneNames.begin()));
+        }
+        if (grid.scenes.empty()) g.fail("scenes", "must name at least one of the spec's scenes");
+        grid.modes = modesOf(g);
+        grid.dt = dtOf(g);
+        grid.ds = dsOf(g);
+        grid.tfRes = tfResOf(g);
+        grid.peakOpacity = peakOpacityOf(g);
+        g.finish();
+        spec.grids.push_back(std::move(grid));
+      }
+      o.resolve("grids", gj);
+    }
     o.finish();
     return spec;
   } catch (const InputError& e) {
@@ -232,6 +286,29 @@ std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
                 if (modeUsesPeakOpacity(mode)) c.peakOpacity = rule;
                 if (seen.insert(c.key()).second) out.push_back(c);
                 }
+  // The grids, after the main product; a configuration the main product has keeps its row.
+  for (const SweepGrid& g : spec.grids)
+    for (std::size_t si : g.scenes)
+      for (const std::string& mode : g.modes)
+        for (const std::string& precision : spec.precision)
+          for (const std::optional<int>& w : g.tfRes)
+            for (double dt : g.dt)
+              for (const std::optional<double>& ds : g.ds)
+                for (const std::string& rule : g.peakOpacity)
+                  for (const std::string& backend : spec.backend) {
+                    SweepConfig c;
+                    c.scene = spec.scenes[si];
+                    c.sceneName = spec.sceneNames[si];
+                    c.mode = mode;
+                    c.precision = backend == "gpu" ? "float" : precision;
+                    c.backend = backend;
+                    c.dt = dt;
+                    c.tfRes = w;
+                    c.truthAtRowTfRes = false;
+                    if (modeUsesDs(mode)) c.ds = ds;
+                    if (modeUsesPeakOpacity(mode)) c.peakOpacity = rule;
+                    if (seen.insert(c.key()).second) out.push_back(c);
+                  }
   return out;
 }
 
@@ -254,7 +331,7 @@ Json configPatch(const SweepSpec& spec, const SweepConfig& c) {
 /// The truth's patch: only what changes the reference image (size, W).
 Json truthPatch(const SweepSpec& spec, const SweepConfig& c) {
   Json patch = Json::object();
-  if (c.tfRes) patch["render"]["tf_res"] = *c.tfRes;
+  if (c.tfRes && c.truthAtRowTfRes) patch["render"]["tf_res"] = *c.tfRes;
   if (spec.size) patch["camera"]["size"] = {(*spec.size)[0], (*spec.size)[1]};
   return patch;
 }
@@ -577,7 +654,9 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "segment_stats.json").string(), segJson.dump(2) + "\n"); !s)
     return s;
-  // The paper's figures (spec key "figures"): every scene with a figure block, at the spec's size.
+  // The paper's figures (spec key "figures"): every scene with a figure block, at the spec's size;
+  // their frames' times, errors and alpha masks feed H7 and H16.
+  std::vector<FigureEvidence> figureEvidence;
   for (std::size_t si = 0; spec.figures && si < spec.scenes.size(); ++si) {
     const Json doc = io::parseJsonFile(spec.scenes[si]);
     if (!doc.is_object() || !doc.contains("figure")) continue;
@@ -591,16 +670,71 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     fo.warmup = spec.figureWarmup;
     fo.threads = spec.threads;
     const fs::path dir = fs::path(outDir) / "figures" / fs::path(spec.scenes[si]).stem();
-    if (Expected<FigureResult> fr = renderFigure(spec.scenes[si], dir.string(), fo); !fr) return fr.status();
+    Expected<FigureResult> fr = renderFigure(spec.scenes[si], dir.string(), fo);
+    if (!fr) return fr.status();
+    FigureEvidence ev;
+    ev.scene = fs::path(spec.scenes[si]).filename().string();
+    ev.reference = fr->frames[std::size_t(fr->reference)].label;
+    for (const FigureFrame& f : fr->frames) {
+      FigureFrameEvidence fe;
+      fe.label = f.label;
+      fe.mode = f.mode;
+      fe.dt = f.dt;
+      fe.ds = f.ds;
+      fe.tfPatched = f.patch.is_object() && f.patch.contains("transfer_function");
+      fe.timeMedian = f.timeMedian;
+      fe.rmseVsReference = f.rmseVsReference;
+      Expected<Film> img = io::readExr(f.exr);
+      if (!img) return img.status();
+      fe.mask.resize(img->pixelCount());
+      for (std::size_t p = 0; p < fe.mask.size(); ++p) fe.mask[p] = img->rgba[4 * p + 3] > 0.05;
+      ev.frames.push_back(std::move(fe));
+    }
+    figureEvidence.push_back(std::move(ev));
+  }
+  // H18's predicted knee: each scene's composite bandwidth ν (oracle::featureStep, as the
+  // feature truth computes it), at the scene's own W.
+  std::vector<SceneBandwidth> bandwidths;
+  for (std::size_t si = 0; si < spec.scenes.size(); ++si) {
+    SweepConfig like;
+    like.scene = spec.scenes[si];
+    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    if (!loaded) continue;  // already reported with the rows
+    const oracle::FeatureStep step = oracle::featureStep(loaded->scene, ftOptions);
+    SceneBandwidth bw;
+    bw.scene = fs::path(spec.scenes[si]).filename().string();
+    bw.bandwidth = step.bandwidth;
+    bw.tfBandwidth = step.tfBandwidth;
+    bw.maxSlope = step.maxSlope;
+    bw.voxel = step.voxel;
+    bandwidths.push_back(bw);
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(),
-                                     renderClaims(evaluateClaims(*rows, segStats)));
+                                     renderClaims(evaluateClaims(*rows, segStats, figureEvidence, bandwidths)));
       !s)
     return s;
-  std::vector<Json> records;
-  for (const auto& [id, gt] : truths) records.push_back(gt.record());
-  std::vector<Json> featureRecords;
-  for (const auto& [id, ft] : featureTruths) featureRecords.push_back(ft.record);
+  // Every truth the table's rows rest on, from its record in DIR/ground_truth (so a resumed
+  // sweep reports the truths of earlier runs too), else this run's.
+  std::vector<Json> records, featureRecords;
+  std::set<std::string> gtKeys, ftKeys;
+  for (const ResultRow& r : *rows) {
+    if (!r.gtKey.empty()) gtKeys.insert(r.gtKey);
+    if (!r.ftKey.empty()) ftKeys.insert(r.ftKey);
+  }
+  for (const auto& [id, gt] : truths) gtKeys.insert(gt.key);
+  for (const auto& [id, ft] : featureTruths) ftKeys.insert(ft.key);
+  const auto readRecord = [&](const fs::path& p) -> std::optional<Json> {
+    if (!fs::exists(p)) return std::nullopt;
+    try {
+      return io::parseJsonFile(p.string());
+    } catch (const InputError&) {
+      return std::nullopt;  // a damaged record is left out of the report, not fatal
+    }
+  };
+  for (const std::string& k : gtKeys)
+    if (auto j = readRecord(gtDir / (k + ".json"))) records.push_back(*j);
+  for (const std::string& k : ftKeys)
+    if (auto j = readRecord(gtDir / ("ft_" + k + ".json"))) featureRecords.push_back(*j);
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)
     return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "report.md").string(),

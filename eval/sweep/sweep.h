@@ -29,6 +29,21 @@ struct GroundTruthOptions {
   std::string cacheDir;               ///< where converged images are kept by key (default DIR/gt_cache)
 };
 
+/// An extra product beside the spec's main one (spec key "grids"): its own scenes (a subset of
+/// the spec's, by name), modes and lists; precision and backend are the spec's. Every row of
+/// a grid is judged against the scene's own truths (its TF at the scene's W, not at the row's
+/// tf_res), so rows of different W are scored against one reference (§16 H4: the quality a
+/// smaller TF costs).
+struct SweepGrid {
+  std::string name;                          ///< recorded in the report
+  std::vector<std::size_t> scenes;           ///< indices into SweepSpec::scenes
+  std::vector<std::string> modes;
+  std::vector<double> dt;
+  std::vector<std::optional<double>> ds;     ///< nullopt: the scene's
+  std::vector<std::optional<int>> tfRes;     ///< nullopt: the scene's
+  std::vector<std::string> peakOpacity;
+};
+
 struct SweepSpec {
   std::string path;                   ///< the spec file (messages, relative scene paths)
   std::string name;
@@ -58,6 +73,7 @@ struct SweepSpec {
   /// after the rows. Absent: no figures.
   bool figures = false;
   int figureRepeats = 5, figureWarmup = 1;
+  std::vector<SweepGrid> grids;       ///< spec key "grids": extra products (SweepGrid)
   io::Json document;                  ///< the spec as read (copied into the output folder)
 };
 
@@ -78,6 +94,9 @@ struct SweepConfig {
   std::optional<int> tfRes;
   std::optional<std::string> peakOpacity;
   std::string backend = "cpu";
+  /// Judged against the truths at the row's tf_res (the main product) or at the scene's own
+  /// W (a grid's rows: SweepGrid). Not part of the key.
+  bool truthAtRowTfRes = true;
   /// The row key: every field above, canonical (a resumed sweep skips rows with this key);
   /// "|backend=gpu" is appended for GPU rows only, so CPU keys are those of earlier versions.
   std::string key() const;

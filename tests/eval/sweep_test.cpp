@@ -139,12 +139,37 @@ TEST(Sweep, DtByModeReplacesTheListForThoseModes) {
   EXPECT_EQ(c.size(), 4u + 2u * 2u);
 }
 
+// A grid adds its own product on a subset of the scenes; a configuration the main product
+// already has is not rendered twice; grid rows are judged against the scene's own truth.
+TEST(Sweep, GridsAddTheirProductJudgedAgainstTheScenesTruth) {
+  test::TempDir dir;
+  const Json grid{{"name", "H4"}, {"scenes", {"scene.json"}}, {"modes", {"peak-chord", "postclass"}},
+                  {"dt", {1.0, 2.0}}, {"ds", {1.0, 2.0}}, {"tf_res", {nullptr, 16}}};
+  auto spec = loadSweepSpec(writeSpec(dir, Json{{"ds", {2.0}}, {"grids", {grid}}}));
+  ASSERT_TRUE(spec.hasValue()) << spec.status().message();
+  ASSERT_EQ(spec->grids.size(), 1u);
+  EXPECT_EQ(spec->grids[0].name, "H4");
+  const std::vector<SweepConfig> c = expandSweep(*spec);
+  // Main: postclass and peak-chord at Δt 1, 2 (Δs 2) = 4. Grid: peak-chord 2 Δt × 2 Δs × 2 W = 8,
+  // of which (W scene's, Δs 2) × 2 Δt are the main rows; postclass 2 Δt × 2 W = 4, of which the
+  // 2 at the scene's W are main rows. New: 6 + 2.
+  ASSERT_EQ(c.size(), 4u + 6u + 2u);
+  std::size_t gridRows = 0;
+  for (const SweepConfig& x : c) {
+    if (x.truthAtRowTfRes) continue;
+    ++gridRows;
+    EXPECT_TRUE(x.tfRes || (x.ds && *x.ds == 1.0)) << x.key();
+  }
+  EXPECT_EQ(gridRows, 8u);
+}
+
 TEST(Sweep, BadSpecsNameTheField) {
   test::TempDir dir;
   const std::vector<std::pair<Json, std::string>> cases{
       {Json{{"modes", Json::array()}}, "modes"},
       {Json{{"modes", {"postclass", "isosurface-mesh"}}}, "modes"},
       {Json{{"dt", {1.0, -2.0}}}, "dt"},
+      {Json{{"dt", nullptr}}, "dt"},  // merge patch: no "dt" at all
       {Json{{"ds", {0.0}}}, "ds"},
       {Json{{"tf_res", {0}}}, "tf_res"},
       {Json{{"scenes", {"missing.json"}}}, "scenes"},
@@ -156,6 +181,13 @@ TEST(Sweep, BadSpecsNameTheField) {
       {Json{{"figures", {{"repeats", 0}}}}, "repeats"},
       {Json{{"figures", {{"size", {4, 4}}}}}, "size"},  // the spec's size applies; no key of its own
       {Json{{"figures", 3}}, "figures"},
+      {Json{{"grids", Json::array()}}, "grids"},
+      {Json{{"grids", {{{"scenes", {"other.json"}}, {"modes", {"peak-chord"}}, {"dt", {1.0}}}}}}, "grids[0].scenes"},
+      {Json{{"grids", {{{"scenes", {"scene.json"}}, {"modes", {"peak-chord"}}}}}}, "grids[0].dt"},
+      {Json{{"grids", {{{"scenes", {"scene.json"}}, {"modes", {"peak-chord"}}, {"dt", {1.0}}, {"tf_res", {0}}}}}},
+       "grids[0].tf_res"},
+      {Json{{"grids", {{{"scenes", {"scene.json"}}, {"modes", {"peak-chord"}}, {"dt", {1.0}}, {"colour", 1}}}}},
+       "colour"},
   };
   for (const auto& [patch, field] : cases) {
     auto spec = loadSweepSpec(writeSpec(dir, patch));
@@ -548,7 +580,8 @@ TEST(Claims, VerdictsFollowTheMeasuredRatios) {
   rows.push_back(row("peak-chord", 2.0, 0.025, 0.6));
   rows.push_back(row("chord-integrate", 2.0, 0.05, 0.5));
   std::vector<ClaimResult> c = evaluateClaims(rows);
-  ASSERT_EQ(c.size(), 29u);  // H2, H3, H8, H10, H11 three times each (F1, FLIP, RMSE; one rule)
+  // H2, H3, H4, H8, H10, H11 three times each (F1, FLIP, RMSE; one rule), H18 twice (RMSE, FLIP).
+  ASSERT_EQ(c.size(), 32u);
   auto byId = [&](const std::string& id) {
     for (const ClaimResult& x : c)
       if (x.id == id) return x;
@@ -578,6 +611,143 @@ TEST(Claims, VerdictsFollowTheMeasuredRatios) {
     for (std::size_t i = 0; i < line.size(); ++i) bars += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
     EXPECT_EQ(bars, 7u) << line;
   }
+}
+
+// H18's knee: the largest Δt up to which E(Δt) converges (log-log slope ≥ 0.75) from the smallest.
+ClaimResult byIdOf(const std::vector<ClaimResult>& c, const std::string& id) {
+  for (const ClaimResult& x : c)
+    if (x.id == id) return x;
+  ADD_FAILURE() << "no claim " << id;
+  return ClaimResult{};
+}
+
+TEST(Claims, ErrorKneeFindsTheEndOfTheConvergingRange) {
+  const std::vector<double> dt{0.25, 0.5, 1.0, 2.0, 4.0};
+  ErrorKnee k = errorKnee(dt, {0.25, 0.5, 1.0, 1.0, 1.0});  // E = min(Δt, 1): slopes 1, 1, 0, 0
+  EXPECT_EQ(k.where, ErrorKnee::Where::kInside);
+  EXPECT_DOUBLE_EQ(k.dt, 1.0);
+  ASSERT_EQ(k.slopes.size(), 4u);
+  EXPECT_NEAR(k.slopes[0], 1.0, 1e-12);
+  EXPECT_NEAR(k.slopes[3], 0.0, 1e-12);
+  EXPECT_EQ(errorKnee(dt, {0.25, 0.5, 1.0, 2.0, 4.0}).where, ErrorKnee::Where::kAbove);  // E = Δt everywhere
+  EXPECT_EQ(errorKnee(dt, {1.0, 1.0, 1.0, 1.0, 1.0}).where, ErrorKnee::Where::kBelow);   // never converges
+  EXPECT_EQ(errorKnee({1.0}, {1.0}).where, ErrorKnee::Where::kUnknown);
+  // Unordered input and a non-finite error (left out) give the same knee.
+  k = errorKnee({4.0, 1.0, 0.25, 2.0, 0.5, 8.0}, {1.0, 1.0, 0.25, 1.0, 0.5, std::nan("")});
+  EXPECT_EQ(k.where, ErrorKnee::Where::kInside);
+  EXPECT_DOUBLE_EQ(k.dt, 1.0);
+}
+
+// H4 from grid rows, H7 and H16 from figure frames, H18 from postclass rows and a bandwidth.
+TEST(Claims, GridFigureAndBandwidthClaims) {
+  std::vector<ResultRow> rows;
+  auto on = [](const std::string& scene, ResultRow r) {
+    r.scene = scene;
+    return r;
+  };
+  // H4: the recommended row (W 1024, Δt 2, Δs 2) at 1 s with F1 0.9 (E 0.1); a cheaper row at
+  // 0.5 s with F1 0.905 (E 0.095): 0.1 ≤ 1.1 × 0.095 holds. A slower, better row does not count.
+  ResultRow rec = on("cosmo_pair.json", row("peak-chord", 2.0, 0.1, 1.0));
+  rec.tfRes = 1024;
+  rec.peakOpacity = "constant";
+  rec.featF1 = 0.9;
+  ResultRow cheap = rec;
+  cheap.tfRes = 256;
+  cheap.timeMedian = 0.5;
+  cheap.featF1 = 0.905;
+  ResultRow slow = rec;
+  slow.ds = 0.5;
+  slow.timeMedian = 4.0;
+  slow.featF1 = 0.99;
+  rows = {rec, cheap, slow};
+  EXPECT_EQ(claimOf(evaluateClaims(rows), "H4", "feature F1").verdict, Verdict::kConfirmed);
+  rows[1].featF1 = 0.95;  // E 0.05: the recommended 0.1 > 1.1 × 0.05
+  const ClaimResult h4 = claimOf(evaluateClaims(rows), "H4", "feature F1");
+  EXPECT_EQ(h4.verdict, Verdict::kRefuted);
+  EXPECT_NE(h4.measured.find("best of 2 rows"), std::string::npos) << h4.measured;
+  EXPECT_EQ(claimOf(evaluateClaims({cheap, slow}), "H4", "feature F1").verdict, Verdict::kNotMeasurable);
+
+  // H7: chord on the analytic TF faster and no worse than DDA on the rasterised TF.
+  FigureEvidence fig;
+  fig.scene = "ftle_pair.json";
+  fig.reference = "b";
+  FigureFrameEvidence chord{"e", "peak-chord", 4.0, 2.0, false, 0.3, 0.02, {}};
+  FigureFrameEvidence dda{"f", "peak-dda", 4.0, std::nullopt, true, 0.6, 0.03, {}};
+  fig.frames = {chord, dda};
+  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kConfirmed);
+  fig.frames[0].timeMedian = 0.9;   // slower and better: a trade
+  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kNotMeasurable);
+  fig.frames[0].rmseVsReference = 0.05;  // slower and worse
+  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kRefuted);
+  EXPECT_EQ(byIdOf(evaluateClaims({}), "H7").verdict, Verdict::kNotMeasurable);
+
+  // H16: masks of 100 pixels; Δs 2 has 50 set, Δs 1 the same plus 2 more: IoU 50/52 = 0.96.
+  FigureEvidence c4;
+  c4.scene = "combustion4_blocks.json";
+  c4.reference = "post";
+  FigureFrameEvidence coarse{"peak", "peak-chord", 1.0, 2.0, false, 1.0, 0.0, std::vector<std::uint8_t>(100, 0)};
+  FigureFrameEvidence fine = coarse;
+  fine.label = "peak-ds1";
+  fine.ds = 1.0;
+  for (int i = 0; i < 50; ++i) coarse.mask[std::size_t(i)] = fine.mask[std::size_t(i)] = 1;
+  fine.mask[60] = fine.mask[61] = 1;
+  c4.frames = {coarse, fine};
+  ClaimResult h16 = byIdOf(evaluateClaims({}, {}, {c4}), "H16");
+  EXPECT_EQ(h16.verdict, Verdict::kConfirmed) << h16.measured;
+  EXPECT_NE(h16.measured.find("0.962"), std::string::npos) << h16.measured;
+  for (int i = 62; i < 66; ++i) c4.frames[1].mask[std::size_t(i)] = 1;  // 50/56 = 0.89
+  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {c4}), "H16").verdict, Verdict::kRefuted);
+
+  // H18: postclass on ftle_pair with E = min(Δt, 1): knee at Δt 1; ν = 0.5 predicts 1/(2·0.5) = 1.
+  std::vector<ResultRow> post;
+  for (double dt : {0.25, 0.5, 1.0, 2.0, 4.0}) post.push_back(on("ftle_pair.json", row("postclass", dt, std::min(dt, 1.0), 1.0 / dt)));
+  SceneBandwidth bw{"ftle_pair.json", 0.5, 107.0, 0.5 / 107.0, 1.0};
+  EXPECT_EQ(claimOf(evaluateClaims(post, {}, {}, {bw}), "H18", "RMSE vs gt").verdict, Verdict::kConfirmed);
+  bw.bandwidth = 0.05;  // predicts Δt 10: a factor 10 off the measured knee
+  const ClaimResult h18 = claimOf(evaluateClaims(post, {}, {}, {bw}), "H18", "RMSE vs gt");
+  EXPECT_EQ(h18.verdict, Verdict::kRefuted);
+  EXPECT_NE(h18.measured.find("predicted knee Δt 10"), std::string::npos) << h18.measured;
+  EXPECT_EQ(claimOf(evaluateClaims(post), "H18", "RMSE vs gt").verdict, Verdict::kNotMeasurable);
+}
+
+}  // namespace
+}  // namespace peakcast::eval
+
+namespace peakcast::eval {
+namespace {
+
+// The truth's measured order from its levels: differences halving per level are first order,
+// quartering second order; the remaining error at order p is d_last / (2^p − 1).
+TEST(Report, TruthConvergenceOrderAndRemainingError) {
+  Json first{{"levels", Json::array({{{"dt", 0.5}, {"max_abs_diff_to_previous", nullptr}},
+                                      {{"dt", 0.25}, {"max_abs_diff_to_previous", 0.08}},
+                                      {{"dt", 0.125}, {"max_abs_diff_to_previous", 0.04}},
+                                      {{"dt", 0.0625}, {"max_abs_diff_to_previous", 0.02}}})}};
+  TruthConvergence cv = truthConvergence(first);
+  ASSERT_EQ(cv.orders.size(), 2u);
+  EXPECT_NEAR(cv.orders[0], 1.0, 1e-12);
+  EXPECT_NEAR(cv.remaining, 0.02, 1e-12);  // d / (2 − 1)
+  first["levels"][3]["max_abs_diff_to_previous"] = 0.01;  // 0.04 → 0.01: order 2
+  cv = truthConvergence(first);
+  EXPECT_NEAR(cv.orders[1], 2.0, 1e-12);
+  EXPECT_NEAR(cv.remaining, 0.01 / 3.0, 1e-12);
+  EXPECT_TRUE(std::isnan(truthConvergence(Json::object()).remaining));
+}
+
+// t(Δt) = a + b/Δt is recovered exactly from rows on that curve; fewer than 3 Δt give no fit.
+TEST(Report, FixedFrameCostFitsTheInterceptOfTimeAgainstOneOverDt) {
+  std::vector<ResultRow> rows;
+  for (double dt : {0.5, 1.0, 2.0, 4.0}) rows.push_back(row("postclass", dt, 0.1, 0.03 + 0.2 / dt));
+  rows.push_back(row("peak-chord", 1.0, 0.1, 1.0));
+  rows.push_back(row("peak-chord", 2.0, 0.1, 0.6));
+  const std::vector<FixedCost> f = fixedFrameCosts(rows);
+  ASSERT_EQ(f.size(), 1u);
+  EXPECT_EQ(f[0].mode, "postclass");
+  EXPECT_EQ(f[0].points, 4);
+  EXPECT_NEAR(f[0].a, 0.03, 1e-12);
+  EXPECT_NEAR(f[0].b, 0.2, 1e-12);
+  EXPECT_NEAR(f[0].shareAtLargestDt, 0.03 / 0.08, 1e-9);
+  EXPECT_LT(f[0].maxRelResidual, 1e-9);
 }
 
 }  // namespace
