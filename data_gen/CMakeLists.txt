@@ -1,5 +1,6 @@
-# peakcast_datagen: the synthetic scenario generators (`peakcast gen`), registered with the
-# scene loader at start-up (data_gen/README.md). Depends on peakcast_io; VTK only for .vti output.
+# peakcast_datagen: the synthetic scenario generators (data_gen/README.md): `peakcast gen` and
+# the scene loader (src/io/scene_io.cpp) find them in one table (data_gen/generator.h). Below
+# io: it depends on peakcast_core only; peakcast_io links it.
 add_library(peakcast_datagen STATIC
   generator.cpp
   marschner_lobb.cpp
@@ -8,8 +9,6 @@ add_library(peakcast_datagen STATIC
   cosmo_pair.cpp
   ct_phantom.cpp
   combustion4.cpp
-  volume_writer.cpp
 )
 target_include_directories(peakcast_datagen PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(peakcast_datagen PUBLIC peakcast_io
-  PRIVATE VTK::IOXML VTK::CommonDataModel VTK::CommonCore)
+target_link_libraries(peakcast_datagen PUBLIC peakcast_core)

@@ -14,7 +14,6 @@
 #include "data_gen/grid_sampling.h"
 #include "data_gen/marschner_lobb.h"
 #include "data_gen/vortex_jet.h"
-#include "io/volume_generators.h"
 
 namespace peakcast::datagen {
 
@@ -202,35 +201,40 @@ std::string checksumHex(std::uint64_t h) {
   return buf;
 }
 
-void registerSceneGenerators() {
-  for (const Generator* g : generators()) {
-    io::VolumeGenerator entry;
-    entry.name = g->name();
-    for (const ChannelInfo& c : g->channels()) entry.channels.push_back(c.name);
-    entry.fullDims = g->fullDims();
-    entry.smallDims = g->smallDims();
-    entry.generate = [g](const glm::ivec3& dims, std::uint64_t seed, const io::Json& params,
-                         const std::vector<std::string>& channels,
-                         const std::string& where) -> Expected<io::GeneratedVolume> {
-      Expected<Params> given = paramsFromJson(params, where + ".params");
-      if (!given) return given.status();
-      Request r;
-      r.dims = dims;
-      r.seed = seed;
-      r.params = given.value();
-      r.channels = channels;
-      Expected<Params> resolved = resolveParams(*g, r.params, where + ".params");
-      if (!resolved) return resolved.status();
-      Expected<Volume> v = generate(*g, r, where);
-      if (!v) return v.status();
-      io::GeneratedVolume out;
-      out.volume = std::move(v.value());
-      out.params = io::Json::object();
-      for (const auto& [k, x] : resolved.value()) out.params[k] = x;
-      return out;
-    };
-    io::registerVolumeGenerator(std::move(entry));
-  }
+std::optional<SceneGenerator> findSceneGenerator(const std::string& name) {
+  const Generator* g = findGenerator(name);
+  if (!g) return std::nullopt;
+  SceneGenerator entry;
+  entry.name = g->name();
+  for (const ChannelInfo& c : g->channels()) entry.channels.push_back(c.name);
+  entry.fullDims = g->fullDims();
+  entry.smallDims = g->smallDims();
+  entry.generate = [g](const glm::ivec3& dims, std::uint64_t seed, const io::Json& params,
+                       const std::vector<std::string>& channels, const std::string& where) -> Expected<GeneratedVolume> {
+    Expected<Params> given = paramsFromJson(params, where + ".params");
+    if (!given) return given.status();
+    Request r;
+    r.dims = dims;
+    r.seed = seed;
+    r.params = given.value();
+    r.channels = channels;
+    Expected<Params> resolved = resolveParams(*g, r.params, where + ".params");
+    if (!resolved) return resolved.status();
+    Expected<Volume> v = generate(*g, r, where);
+    if (!v) return v.status();
+    GeneratedVolume out;
+    out.volume = std::move(v.value());
+    out.params = io::Json::object();
+    for (const auto& [k, x] : resolved.value()) out.params[k] = x;
+    return out;
+  };
+  return entry;
+}
+
+std::vector<std::string> sceneGeneratorNames() {
+  std::vector<std::string> names;
+  for (const Generator* g : generators()) names.push_back(g->name());
+  return names;
 }
 
 }  // namespace peakcast::datagen

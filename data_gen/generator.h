@@ -8,15 +8,17 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
 
@@ -126,9 +128,30 @@ std::uint64_t volumeChecksum(const Volume& v);
 /// The checksum as 16 hex digits.
 std::string checksumHex(std::uint64_t h);
 
-/// Makes every generator here available to scene files ("volume": {"generator": NAME, …})
-/// through the scene loader's registry (src/io/volume_generators.h). Idempotent; call once at
-/// start-up, before loading scenes.
-void registerSceneGenerators();
+/// A generated volume as the scene loader takes it: the volume and every parameter as used,
+/// defaults filled in (recorded in the resolved scene).
+struct GeneratedVolume {
+  Volume volume;
+  io::Json params;
+};
+
+/// A generator as a scene names it ("volume": {"generator": NAME, "preset": "small"|"full" |
+/// "dims": [X,Y,Z], "seed": S, "params": {...}}; src/io/scene_io.cpp): found in this one table,
+/// with no registration, so any caller of io::loadScene can load a generator scene.
+struct SceneGenerator {
+  std::string name;
+  std::vector<std::string> channels;  ///< every channel it can generate
+  glm::ivec3 fullDims{2, 2, 2}, smallDims{2, 2, 2};
+  /// Generates the named channels (all when empty) at `dims` (spacing 1, origin 0). `params`
+  /// is the scene's params object (null when absent). Errors are kBadInput naming `where`.
+  std::function<Expected<GeneratedVolume>(const glm::ivec3& dims, std::uint64_t seed, const io::Json& params,
+                                          const std::vector<std::string>& channels, const std::string& where)>
+      generate;
+};
+
+/// The scene generator called `name` (any of generators()), or nullopt.
+std::optional<SceneGenerator> findSceneGenerator(const std::string& name);
+/// Every generator's name, in generators() order.
+std::vector<std::string> sceneGeneratorNames();
 
 }  // namespace peakcast::datagen

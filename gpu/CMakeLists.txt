@@ -3,7 +3,7 @@
 # the binary runs, and explains, on machines without them. Built when the headers and at
 # least one of the libraries are found (cmake/PeakcastDeps.cmake sets PEAKCAST_GPU).
 set(PEAKCAST_GPU_SHADERS
-  ${CMAKE_CURRENT_SOURCE_DIR}/shared/pc_shared.h
+  ${PROJECT_SOURCE_DIR}/src/glsl_shared/pc_shared.h
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raycast.comp.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/sampling.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/tf.glsl

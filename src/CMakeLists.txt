@@ -4,6 +4,7 @@ add_library(peakcast_core STATIC
   core/modes.cpp
   core/interrupt.cpp
   core/memory_budget.cpp
+  core/json_reader.cpp
   volume/volume.cpp
   volume/gradient_magnitude.cpp
   volume/macrocells.cpp
@@ -14,22 +15,20 @@ add_library(peakcast_core STATIC
   tf/preint_table.cpp
   tf/vtk_colormap.cpp
   tf/tf_bound.cpp
-  render/camera.cpp
-  render/options.cpp
+  scene/camera.cpp
+  scene/options.cpp
+  scene/isosurface_target.cpp
   render/film.cpp
   render/metrics.cpp
-  render/isosurface_target.cpp
   render/skipping.cpp
-
   render/renderer.cpp
 )
 target_include_directories(peakcast_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(peakcast_core PUBLIC glm::glm TBB::tbb PRIVATE hwy::hwy)
+target_link_libraries(peakcast_core PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json PRIVATE hwy::hwy)
 target_compile_definitions(peakcast_core PUBLIC PEAKCAST_VERSION="${PROJECT_VERSION}")
 
 # peakcast_io: scene/volume/image files (nlohmann-json, OIIO, OpenEXR, VTK).
 add_library(peakcast_io STATIC
-  io/json_reader.cpp
   io/scene_io.cpp
   io/paraview_preset.cpp
   io/raw_reader.cpp
@@ -39,7 +38,7 @@ add_library(peakcast_io STATIC
   io/histogram.cpp
   io/image_metrics.cpp
   io/probe_json.cpp
-  io/volume_generators.cpp
+  io/volume_writer.cpp
   # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
   io/convert.cpp
   io/netcdf_convert.cpp
@@ -49,7 +48,7 @@ add_library(peakcast_io STATIC
   io/vtk_capture.cpp
   io/vtu_resample.cpp
 )
-target_link_libraries(peakcast_io PUBLIC peakcast_core nlohmann_json::nlohmann_json
+target_link_libraries(peakcast_io PUBLIC peakcast_core peakcast_datagen nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO OpenEXR::OpenEXR
   PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)
 

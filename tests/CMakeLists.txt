@@ -33,3 +33,5 @@ peakcast_add_test_suites(peakcast_tests TIMEOUT 1500 EXCLUDE ${PEAKCAST_TEST_EXC
 # The repository's Markdown (scripts/check_docs.py): every relative link and anchor resolves,
 # README.md ≤ 150 lines, docs/algorithms.md present.
 add_test(NAME docs.links COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --root ${PROJECT_SOURCE_DIR})
+# The layers (scripts/check_layers.py): no #include reaches a folder above its own.
+add_test(NAME layers.includes COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --root ${PROJECT_SOURCE_DIR})

@@ -20,7 +20,7 @@
 #include "io/scene_io.h"
 #include "peakcast/modes.h"
 #include "peakcast/scene.h"
-#include "render/shading.h"
+#include "integrators/shading.h"
 #include "volume/sampler.h"
 
 namespace peakcast::bench {

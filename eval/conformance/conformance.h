@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/metrics.h"
 #include "peakcast/renderer.h"
 #include "peakcast/scene.h"

@@ -207,7 +207,6 @@ int main(int argc, char** argv) {
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
 
-  datagen::registerSceneGenerators();
   const int gpu = gpuOff ? 0 : gpuOn ? 1 : -1;
   const bool model = !noModel && !(sceneFiles.empty() && preset == "perf");
   Expected<std::vector<peers::PeerCase>> cases =

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "oracle/feature_oracle.h"
 #include "peakcast/image.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/status.h"
 
 namespace peakcast::eval {

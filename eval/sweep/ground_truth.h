@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "eval/sweep/sweep.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "peakcast/image.h"
 #include "peakcast/status.h"

@@ -9,7 +9,7 @@
 
 #include "eval/sweep/results_table.h"
 #include "eval/sweep/sweep.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 
 namespace peakcast::eval {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "oracle/feature_oracle.h"
 #include "peakcast/renderer.h"
 #include "peakcast/status.h"

@@ -9,7 +9,7 @@
 #include <variant>
 
 #include "gpu/host/pc_layout.h"
-#include "gpu/shared/pc_camera.h"
+#include "glsl_shared/pc_camera.h"
 #include "gpu/host/shader_program.h"
 #include "gpu/host/tf_codegen.h"
 #include "integrators/registry.h"
@@ -116,7 +116,7 @@ Status glStatus(const GlApi& gl, const std::string& what) {
   return Status::failure(s.str());
 }
 
-/// Shader::Shader's choice of normal rule and channels (src/render/shading.h), as indices.
+/// Shader::Shader's choice of normal rule and channels (src/integrators/shading.h), as indices.
 struct ShadeSetup {
   int rule = PC_NORMAL_CHANNEL;
   struct Ch {

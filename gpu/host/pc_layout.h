@@ -1,11 +1,11 @@
-// peakcast — gpu/shared/pc_shared.h's structs as C++, with every std430 size and offset
+// peakcast — src/glsl_shared/pc_shared.h's structs as C++, with every std430 size and offset
 // checked at compile time: a member added on one side only, or a reordering that changes
 // std430 padding, stops the build instead of shifting every field the shader reads.
 #pragma once
 
 #include <cstddef>
 
-#include "gpu/shared/pc_shared.h"
+#include "glsl_shared/pc_shared.h"
 
 namespace peakcast::gpu {
 

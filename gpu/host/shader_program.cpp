@@ -108,7 +108,7 @@ std::string mapShaderLog(const std::string& log, const ExpandedSource& src,
       continue;
     }
     const std::string& name = src.files[std::size_t(file)];
-    out << "gpu/" << (name == "pc_shared.h" ? "shared/" : name == "generated_scene.glsl" ? "(generated)/" : "shaders/")
+    out << (name == "pc_shared.h" ? "src/glsl_shared/" : name == "generated_scene.glsl" ? "gpu/(generated)/" : "gpu/shaders/")
         << name << ":" << row << (col.empty() ? "" : ":" + col) << ": " << rest << "\n";
     const auto it = files.find(name);
     if (it != files.end()) {

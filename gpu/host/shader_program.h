@@ -11,7 +11,7 @@
 
 namespace peakcast::gpu {
 
-/// gpu/shaders/*.glsl and gpu/shared/pc_shared.h by file name, embedded at build time.
+/// gpu/shaders/*.glsl and src/glsl_shared/pc_shared.h by file name, embedded at build time.
 const std::map<std::string, std::string>& embeddedShaderFiles();
 
 /// A program's expanded source and the file behind each GLSL source-string number.

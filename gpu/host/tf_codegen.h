@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "gpu/shared/pc_shared.h"
+#include "glsl_shared/pc_shared.h"
 #include "peakcast/status.h"
 #include "peakcast/transfer_function.h"
 

@@ -1,5 +1,5 @@
 // peakcast GLSL — Blinn–Phong with central-difference normals (docs/algorithms.md §11), as Shader
-// in src/render/shading.h: headlight, two-sided, specular weighted by α, clamped to [0, α].
+// in src/integrators/shading.h: headlight, two-sided, specular weighted by α, clamped to [0, α].
 
 const float kMinGradientNorm = 1e-8f;  // ε_g of §11.1 (shading.h kMinGradientNorm)
 

@@ -155,7 +155,7 @@ inline const char* isoExtractorName(IsoExtractor e) { return e == IsoExtractor::
 enum class IsoNormals { kVertex, kFace };
 inline const char* isoNormalsName(IsoNormals n) { return n == IsoNormals::kVertex ? "vertex" : "face"; }
 
-/// `render.isosurface`: what the oracle extracts (src/render/isosurface_target.h resolves it).
+/// `render.isosurface`: what the oracle extracts (src/scene/isosurface_target.h resolves it).
 /// `channel` names a volume channel, or `axis` a TF-space axis whose channel is used; neither:
 /// the channel of TF-space axis 0. `value` is in channel units; without it the value comes
 /// from a Dirac-like TF (one Dirac of a 1-D peak1d TF, or the single 1-D Gaussian lobe or

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/status.h"
 
 namespace peakcast::cli {

@@ -18,7 +18,7 @@
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/image_metrics.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/metrics.h"
 
 namespace peakcast::cli {

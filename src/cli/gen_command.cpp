@@ -12,7 +12,7 @@
 
 #include "cli/report.h"
 #include "data_gen/generator.h"
-#include "data_gen/volume_writer.h"
+#include "io/volume_writer.h"
 
 namespace peakcast::cli {
 
@@ -67,7 +67,6 @@ int listGenerators() {
 }  // namespace
 
 CLI::App* addGenCommand(CLI::App& app, GenArgs& args) {
-  datagen::registerSceneGenerators();
   CLI::App* g = app.add_subcommand("gen", "Write a synthetic scenario dataset (data_gen/) as raw + JSON or .vti");
   g->footer(
       "Deterministic for a given generator, seed, dims and params, whatever the thread count. OUT.json writes the "
@@ -122,14 +121,14 @@ int runGen(const GenArgs& args) {
   const double genSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const Channel& c : v->channels) r.channels.push_back(c.name);
   const std::string type = g->storedType(r.params);
-  const datagen::StoredType stored = type == "uint8"    ? datagen::StoredType::kUint8
-                                     : type == "uint16" ? datagen::StoredType::kUint16
-                                                        : datagen::StoredType::kFloat32;
+  const io::StoredType stored = type == "uint8"    ? io::StoredType::kUint8
+                                     : type == "uint16" ? io::StoredType::kUint16
+                                                        : io::StoredType::kFloat32;
   io::Json prov = datagen::provenance(*g, r);
   const std::string checksum = datagen::checksumHex(datagen::volumeChecksum(*v));
   prov["checksum_fnv1a64"] = checksum;
   prov["stored_type"] = type;
-  if (Status s = datagen::writeVolumeFile(*v, args.output, stored, prov); !s) return fail(s);
+  if (Status s = io::writeVolumeFile(*v, args.output, stored, prov); !s) return fail(s);
   if (!args.quiet) {
     std::cout << "gen: " << fs::absolute(args.output).string() << "\n"
               << "generator: " << g->name() << ", seed " << r.seed << ", dims " << dimsText(r.dims) << ", "

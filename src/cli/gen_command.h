@@ -22,8 +22,7 @@ struct GenArgs {
   bool quiet = false;
 };
 
-/// Registers the `gen` subcommand on `app`, filling `args` when it is parsed, and makes the
-/// data_gen generators available to scene files (datagen::registerSceneGenerators).
+/// Registers the `gen` subcommand on `app`, filling `args` when it is parsed.
 CLI::App* addGenCommand(CLI::App& app, GenArgs& args);
 
 /// Runs it; returns the exit code (0, 2 bad input, 1 other failure).

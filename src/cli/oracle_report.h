@@ -6,7 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "oracle/isosurface_oracle.h"
 #include "peakcast/metrics.h"
 #include "peakcast/status.h"

@@ -12,7 +12,7 @@
 #include "peakcast/render_options.h"
 #include "peakcast/status.h"
 #include "peakcast/transfer_function.h"
-#include "render/shading.h"
+#include "integrators/shading.h"
 #include "tf/classify_packet.h"
 #include "tf/tf_bound.h"
 #include "tf/tf_eval.h"

@@ -18,7 +18,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 
 namespace peakcast::io {
 

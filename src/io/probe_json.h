@@ -2,7 +2,7 @@
 // prints and `peakcast conformance check` attaches to the first failing pixel of a scene.
 #pragma once
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "peakcast/probe.h"
 

@@ -10,7 +10,7 @@
 
 #include "core/memory_budget.h"
 #include "io/atomic_file.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/volume_io.h"
 
 namespace peakcast::io {

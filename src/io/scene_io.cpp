@@ -12,11 +12,11 @@
 #include <tuple>
 
 #include "core/memory_budget.h"
+#include "data_gen/generator.h"
 #include "io/image_io.h"
 #include "io/paraview_preset.h"
-#include "io/volume_generators.h"
 #include "io/volume_io.h"
-#include "render/isosurface_target.h"
+#include "scene/isosurface_target.h"
 #include "tf/preint_table.h"
 #include "volume/gradient_magnitude.h"
 
@@ -44,7 +44,7 @@ struct SceneParser {
 
   FieldKind generatorKind(JsonObject& o, const std::string& key) {
     std::vector<std::string> names = {"marschner-lobb", "ramp", "sphere"};
-    for (const std::string& n : volumeGeneratorNames())
+    for (const std::string& n : datagen::sceneGeneratorNames())
       if (!builtinGenerator(n)) names.push_back(n);
     const std::string g = o.choice(key, names);
     if (!builtinGenerator(g)) o.fail(key, "'" + g + "' generates a whole volume: name it as volume.generator");
@@ -88,9 +88,9 @@ struct SceneParser {
     return sampled ? sampleToGrid(v, c) : c;
   }
 
-  // A generator registered by data_gen (src/io/volume_generators.h): dims from "dims" or
+  // A data_gen generator (data_gen/generator.h, datagen::findSceneGenerator): dims from "dims" or
   // "preset" (default full), "seed", "params"; spacing 1, origin 0.
-  std::shared_ptr<Volume> registeredVolume(JsonObject& o, const VolumeGenerator& g, const std::set<std::string>& needed) {
+  std::shared_ptr<Volume> registeredVolume(JsonObject& o, const datagen::SceneGenerator& g, const std::set<std::string>& needed) {
     o.string("generator");
     if (o.has("dims") && o.has("preset")) o.fail("preset", "give \"dims\" or \"preset\", not both");
     glm::ivec3 dims = g.fullDims;
@@ -122,7 +122,7 @@ struct SceneParser {
                                      std::to_string(dims.z) + " float32 nodes of " + g.name);
         !s)
       throwInput(s.message());
-    Expected<GeneratedVolume> r =
+    Expected<datagen::GeneratedVolume> r =
         g.generate(dims, std::uint64_t(seed), params, std::vector<std::string>(needed.begin(), needed.end()), o.where());
     if (!r) throwInput(r.status().message());
     o.resolve("params", r->params);
@@ -134,7 +134,7 @@ struct SceneParser {
     const int forms = int(o.has("generator")) + int(o.has("file")) + int(o.has("fields"));
     if (forms != 1) o.fail("", "needs exactly one of \"generator\", \"fields\" or \"file\"");
     if (o.has("generator") && o.raw("generator").is_string() && !builtinGenerator(o.raw("generator").get<std::string>()))
-      if (auto g = findVolumeGenerator(o.raw("generator").get<std::string>())) return registeredVolume(o, *g, needed);
+      if (auto g = datagen::findSceneGenerator(o.raw("generator").get<std::string>())) return registeredVolume(o, *g, needed);
     if (o.has("file")) {
       const std::string path = resolvePath(baseDir, o.string("file"));
       const auto declared = o.strings("channels", std::vector<std::string>{});

@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/scene.h"
 #include "peakcast/status.h"
 

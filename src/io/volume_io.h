@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
 

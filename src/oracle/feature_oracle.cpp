@@ -19,7 +19,7 @@
 #include "core/opacity.h"
 #include "io/atomic_file.h"
 #include "render/march.h"
-#include "render/shading.h"
+#include "integrators/shading.h"
 #include "tf/tf_eval.h"
 #include "volume/sampler.h"
 

@@ -9,7 +9,7 @@
 #include "peakcast/image.h"
 #include "peakcast/scene.h"
 #include "peakcast/status.h"
-#include "render/isosurface_target.h"
+#include "scene/isosurface_target.h"
 
 namespace peakcast::oracle {
 

@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-#include "../../gpu/shared/pc_shared.h"
+#include "glsl_shared/pc_shared.h"
 #include "integrators/segment.h"
 #include "peakcast/image.h"
 #include "peakcast/probe.h"
@@ -18,7 +18,7 @@ namespace peakcast {
 /// Slab test in double (§1.4): an axis with d_m = 0 is unconstrained if the origin lies within
 /// [lo_m, hi_m] and a miss otherwise (no 0·∞). t_in = max(0, max near), t_out = min far.
 /// Returns false for a miss (t_out ≤ t_in, including rays that only touch an edge) and for a
-/// zero direction. The GLSL path runs the same function (gpu/shared/pc_shared.h).
+/// zero direction. The GLSL path runs the same function (src/glsl_shared/pc_shared.h).
 inline bool clipRay(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& lo,
                     const glm::dvec3& hi, double& tIn, double& tOut) {
   return gpu::pcClipRay(o, d, lo, hi, tIn, tOut);
@@ -26,7 +26,7 @@ inline bool clipRay(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3& 
 
 /// The lattice points strictly inside (t_in, t_out): k_first..k_last with t_k = k·Δt (64-bit
 /// k, a product, never an accumulation). Adjusted both ways (C2) to absorb division rounding.
-/// gpu/shared/pc_shared.h's pcLatticeRange is the same computation with k in a double (GLSL
+/// src/glsl_shared/pc_shared.h's pcLatticeRange is the same computation with k in a double (GLSL
 /// has no portable 64-bit integer); equal below |t/Δt| = 2^52 (tested), this one stays exact
 /// beyond.
 /// k_last < k_first when there is none (one segment [t_in, t_out]).

@@ -21,7 +21,7 @@
 #include "integrators/registry.h"
 #include "peakcast/probe.h"
 #include "render/march.h"
-#include "render/shading.h"
+#include "integrators/shading.h"
 #include "tf/classify_packet.h"
 #include "tf/preint_table.h"
 #include "volume/sampler.h"

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "io/volume_io.h"
 #include "peakcast/volume.h"

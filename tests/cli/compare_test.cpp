@@ -9,7 +9,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "io/image_io.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "test_util.h"
 
 namespace peakcast {

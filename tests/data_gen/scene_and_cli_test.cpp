@@ -7,18 +7,13 @@
 #include <gtest/gtest.h>
 
 #include "data_gen/generator.h"
-#include "data_gen/volume_writer.h"
+#include "io/volume_writer.h"
 #include "io/scene_io.h"
-#include "io/volume_generators.h"
 #include "io/volume_io.h"
 #include "test_util.h"
 
 namespace peakcast {
 namespace {
-
-// Scenes in every test of this binary may name data_gen generators (the CLI registers them
-// in main; here a static initialiser does, before any test runs).
-const bool kRegistered = (datagen::registerSceneGenerators(), true);
 
 std::string scene(const std::string& volume, const std::string& extraTop = "") {
   return R"({"peakcast": 1, )" + extraTop + R"("volume": )" + volume + R"(,
@@ -27,11 +22,17 @@ std::string scene(const std::string& volume, const std::string& extraTop = "") {
     "camera": {"eye": [40, -30, 20], "size": [8, 8]}})";
 }
 
-TEST(DataGenScenes, RegisteredGeneratorsAreListed) {
-  ASSERT_TRUE(kRegistered);
-  const auto names = io::volumeGeneratorNames();
-  for (const datagen::Generator* g : datagen::generators())
-    EXPECT_NE(std::find(names.begin(), names.end(), g->name()), names.end()) << g->name();
+// The scene loader finds every generator in data_gen's one table: nothing registers them first.
+TEST(DataGenScenes, EveryGeneratorIsFoundWithoutRegistration) {
+  const auto names = datagen::sceneGeneratorNames();
+  ASSERT_EQ(names.size(), datagen::generators().size());
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    EXPECT_EQ(names[i], datagen::generators()[i]->name());
+    const auto g = datagen::findSceneGenerator(names[i]);
+    ASSERT_TRUE(g) << names[i];
+    EXPECT_EQ(g->channels.size(), datagen::generators()[i]->channels().size());
+  }
+  EXPECT_FALSE(datagen::findSceneGenerator("no-such-generator"));
 }
 
 TEST(DataGenScenes, AGeneratorVolumeLoadsWithPresetDimsSeedAndParams) {
@@ -167,10 +168,10 @@ TEST(DataGenFiles, Ct8And16BitRoundTripThroughTheReaders) {
     Expected<Volume> v = datagen::generate(g, r, "t");
     ASSERT_TRUE(v);
     r.params = *datagen::resolveParams(g, r.params, "t");
-    const auto type = bits == 8 ? datagen::StoredType::kUint8 : datagen::StoredType::kUint16;
+    const auto type = bits == 8 ? io::StoredType::kUint8 : io::StoredType::kUint16;
     for (const char* ext : {".json", ".vti"}) {
       const std::string path = dir.file("ct" + std::to_string(bits) + ext);
-      ASSERT_TRUE(datagen::writeVolumeFile(*v, path, type, datagen::provenance(g, r)));
+      ASSERT_TRUE(io::writeVolumeFile(*v, path, type, datagen::provenance(g, r)));
       Expected<Volume> back = io::readVolume(path, {}, "t");
       ASSERT_TRUE(back) << back.status().message();
       ASSERT_EQ(back->channels.size(), 1u);
@@ -191,7 +192,7 @@ TEST(DataGenFiles, Ct8And16BitRoundTripThroughTheReaders) {
   c.name = "value";
   c.data.assign(8, 0.5f);
   f.channels.push_back(c);
-  EXPECT_FALSE(datagen::writeVolumeFile(f, dir.file("bad.json"), datagen::StoredType::kUint8, io::Json()));
+  EXPECT_FALSE(io::writeVolumeFile(f, dir.file("bad.json"), io::StoredType::kUint8, io::Json()));
   EXPECT_FALSE(std::filesystem::exists(dir.file("bad.json")));
 }
 

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "eval/sweep/results_table.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "test_util.h"
 
 namespace peakcast {

@@ -15,7 +15,7 @@
 #include <string>
 #include <string_view>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 
 namespace peakcast::fuzz {

@@ -8,7 +8,6 @@
 #include "fuzz_common.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  peakcast::datagen::registerSceneGenerators();
   peakcast::fuzz::scratchDir();
   return 0;
 }

@@ -1,7 +1,7 @@
 // The GLSL path (gpu/) against the CPU reference: every conformance scene whose mode the GPU
 // implements, rendered on the GPU and by the CPU float lane, within per-mode tolerances;
 // node-centred sampling on an affine ramp; determinism; a missing or too-old context is a clear
-// error; the shared header (gpu/shared/pc_shared.h) compiled as C++ agrees with the CPU code.
+// error; the shared header (src/glsl_shared/pc_shared.h) compiled as C++ agrees with the CPU code.
 // Runs on OSMesa (llvmpipe) in CI; skipped only when no GL context can be created at all.
 #include <algorithm>
 #include <cmath>
@@ -24,8 +24,8 @@
 #include "test_util.h"
 
 #include "core/opacity.h"
-#include "gpu/shared/pc_camera.h"
-#include "gpu/shared/pc_shared.h"
+#include "glsl_shared/pc_camera.h"
+#include "glsl_shared/pc_shared.h"
 #ifdef PEAKCAST_HAVE_GPU
 #include "gpu/host/gpu_renderer.h"
 #include "gpu/host/pc_layout.h"

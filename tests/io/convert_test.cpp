@@ -23,7 +23,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include "io/convert.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/netcdf_test_writer.h"
 #include "io/sha256.h"
 #include "io/volume_io.h"

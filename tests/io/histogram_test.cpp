@@ -16,7 +16,7 @@
 
 #include "io/histogram.h"
 #include "io/image_io.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "peakcast/scene.h"
 #include "test_util.h"

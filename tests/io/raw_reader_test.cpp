@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/volume_io.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "io/convert.h"
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/netcdf_reader.h"
 #include "io/scene_io.h"
 #include "io/sha256.h"

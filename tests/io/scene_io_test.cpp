@@ -9,7 +9,7 @@
 #include <variant>
 #include <vector>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "io/volume_io.h"
 #include "peakcast/scene.h"

@@ -13,7 +13,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "io/scene_io.h"
 #include "peakcast/renderer.h"
 #include "peakcast/scene.h"

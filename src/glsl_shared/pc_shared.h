@@ -1,7 +1,7 @@
 // peakcast — the structs and pure functions the GLSL ray caster and its C++ host share
 // (STYLE.md: OSPRay's *Shared.h idea). This file is valid GLSL 4.50 and valid C++20 against
 // GLM: the host expands it into the shaders itself, and C++ includes it after
-// gpu/shared/pc_prelude.h, which maps the GLSL names onto GLM. The C++ side static_asserts
+// src/glsl_shared/pc_prelude.h, which maps the GLSL names onto GLM. The C++ side static_asserts
 // every std430 size and offset (gpu/host/layout_check.h).
 //
 // Rules for code in here: only GLSL types (float, double, int, uint, vecN, dvecN, ivecN);
@@ -211,7 +211,7 @@ struct PcLobe {
 // ---- pure functions -------------------------------------------------------------------------
 
 /// §1.4 / C1: the ray through the centre of pixel (p, q), q counted from the top; the same
-/// arithmetic, in the same order, as Camera::ray (src/render/camera.cpp).
+/// arithmetic, in the same order, as Camera::ray (src/scene/camera.cpp).
 PC_FN void pcPixelRay(PcCamera cam, int p, int q, PC_OUT(dvec3) origin, PC_OUT(dvec3) direction) {
   const double s = cam.frame.x;
   const double aspect = cam.frame.y;

@@ -5,7 +5,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "../../gpu/shared/pc_camera.h"
+#include "glsl_shared/pc_camera.h"
 
 namespace peakcast {
 

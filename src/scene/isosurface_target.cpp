@@ -1,4 +1,4 @@
-#include "render/isosurface_target.h"
+#include "scene/isosurface_target.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-// peakcast — the C++ side of gpu/shared/: what pc_shared.h needs to compile as C++ against
+// peakcast — the C++ side of src/glsl_shared/: what pc_shared.h needs to compile as C++ against
 // GLM, whose names mirror GLSL (STYLE.md "Scalar-exact and SIMD share one definition"). The
 // GLSL side defines the same macros at the top of pc_shared.h.
 #pragma once

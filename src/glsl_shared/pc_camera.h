@@ -1,5 +1,5 @@
 // peakcast — a Camera as the shared PcCamera (C++ only): the one place that turns the public
-// camera into what pcPixelRay reads, used by Camera::ray (src/render/camera.cpp) and the GLSL
+// camera into what pcPixelRay reads, used by Camera::ray (src/scene/camera.cpp) and the GLSL
 // host (gpu/host/gpu_renderer.cpp), so both trace the same rays.
 #pragma once
 

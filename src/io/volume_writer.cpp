@@ -1,4 +1,4 @@
-#include "data_gen/volume_writer.h"
+#include "io/volume_writer.h"
 
 #include <algorithm>
 #include <bit>
@@ -21,7 +21,7 @@
 #include "io/atomic_file.h"
 #include "io/volume_io.h"
 
-namespace peakcast::datagen {
+namespace peakcast::io {
 
 namespace fs = std::filesystem;
 
@@ -116,4 +116,4 @@ Status writeVolumeFile(const Volume& volume, const std::string& path, StoredType
   return ext == ".json" ? writeRaw(volume, path, type, provenance) : writeVti(volume, path, type, provenance);
 }
 
-}  // namespace peakcast::datagen
+}  // namespace peakcast::io

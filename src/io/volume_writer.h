@@ -1,4 +1,4 @@
-// peakcast data_gen — writing generated volumes: raw + JSON sidecar (the format
+// peakcast — writing volumes (peakcast gen's output): raw + JSON sidecar (the format
 // io::readRawVolume reads, one raw file per channel, with a "provenance" block) or VTK XML
 // image data (.vti, provenance as the field-data string "peakcast_provenance"). Both appear
 // whole or not at all (io::AtomicOutputs).
@@ -6,11 +6,11 @@
 
 #include <string>
 
-#include "io/json_reader.h"
+#include "core/json_reader.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
 
-namespace peakcast::datagen {
+namespace peakcast::io {
 
 /// Storage type of every channel in the file.
 enum class StoredType { kFloat32, kUint8, kUint16 };
@@ -22,4 +22,4 @@ const char* storedTypeName(StoredType t);  ///< "float32", "uint8", "uint16"
 /// extension is kBadInput. `provenance` (an object, may be null) is stored with the data.
 Status writeVolumeFile(const Volume& volume, const std::string& path, StoredType type, const io::Json& provenance);
 
-}  // namespace peakcast::datagen
+}  // namespace peakcast::io
