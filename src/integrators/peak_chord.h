@@ -87,9 +87,9 @@ bool monotonicFirstSample(Segment<L, Tf>& seg, const L* lo, const L* hi, const L
   if (ctx.peakBound == nullptr) return false;
   const int M = ctx.tf.dims;
   double l[kMaxTfDims] = {}, h[kMaxTfDims] = {};
-  for (int m = 0; m < M; ++m) {  // 1e-6 covers the lanes' rounding of the curve's points
-    l[m] = std::max(0.0, double(lo[m]) - 1e-6);
-    h[m] = std::min(1.0, double(hi[m]) + 1e-6);
+  for (int m = 0; m < M; ++m) {  // the margin covers the lanes' rounding of the curve's points
+    l[m] = std::max(0.0, double(lo[m]) - kBoundBoxMargin);
+    h[m] = std::min(1.0, double(hi[m]) + kBoundBoxMargin);
   }
   const double bound = ctx.peakBound->maxOpacity(l, h, ctx.peakFootprint);
   if (bound == 0.0) {

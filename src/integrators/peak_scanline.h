@@ -11,6 +11,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "core/check.h"
 #include "integrators/peak_chord.h"
 #include "integrators/segment.h"
 #include "peakcast/scene.h"
@@ -174,8 +175,8 @@ struct PeakScanline {
     std::int64_t idx = 0, q[3] = {0, 0, 0};
     const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
     for (int m = 0; m < M; ++m) {
-      lo[m] = std::max(0.0, double(std::min(f0[m], f1[m])) - 1e-6);
-      hi[m] = std::min(1.0, double(std::max(f0[m], f1[m])) + 1e-6);
+      lo[m] = std::max(0.0, double(std::min(f0[m], f1[m])) - kBoundBoxMargin);
+      hi[m] = std::min(1.0, double(std::max(f0[m], f1[m])) + kBoundBoxMargin);
       const int W = tf.res[m];
       q[m] = std::max<std::int64_t>(std::min<std::int64_t>(std::int64_t(floor(f0[m] * L(W))), W - 1), 0);
       idx += q[m] * stride[m];
@@ -201,7 +202,8 @@ struct PeakScanline {
   template <class L, class Tf>
   static SegmentResult<L> integrate(Segment<L, Tf>& seg, const Tables&) {
     if constexpr (!std::is_same_v<Tf, TextureTf>) {
-      return SegmentResult<L>{};  // unreachable: buildTables rejected the TF
+      PEAKCAST_UNREACHABLE("scanline peak finding on a non-texture TF: buildTables refuses it");
+      return SegmentResult<L>{};
     } else {
       auto& ctx = seg.ctx();
       const L* f0 = seg.f0();

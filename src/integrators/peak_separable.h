@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/check.h"
 #include "integrators/segment.h"
 #include "peakcast/scene.h"
 #include "peakcast/status.h"
@@ -129,7 +130,9 @@ struct PeakSeparable {
         }
         for (int k = 0; k < nC && mStar < 0; ++k)
           if (straddles(flo[cand[k]] - v[cand[k]], fhi[cand[k]] - v[cand[k]])) mStar = cand[k];
-        if (mStar < 0) mStar = cand[0];  // unreachable: the bracket keeps a root of some m ∈ C
+        // The bisection keeps a half in which some candidate channel changes sign.
+        PEAKCAST_CHECK(mStar >= 0, "peak-separable: no candidate channel straddles its peak value in the final "
+                                   "bracket [" << double(lo) << ", " << double(hi) << "] of " << nC << " candidates");
         const L den = fhi[mStar] - flo[mStar];
         tPeak = den == L(0) ? (lo + hi) * L(0.5) : lo + (v[mStar] - flo[mStar]) / den * (hi - lo);
         tPeak = std::clamp(tPeak, lo, hi);

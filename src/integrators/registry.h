@@ -25,6 +25,7 @@
 #include "integrators/preclass.h"
 #include "integrators/preint.h"
 #include "integrators/preint_box.h"
+#include "core/check.h"
 #include "peakcast/modes.h"
 
 namespace peakcast {
@@ -60,7 +61,7 @@ decltype(auto) dispatchMode(Mode mode, F&& f) {
     case Mode::kIsosurfaceMesh:
       break;  // the oracle, not a segment integrator: callers check isDvrMode() first
   }
-  return std::forward<F>(f)(Postclass{});
+  PEAKCAST_UNREACHABLE("dispatchMode: mode " << int(mode) << " is not a segment integrator (callers check isDvrMode())");
 }
 
 }  // namespace peakcast

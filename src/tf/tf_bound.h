@@ -26,6 +26,10 @@ enum class TfFootprint {
   kNearestWidened,  ///< nearest texels and one more on each side (peak-wu)
 };
 
+/// How far a TF-space box is widened before it is bounded (peak_chord.h, peak_scanline.h): the
+/// lanes round the curve's points by at most a few float ulps of [0, 1], far below this.
+inline constexpr double kBoundBoxMargin = 1e-6;
+
 class TfBound {
  public:
   explicit TfBound(const TransferFunction& tf);
