@@ -475,8 +475,12 @@ struct SceneParser {
         resolvedLobes.push_back(r);
       }
       o.resolve("lobes", resolvedLobes);
-      const auto raster = o.optionalInteger("rasterize", 1, 1 << 26);
+      std::optional<long long> raster = o.optionalInteger("rasterize", 1, 1 << 26);
       if (raster) {
+        if (tfRes) {  // render.tf_res (--tf-res) is the texture's resolution: it rasterises at W
+          raster = *tfRes;
+          o.resolve("rasterize", *tfRes);
+        }
         const TfFilter f = filter(o);
         o.finish();
         return check(rasterizeLobes(l, int(*raster), f, kDefaultTfMemoryBudget, o.where("rasterize")));

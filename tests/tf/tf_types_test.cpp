@@ -270,6 +270,29 @@ const char* kFourChannelVolume = R"("volume": {"dims": [6, 6, 6], "fields": [
       {"name": "d", "generator": "marschner-lobb"}]},
     "tf_space": [{"channel": "a"}, {"channel": "b"}, {"channel": "c"}, {"channel": "d"}])";
 
+// render.tf_res (--tf-res, a sweep's W) sets the resolution lobes are rasterised at: the
+// texture then has W texels per axis and the resolved scene records rasterize = W.
+TEST(TfTypesLobes, TfResOverridesTheRasterisation) {
+  const std::string text = std::string(R"({"peakcast": 1, )") + R"(
+    "volume": {"dims": [6, 6, 6], "fields": [{"name": "a", "generator": "ramp", "gradient": [1, 0, 0]},
+                                             {"name": "b", "generator": "ramp", "gradient": [0, 1, 0]}]},
+    "tf_space": [{"channel": "a"}, {"channel": "b"}],
+    "transfer_function": {"type": "gaussian", "rasterize": 64,
+                          "lobes": [{"mean": [0.5, 0.5], "sigma": [0.1, 0.2]}]},
+    "camera": {"eye": [20, 14, 12], "size": [4, 4]}})";
+  for (const auto& [patch, want] : std::vector<std::pair<Json, int>>{{Json::object(), 64},
+                                                                      {Json{{"render", {{"tf_res", 16}}}}, 16}}) {
+    auto loaded = io::loadSceneText(text, "l.json", "", patch);
+    ASSERT_TRUE(loaded) << loaded.status().message();
+    ASSERT_TRUE(std::holds_alternative<TextureTf>(loaded->scene.tf));
+    const TextureTf& t = std::get<TextureTf>(loaded->scene.tf);
+    EXPECT_EQ(t.res[0], want);
+    EXPECT_EQ(t.res[1], want);
+    EXPECT_EQ(t.texels.size(), std::size_t(want) * want * 4);
+    EXPECT_EQ(loaded->resolved["transfer_function"]["rasterize"], want);
+  }
+}
+
 TEST(TfTypesProduct, FourDSceneAt1024AllocatesOnlyTheTwoFactorTextures) {
   const std::string lobe2 = R"({"type": "gaussian", "rasterize": 1024,
       "lobes": [{"mean": [0.5, 0.5], "sigma": [0.1, 0.2], "color": [1, 0.5, 0]}]})";
