@@ -606,7 +606,9 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
     ClaimResult c{"H7", "for analytic TFs, chord marching is more efficient than texture + DDA (t_chord,analytic < "
                         "t_dda,1024² at equal error)",
                   "", "", Verdict::kNotMeasurable, "median frame time; RMSE vs the figure's reference frame"};
-    std::size_t faster = 0, noWorse = 0, pairs = 0;
+    // Errors within 5 % of each other count as equal: then time alone decides.
+    constexpr double kEqualErrorRel = 0.05;
+    std::size_t faster = 0, noWorse = 0, noBetter = 0, pairs = 0;
     for (const FigureEvidence& fig : figures)
       for (const FigureFrameEvidence& ch : fig.frames) {
         if (ch.mode != "peak-chord" || ch.tfPatched || !(ch.timeMedian > 0.0)) continue;
@@ -614,7 +616,9 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
           if (dd.mode != "peak-dda" || !dd.tfPatched || dd.dt != ch.dt || !(dd.timeMedian > 0.0)) continue;
           ++pairs;
           faster += ch.timeMedian < dd.timeMedian;
-          noWorse += ch.rmseVsReference <= dd.rmseVsReference;
+          const double tol = kEqualErrorRel * std::max(ch.rmseVsReference, dd.rmseVsReference);
+          noWorse += ch.rmseVsReference <= dd.rmseVsReference + tol;
+          noBetter += ch.rmseVsReference >= dd.rmseVsReference - tol;
           c.measured += (c.measured.empty() ? "" : "; ") + fig.scene + " frames " + ch.label + " (chord, analytic) vs " +
                         dd.label + " (DDA, rasterised TF), Δt " + fmt(ch.dt) + ": t " + fmt(ch.timeMedian * 1e3) +
                         " vs " + fmt(dd.timeMedian * 1e3) + " ms, RMSE vs frame " + fig.reference + " " +
@@ -622,15 +626,17 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
         }
       }
     if (pairs > 0) {
-      // Faster and no worse: faster at equal error. Slower and worse: slower at equal error. A
-      // trade (faster but worse, or slower but better) needs a Δt sweep of both to decide.
+      // Faster and no worse (within 5 %): faster at equal error. Slower and no better: slower at
+      // equal error. A trade (faster but worse, or slower but better) needs a Δt sweep of both.
       c.verdict = faster == pairs && noWorse == pairs ? Verdict::kConfirmed
-                  : faster == 0 && noWorse == 0      ? Verdict::kRefuted
+                  : faster == 0 && noBetter == pairs ? Verdict::kRefuted
                                                      : Verdict::kNotMeasurable;
-      c.why = c.verdict == Verdict::kConfirmed ? "chord on the analytic TF is faster and no worse, so faster at equal error"
-              : c.verdict == Verdict::kRefuted ? "chord on the analytic TF is slower and worse, so slower at equal error"
-                                               : "one is faster, the other more accurate: equal error needs a Δt sweep of "
-                                                 "both frames";
+      c.why = c.verdict == Verdict::kConfirmed ? "chord on the analytic TF is faster and no worse (errors within 5 % count "
+                                                 "as equal), so faster at equal error"
+              : c.verdict == Verdict::kRefuted ? "chord on the analytic TF is slower and no better (errors within 5 % "
+                                                 "count as equal), so slower at equal error"
+                                               : "one is faster, the other more accurate by more than 5 %: equal error "
+                                                 "needs a Δt sweep of both frames";
     } else {
       c.why = "needs a figure with a peak-chord frame on the analytic TF and a peak-dda frame on the TF rasterised "
               "(Fig. 5, eval/scenes/ftle_pair.json, frames e and f; spec key \"figures\")";

@@ -264,8 +264,10 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
   const std::vector<FixedCost> fixed = fixedFrameCosts(rows);
   if (!fixed.empty()) {
     md << "\n## Δt-independent cost per frame\n\nLeast-squares fit t(Δt) = a + b / Δt of the median frame times over "
-          "the swept Δt (≥ 3 of them) per scene, mode, Δs, W and peak opacity: a is the cost no sample count "
-          "explains (ray set-up, entry/exit, per-pixel writes, thread start-up).\n\n"
+          "the swept Δt (≥ 3 of them) per scene, mode, Δs, W and peak opacity: a is the cost no world-space sample "
+          "count explains: for postclass, ray set-up, entry and exit, per-pixel writes and thread start-up; for the "
+          "modes that march in TF space (chord-integrate, peak-chord, peak-spline) it also holds their TF samples, "
+          "whose total over a ray, about W·Σ‖Δf‖/Δs, does not depend on Δt (H17).\n\n"
           "| scene | mode | Δs | W | peak α | Δt swept | a (ms) | a / t(largest Δt) | b (ms·Δt) | max rel. residual |\n"
           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
     for (const FixedCost& c : fixed)

@@ -569,7 +569,9 @@ TEST(Claims, FigureClaimsReadTheirScenesRows) {
   c = evaluateClaims(rows);
   for (const char* id : {"H8", "H10", "H11", "H13", "H15", "H17"})
     for (const ClaimResult& x : c)
-      if (x.id == id) EXPECT_EQ(x.verdict, Verdict::kNotMeasurable) << id << " " << x.measured;
+      if (x.id == id) {
+        EXPECT_EQ(x.verdict, Verdict::kNotMeasurable) << id << " " << x.measured;
+      }
 }
 
 TEST(Claims, VerdictsFollowTheMeasuredRatios) {
@@ -675,8 +677,10 @@ TEST(Claims, GridFigureAndBandwidthClaims) {
   FigureFrameEvidence dda{"f", "peak-dda", 4.0, std::nullopt, true, 0.6, 0.03, {}};
   fig.frames = {chord, dda};
   EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kConfirmed);
-  fig.frames[0].timeMedian = 0.9;   // slower and better: a trade
+  fig.frames[0].timeMedian = 0.9;   // slower and better by a third: a trade
   EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kNotMeasurable);
+  fig.frames[0].rmseVsReference = 0.0295;  // slower, and within 5 % of DDA's error: slower at equal error
+  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kRefuted);
   fig.frames[0].rmseVsReference = 0.05;  // slower and worse
   EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kRefuted);
   EXPECT_EQ(byIdOf(evaluateClaims({}), "H7").verdict, Verdict::kNotMeasurable);
