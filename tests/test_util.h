@@ -12,6 +12,22 @@
 
 namespace peakcast::test {
 
+/// Built with AddressSanitizer (the asan preset, ≈ 10× slower): the longest parameter sweeps
+/// (packet widths, lanes) check a subset there; the release job runs them all.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PEAKCAST_TEST_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define PEAKCAST_TEST_UNDER_ASAN 1
+#endif
+#ifdef PEAKCAST_TEST_UNDER_ASAN
+inline constexpr bool kUnderAsan = true;
+#else
+inline constexpr bool kUnderAsan = false;
+#endif
+
 /// A fresh, empty directory under the system temp dir, removed when the object dies.
 class TempDir {
  public:

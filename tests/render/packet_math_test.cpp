@@ -157,6 +157,7 @@ TEST(PacketMath, PostclassRendersHeldToFloat) {
         const Rendered fltSkip =
             renderWith(file, Json{{"render", {{"precision", "float"}, {"skipping", skipping}}}});
         for (int width : {8, 3, 1}) {
+          if (test::kUnderAsan && width == 3) continue;  // ASan: the full and the one-lane packet
           const Rendered p = renderWith(
               file, Json{{"render", {{"precision", "packet"}, {"packet_math", "simd"}, {"packet_width", width},
                                      {"skipping", skipping}}}});

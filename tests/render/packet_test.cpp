@@ -167,6 +167,7 @@ TEST(PacketLane, EveryWidthAndTargetBitIdenticalToFloat) {
       for (const std::string& target : simdTargets()) {
         ASSERT_TRUE(setSimdTarget(target)) << target;
         for (int width = 1; width <= kPacketWidth; ++width) {
+          if (test::kUnderAsan && width != 1 && width != 3 && width != kPacketWidth) continue;  // 1, 3, 8 there
           const Rendered p = renderWith(
               dir + scene + ".json",
               merged(base, Json{{"render", {{"precision", "packet"}, {"packet_math", "libm"}, {"packet_width", width}}}}));
