@@ -51,7 +51,7 @@ TEST(Skipping, ConformanceScenesBitIdenticalOnAndOff) {
   int scenesWithEmpty = 0, scenesWithMonotonic = 0;
   for (const eval::ConformanceScene& c : suite->scenes) {
     for (const char* precision : {"double", "float"}) {
-      if (test::kUnderAsan && std::string(precision) == "double") continue;  // ASan: the float lane (same code)
+      if (test::kUnderAsan && std::string(precision) == "float") continue;  // ASan: the double lane (same code)
       const Json lane{{"render", {{"precision", precision}}}};
       const Rendered off = renderWith(c.sceneFile, merged(lane, skipping(false, false)));
       const Rendered on = renderWith(c.sceneFile, merged(lane, skipping(true, true, 4)));
