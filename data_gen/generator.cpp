@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/format.h"
 #include "data_gen/combustion4.h"
 #include "data_gen/cosmo_pair.h"
 #include "data_gen/ct_phantom.h"
@@ -54,13 +55,6 @@ std::string generatorNames() {
 
 namespace {
 
-std::string formatNumber(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
 std::string paramList(const Generator& g) {
   std::string s;
   for (const ParamSpec& p : g.params()) s += (s.empty() ? "" : ", ") + p.name;
@@ -78,10 +72,10 @@ Expected<Params> resolveParams(const Generator& g, const Params& given, const st
                               " (its parameters: " + paramList(g) + ")");
     if (!std::isfinite(value)) return Status::badInput(where + ": " + name + " must be finite");
     if (it->integer && value != std::floor(value))
-      return Status::badInput(where + ": " + name + " = " + formatNumber(value) + " must be an integer");
+      return Status::badInput(where + ": " + name + " = " + exactNumber(value) + " must be an integer");
     if (!(value >= it->lo && value <= it->hi))
-      return Status::badInput(where + ": " + name + " = " + formatNumber(value) + " must lie in [" +
-                              formatNumber(it->lo) + ", " + formatNumber(it->hi) + "]");
+      return Status::badInput(where + ": " + name + " = " + exactNumber(value) + " must lie in [" +
+                              exactNumber(it->lo) + ", " + exactNumber(it->hi) + "]");
   }
   Params out;
   for (const ParamSpec& p : specs) {

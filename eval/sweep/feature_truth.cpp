@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/format.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 
@@ -13,13 +14,6 @@ namespace fs = std::filesystem;
 using io::Json;
 
 namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
 
 Json recordOf(const oracle::FeatureTruth& t, const std::string& key) {
   const oracle::FeatureOracleOptions& o = t.options;
@@ -60,9 +54,9 @@ Expected<CachedFeatureTruth> featureTruthFor(const std::string& sceneFile, const
   CachedFeatureTruth out;
   {
     std::uint64_t h = 1469598103934665603ull;
-    const std::string text = "features|" + loaded->hash + "|" + num(options.floor) + "|" + num(options.prominence) + "|" +
-                             num(options.tTolerance) + "|" + (options.step ? num(*options.step) : "-") + "|" +
-                             num(options.minStepVoxels) + "|" + std::to_string(options.selfCheckRays);
+    const std::string text = "features|" + loaded->hash + "|" + exactNumber(options.floor) + "|" + exactNumber(options.prominence) + "|" +
+                             exactNumber(options.tTolerance) + "|" + (options.step ? exactNumber(*options.step) : "-") + "|" +
+                             exactNumber(options.minStepVoxels) + "|" + std::to_string(options.selfCheckRays);
     for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
     std::ostringstream s;
     s << std::hex << h;

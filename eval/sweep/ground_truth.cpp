@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/format.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "peakcast/metrics.h"
@@ -37,13 +38,6 @@ double maxAbsDiff(const Film& a, const Film& b, std::vector<double>* perPixel) {
 void roundToFloat(Film& f) {
   for (double& v : f.rgba) v = double(float(v));
   for (double& v : f.depth) v = double(float(v));
-}
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
 }
 
 }  // namespace
@@ -89,8 +83,8 @@ Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patc
   // every option that changes the truth.
   {
     std::uint64_t h = 1469598103934665603ull;
-    const std::string text = first->hash + "|" + num(options.tolerance) + "|" + num(minDt) + "|" +
-                             std::to_string(options.maxLevels) + "|" + num(dt0);
+    const std::string text = first->hash + "|" + exactNumber(options.tolerance) + "|" + exactNumber(minDt) + "|" +
+                             std::to_string(options.maxLevels) + "|" + exactNumber(dt0);
     for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
     std::ostringstream s;
     s << std::hex << h;

@@ -13,6 +13,8 @@
 #include <set>
 #include <sstream>
 
+#include "core/format.h"
+#include "core/interrupt.h"
 #include "eval/sweep/claims.h"
 #include "eval/sweep/feature_truth.h"
 #include "eval/sweep/figure.h"
@@ -20,9 +22,8 @@
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/mosaic.h"
 #include "eval/sweep/report.h"
-#include "eval/sweep/segment_stats.h"
 #include "eval/sweep/results_table.h"
-#include "core/interrupt.h"
+#include "eval/sweep/segment_stats.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/scene_io.h"
@@ -37,13 +38,6 @@ using io::Json;
 using io::JsonObject;
 
 namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
 
 /// A list key that may also be given as a single value.
 Json listOf(JsonObject& o, const std::string& key, const Json& fallback) {
@@ -69,7 +63,7 @@ bool modeUsesPeakOpacity(const std::string& mode) {
 }
 
 std::string SweepConfig::key() const {
-  return sceneName + "|" + mode + "|" + precision + "|dt=" + num(dt) + "|ds=" + (ds ? num(*ds) : std::string("-")) +
+  return sceneName + "|" + mode + "|" + precision + "|dt=" + exactNumber(dt) + "|ds=" + (ds ? exactNumber(*ds) : std::string("-")) +
          "|W=" + (tfRes ? std::to_string(*tfRes) : std::string("-")) + "|opacity=" + (peakOpacity ? *peakOpacity : "-") +
          (backend == "gpu" ? "|backend=gpu" : "");
 }

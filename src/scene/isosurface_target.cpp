@@ -8,6 +8,8 @@
 
 #include <glm/common.hpp>
 
+#include "core/format.h"
+
 namespace peakcast {
 
 const char* isoValueSourceName(IsoValueSource s) {
@@ -19,17 +21,6 @@ const char* isoValueSourceName(IsoValueSource s) {
   }
   return "?";
 }
-
-namespace {
-
-std::string num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
-
-}  // namespace
 
 Expected<IsoTarget> resolveIsosurface(const Scene& scene, const std::string& file) {
   const std::string at = file + ": render.isosurface.";
@@ -102,8 +93,8 @@ Expected<IsoTarget> resolveIsosurface(const Scene& scene, const std::string& fil
     t.value = *v;
   }
   if (!(t.value >= ch.lo && t.value <= ch.hi))
-    return Status::badInput(at + "value: " + num(t.value) + " (" + isoValueSourceName(t.source) +
-                            ") lies outside the range [" + num(ch.lo) + ", " + num(ch.hi) + "] of channel '" + ch.name + "'");
+    return Status::badInput(at + "value: " + exactNumber(t.value) + " (" + isoValueSourceName(t.source) +
+                            ") lies outside the range [" + exactNumber(ch.lo) + ", " + exactNumber(ch.hi) + "] of channel '" + ch.name + "'");
 
   t.u = std::numeric_limits<double>::quiet_NaN();
   if (t.axis >= 0) {
