@@ -208,6 +208,7 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
       f.step = g.optionalNumber("step");
       if (f.step && !(*f.step > 0.0)) g.fail("step", "must be > 0 (world units)");
       f.selfCheckRays = int(g.integer("self_check_rays", f.selfCheckRays, 0, 4096));
+      spec.tauZRule = g.choice("tau_z", {"max-dt-voxel", "voxel"}, spec.tauZRule);
       g.finish();
     }
     if (o.has("figures")) {
@@ -531,11 +532,13 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
         flipFeat = (*f)[1];
       }
     }
-    // §13.1 feature metrics: the row's Z_hit against the feature truth, τ_z = max(Δt, 1 voxel).
+    // §13.1 feature metrics: the row's Z_hit against the feature truth, τ_z = max(Δt, 1 voxel)
+    // (or 1 voxel with feature_truth.tau_z "voxel").
     std::optional<oracle::FeatureScore> score;
     if (film->depthHit.size() == film->pixelCount()) {
-      Expected<oracle::FeatureScore> sc = oracle::scoreFeatures(*film, features.rays, features.width, features.height,
-                                                                std::max(c.dt, features.voxel), features.voxel);
+      const double tauZ = spec.tauZRule == "voxel" ? features.voxel : std::max(c.dt, features.voxel);
+      Expected<oracle::FeatureScore> sc =
+          oracle::scoreFeatures(*film, features.rays, features.width, features.height, tauZ, features.voxel);
       if (!sc) return sc.status();
       score = *sc;
     }

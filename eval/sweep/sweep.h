@@ -68,6 +68,12 @@ struct SweepSpec {
   /// The feature truth's options (spec key "feature_truth": floor, prominence, step,
   /// self_check_rays; docs/algorithms.md §13.1); cached beside the ground truth.
   oracle::FeatureOracleOptions featureTruth;
+  /// The depth tolerance τ_z a row's Z_hit is matched with (spec key feature_truth.tau_z, §13.1
+  /// [S]): "max-dt-voxel" (default, max(Δt, 1 voxel): each row at its own step) or "voxel" (1 voxel
+  /// for every row, so rows of different Δt, and k_eq under F1, are matched alike). The value
+  /// used is each row's tau_z column; rows keep the rule they were scored with when a sweep
+  /// resumes, so another rule needs another output directory.
+  std::string tauZRule = "max-dt-voxel";
   /// Spec key "figures" ({"repeats": N, "warmup": N} or true): render every scene's
   /// figure.frames (eval/sweep/figure.h) into DIR/figures/<scene stem>/ at the spec's size,
   /// after the rows. Absent: no figures.

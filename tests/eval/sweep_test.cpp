@@ -181,6 +181,7 @@ TEST(Sweep, BadSpecsNameTheField) {
       {Json{{"figures", {{"repeats", 0}}}}, "repeats"},
       {Json{{"figures", {{"size", {4, 4}}}}}, "size"},  // the spec's size applies; no key of its own
       {Json{{"figures", 3}}, "figures"},
+      {Json{{"feature_truth", {{"tau_z", "loose"}}}}, "tau_z"},
       {Json{{"grids", Json::array()}}, "grids"},
       {Json{{"grids", {{{"scenes", {"other.json"}}, {"modes", {"peak-chord"}}, {"dt", {1.0}}}}}}, "grids[0].scenes"},
       {Json{{"grids", {{{"scenes", {"scene.json"}}, {"modes", {"peak-chord"}}}}}}, "grids[0].dt"},
@@ -240,6 +241,23 @@ std::vector<ResultRow> runAndRead(const std::string& spec, const std::string& ou
   auto rows = readResults((fs::path(out) / "results.csv").string());
   EXPECT_TRUE(rows.hasValue());
   return rows.hasValue() ? *rows : std::vector<ResultRow>{};
+}
+
+// τ_z (§13.1 [S]): max(Δt, 1 voxel) by default, 1 voxel for every row with tau_z "voxel"; the
+// column records the value each row was matched with.
+TEST(Sweep, FeatureDepthToleranceRule) {
+  test::TempDir dir;
+  const Json oneMode{{"modes", {"peak-chord"}}, {"dt", {2.0}}, {"ds", {2.0}}};
+  const std::vector<ResultRow> byDt = runAndRead(writeSpec(dir, oneMode), dir.file("dt"));
+  ASSERT_EQ(byDt.size(), 1u);
+  EXPECT_DOUBLE_EQ(byDt[0].tauZ, 2.0);  // Δt 2 world units, voxel 1
+  Json voxel = oneMode;
+  voxel["feature_truth"] = {{"tau_z", "voxel"}};
+  const std::vector<ResultRow> byVoxel = runAndRead(writeSpec(dir, voxel), dir.file("voxel"));
+  ASSERT_EQ(byVoxel.size(), 1u);
+  EXPECT_DOUBLE_EQ(byVoxel[0].tauZ, 1.0);
+  // A tighter tolerance can only turn hits into misses.
+  EXPECT_LE(byVoxel[0].featRecall, byDt[0].featRecall);
 }
 
 TEST(Sweep, ResumesWithoutLosingOrDuplicatingRows) {
