@@ -144,14 +144,13 @@ TruthConvergence truthConvergence(const io::Json& record) {
 }
 
 std::vector<FixedCost> fixedFrameCosts(const std::vector<ResultRow>& rows) {
-  std::map<std::tuple<std::string, std::string, std::string, std::string, double, int, std::string, int>,
+  std::map<std::tuple<std::string, std::string, std::string, std::string, std::optional<double>, std::optional<int>,
+                      std::optional<std::string>, int, int>,
            std::vector<const ResultRow*>>
       groups;
   for (const ResultRow& r : rows)
     if (r.timeMedian > 0.0)
-      groups[{r.scene, r.mode, r.backend, r.precision, r.ds.value_or(-1.0), r.tfRes.value_or(-1),
-              r.peakOpacity.value_or(""), r.width * 100000 + r.height}]
-          .push_back(&r);
+      groups[{r.scene, r.mode, r.backend, r.precision, r.ds, r.tfRes, r.peakOpacity, r.width, r.height}].push_back(&r);
   std::vector<FixedCost> out;
   for (const auto& [key, list] : groups) {
     if (list.size() < 3) continue;

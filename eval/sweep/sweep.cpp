@@ -261,49 +261,44 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
 std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
   std::vector<SweepConfig> out;
   std::set<std::string> seen;
-  for (std::size_t si = 0; si < spec.scenes.size(); ++si)
-    for (const std::string& mode : spec.modes)
-      for (const std::string& precision : spec.precision)
-        for (const std::optional<int>& w : spec.tfRes)
-          for (double dt : spec.dtByMode.count(mode) ? spec.dtByMode.at(mode) : spec.dt)
-            for (const std::optional<double>& ds : spec.ds)
-              for (const std::string& rule : spec.peakOpacity)
-                for (const std::string& backend : spec.backend) {
-                SweepConfig c;
-                c.scene = spec.scenes[si];
-                c.sceneName = spec.sceneNames[si];
-                c.mode = mode;
-                c.precision = backend == "gpu" ? "float" : precision;  // the GLSL path is float
-                c.backend = backend;
-                c.dt = dt;
-                c.tfRes = w;
-                if (modeUsesDs(mode)) c.ds = ds;
-                if (modeUsesPeakOpacity(mode)) c.peakOpacity = rule;
-                if (seen.insert(c.key()).second) out.push_back(c);
-                }
-  // The grids, after the main product; a configuration the main product has keeps its row.
-  for (const SweepGrid& g : spec.grids)
-    for (std::size_t si : g.scenes)
-      for (const std::string& mode : g.modes)
+  // One product: without the parameters a mode ignores, and a configuration already listed
+  // (by the main product, for a grid) keeps its row.
+  const auto product = [&](const std::vector<std::size_t>& scenes, const std::vector<std::string>& modes,
+                           const std::vector<std::optional<int>>& tfRes, const auto& dtOf,
+                           const std::vector<std::optional<double>>& dsList, const std::vector<std::string>& rules,
+                           bool truthAtRowTfRes) {
+    for (std::size_t si : scenes)
+      for (const std::string& mode : modes)
         for (const std::string& precision : spec.precision)
-          for (const std::optional<int>& w : g.tfRes)
-            for (double dt : g.dt)
-              for (const std::optional<double>& ds : g.ds)
-                for (const std::string& rule : g.peakOpacity)
+          for (const std::optional<int>& w : tfRes)
+            for (double dt : dtOf(mode))
+              for (const std::optional<double>& ds : dsList)
+                for (const std::string& rule : rules)
                   for (const std::string& backend : spec.backend) {
                     SweepConfig c;
                     c.scene = spec.scenes[si];
                     c.sceneName = spec.sceneNames[si];
                     c.mode = mode;
-                    c.precision = backend == "gpu" ? "float" : precision;
+                    c.precision = backend == "gpu" ? "float" : precision;  // the GLSL path is float
                     c.backend = backend;
                     c.dt = dt;
                     c.tfRes = w;
-                    c.truthAtRowTfRes = false;
+                    c.truthAtRowTfRes = truthAtRowTfRes;
                     if (modeUsesDs(mode)) c.ds = ds;
                     if (modeUsesPeakOpacity(mode)) c.peakOpacity = rule;
                     if (seen.insert(c.key()).second) out.push_back(c);
                   }
+  };
+  std::vector<std::size_t> all(spec.scenes.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  product(all, spec.modes, spec.tfRes,
+          [&](const std::string& mode) -> const std::vector<double>& {
+            return spec.dtByMode.count(mode) ? spec.dtByMode.at(mode) : spec.dt;
+          },
+          spec.ds, spec.peakOpacity, true);
+  for (const SweepGrid& g : spec.grids)
+    product(g.scenes, g.modes, g.tfRes, [&](const std::string&) -> const std::vector<double>& { return g.dt; }, g.ds,
+            g.peakOpacity, false);
   return out;
 }
 
@@ -450,6 +445,23 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     progress.etaSeconds = worked > 0 ? workSeconds / double(worked) * double(remaining) : 0.0;
     if (options.progress) options.progress(progress);
 
+    Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
+    const auto renderRow = [&](const Scene& scene, RenderStats* st) -> Expected<Film> {
+      return c.backend == "gpu" ? options.gpuRender(scene, st) : render(scene, st);
+    };
+    RenderStats stats;
+    Expected<Film> film = loaded ? renderRow(loaded->scene, &stats) : Expected<Film>(loaded.status());
+    if (!film && film.status().code() == ErrorCode::kBadInput) {
+      // A mode that cannot render this scene (e.g. peak1d on a 2-D TF) is recorded, not fatal;
+      // a scene that is bad whatever the mode is. No truth is computed for such a row.
+      if (Expected<io::LoadedScene> plain = io::loadScene(c.scene, truthPatch(spec, c), &volumes); !plain)
+        return plain.status();
+      notApplicable.push_back({{"key", c.key()}, {"reason", film.status().message()}});
+      ++summary.rowsNotApplicable;
+      ++progress.done;
+      continue;
+    }
+    if (!film) return film.status();
     // Ground truth, once per (scene, size, W); cached on disk by key across runs.
     const std::string truthId = c.scene + "|" + truthPatch(spec, c).dump();
     auto it = truths.find(truthId);
@@ -479,20 +491,6 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     }
     const CachedFeatureTruth& features = ft->second;
 
-    Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
-    const auto renderRow = [&](const Scene& scene, RenderStats* st) -> Expected<Film> {
-      return c.backend == "gpu" ? options.gpuRender(scene, st) : render(scene, st);
-    };
-    RenderStats stats;
-    Expected<Film> film = loaded ? renderRow(loaded->scene, &stats) : Expected<Film>(loaded.status());
-    if (!film && film.status().code() == ErrorCode::kBadInput) {
-      // A mode that cannot render this scene (e.g. peak1d on a 2-D TF) is recorded, not fatal.
-      notApplicable.push_back({{"key", c.key()}, {"reason", film.status().message()}});
-      ++summary.rowsNotApplicable;
-      ++progress.done;
-      continue;
-    }
-    if (!film) return film.status();
     std::vector<double> times;
     for (int w = 0; w < spec.warmup; ++w)
       if (Expected<Film> f = renderRow(loaded->scene, nullptr); !f) return f.status();
@@ -689,27 +687,6 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     }
     figureEvidence.push_back(std::move(ev));
   }
-  // H18's predicted knee: each scene's composite bandwidth ν (oracle::featureStep, as the
-  // feature truth computes it), at the scene's own W.
-  std::vector<SceneBandwidth> bandwidths;
-  for (std::size_t si = 0; si < spec.scenes.size(); ++si) {
-    SweepConfig like;
-    like.scene = spec.scenes[si];
-    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
-    if (!loaded) continue;  // already reported with the rows
-    const oracle::FeatureStep step = oracle::featureStep(loaded->scene, ftOptions);
-    SceneBandwidth bw;
-    bw.scene = fs::path(spec.scenes[si]).filename().string();
-    bw.bandwidth = step.bandwidth;
-    bw.tfBandwidth = step.tfBandwidth;
-    bw.maxSlope = step.maxSlope;
-    bw.voxel = step.voxel;
-    bandwidths.push_back(bw);
-  }
-  if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(),
-                                     renderClaims(evaluateClaims(*rows, segStats, figureEvidence, bandwidths)));
-      !s)
-    return s;
   // Every truth the table's rows rest on, from its record in DIR/ground_truth (so a resumed
   // sweep reports the truths of earlier runs too), else this run's.
   std::vector<Json> records, featureRecords;
@@ -730,8 +707,31 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   };
   for (const std::string& k : gtKeys)
     if (auto j = readRecord(gtDir / (k + ".json"))) records.push_back(*j);
+  std::map<std::string, Json> featureByKey;
   for (const std::string& k : ftKeys)
-    if (auto j = readRecord(gtDir / ("ft_" + k + ".json"))) featureRecords.push_back(*j);
+    if (auto j = readRecord(gtDir / ("ft_" + k + ".json"))) {
+      featureRecords.push_back(*j);
+      featureByKey[k] = *j;
+    }
+  // H18's predicted knee: each scene's composite bandwidth ν from the feature truth of its rows
+  // at the scene's own W (oracle::featureStep's numbers, recorded with the truth).
+  std::vector<SceneBandwidth> bandwidths;
+  std::set<std::string> bandwidthScenes;
+  for (const ResultRow& r : *rows) {
+    const auto it = featureByKey.find(r.ftKey);
+    if (r.tfRes || it == featureByKey.end() || !bandwidthScenes.insert(r.scene).second) continue;
+    SceneBandwidth bw;
+    bw.scene = r.scene;
+    bw.bandwidth = it->second.value("bandwidth", 0.0);
+    bw.tfBandwidth = it->second.value("tf_bandwidth", 0.0);
+    bw.maxSlope = it->second.value("max_slope", 0.0);
+    bw.voxel = it->second.value("voxel", 1.0);
+    bandwidths.push_back(bw);
+  }
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(),
+                                     renderClaims(evaluateClaims(*rows, segStats, figureEvidence, bandwidths)));
+      !s)
+    return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)
     return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "report.md").string(),
