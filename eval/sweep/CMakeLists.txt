@@ -7,6 +7,7 @@ add_library(peakcast_eval STATIC
   mosaic.cpp
   claims.cpp
   segment_stats.cpp
+  ambiguity.cpp
   feature_truth.cpp
   flip.cpp
   figure.cpp

@@ -80,9 +80,10 @@ ErrorKnee errorKnee(const std::vector<double>& dt, const std::vector<double>& er
   return k;
 }
 
-std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, const std::vector<SegmentStats>& segments,
-                                        const std::vector<FigureEvidence>& figures,
-                                        const std::vector<SceneBandwidth>& bandwidths) {
+std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, const ClaimEvidence& evidence) {
+  const std::vector<SegmentStats>& segments = evidence.segments;
+  const std::vector<FigureEvidence>& figures = evidence.figures;
+  const std::vector<SceneBandwidth>& bandwidths = evidence.bandwidths;
   std::vector<ClaimResult> out;
   std::map<std::string, std::vector<const ResultRow*>> bySetting;
   for (const ResultRow& r : rows) bySetting[setting(r)].push_back(&r);
@@ -516,6 +517,50 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
                                                  : "CPU median frame times of one run (the paper's pairs: 1.13, 1.33, 1.26)";
     out.push_back(c);
   }
+  {  // H9: separable peak finding, cost on one channel and the shading ambiguity on two
+    ClaimResult c{"H9", "separable 1D peak finding is about as fast as 1D peak finding (t_sep / t_peak1d ≤ 1.1, one channel) "
+                        "and shows ambiguities where both channels peak (the pixels where it differs from peak-chord, "
+                        "Δs → 0, concentrate where both channels cross 0.5 in one segment)",
+                  "", "", Verdict::kNotMeasurable,
+                  "median frame time; pixel-difference mask vs per-segment double-crossing mask"};
+    Parts p;
+    // (i) every scene with rows of both modes at one Δt: peak1d refuses M ≥ 2, so these are
+    // one-channel scenes, where both solve the same root.
+    for (const ResultRow& r : rows) {
+      if (r.mode != "peak1d" || r.precision != "double" || r.tfRes || r.backend != "cpu" ||
+          r.peakOpacity.value_or("constant") != "constant" || !(r.timeMedian > 0.0))
+        continue;
+      const ResultRow* sep = rowWith(r.scene, "peak-separable", r.dt, std::nullopt);
+      if (!sep || !(sep->timeMedian > 0.0)) continue;
+      const double ratio = sep->timeMedian / r.timeMedian;
+      p.add(ratio <= 1.1, r.scene + " Δt " + fmt(r.dt) + ": t_sep / t_peak1d " + fmt(ratio));
+    }
+    // (ii) concentration: most differing pixels lie in the mask (P(double | differ) ≥ 0.5) and
+    // a pixel in it differs at least twice as often as one outside (lift ≥ 2).
+    for (const AmbiguityStats& a : evidence.ambiguity) {
+      const double share = a.shareInDouble(), lift = a.lift();
+      std::ostringstream what;
+      what << a.scene << " Δt " << fmt(a.dt) << ": " << a.differPixels << " of " << a.pixels << " pixels differ, "
+           << a.doublePixels << " in the double-crossing mask; P(double | differ) " << fmt(share) << ", lift "
+           << (std::isinf(lift) ? std::string("∞") : fmt(lift)) << "; " << a.differInRegularOnly
+           << " differing pixels lie only in the regular-sample mask (" << a.regularPixels << " rays)";
+      if (std::isnan(share)) {
+        what << " (no pixel differs: no ambiguity shows)";
+        p.add(false, what.str());
+        continue;
+      }
+      p.add(share >= 0.5 && (std::isinf(lift) || lift >= 2.0), what.str());
+    }
+    p.finish(c,
+             "needs peak1d and peak-separable rows of a one-channel scene (eval/scenes/ftle_forward.json) and the "
+             "ambiguity statistics of a sup-gaussian scene with M ≥ 2 (ambiguity.json: spec modes peak-separable "
+             "and peak-chord)",
+             "; a pixel differs when max |Δ| over RGBA > the threshold in ambiguity.json; concentrated: P(double | differ) "
+             "≥ 0.5 and lift P(differ | double) / P(differ | not double) ≥ 2; the regular-sample mask: rays with a "
+             "segment whose sample at t1, which peak-separable composites after its peak (§7) and peak-chord does not "
+             "(§8), has a(f1) ≥ 0.05 — the other cause of a difference");
+    out.push_back(c);
+  }
   {  // H15: Fig. 9 on combustion4, postclass Δt 0.5 vs peak-chord Δt 1 Δs 2
     ClaimResult c{"H15", "Fig. 9: t(peak-chord, Δt 1, Δs 2) / t(postclass, Δt 0.5) ∈ [0.9, 1.2] and feature recall of "
                          "peak-chord > postclass's",
@@ -723,9 +768,6 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
     }
   }
   const std::vector<std::tuple<const char*, const char*, const char*>> others{
-      {"H9", "t_sep / t_peak1d ≤ 1.1; differences where both channels cross 0.5",
-       "needs a single-channel separable scene rendered by peak-separable and peak1d (every paper scene has M ≥ 2) and "
-       "a per-segment double-crossing mask (not implemented)"},
       {"H19", "Fig. 1 uses Δs = 4, W = 1024", "a recorded scenario setting (eval/scenes/vortex_jet.json), no number"}};
   for (const auto& [id, h, why] : others) out.push_back({id, h, "–", why, Verdict::kNotMeasurable, "–"});
   std::stable_sort(out.begin(), out.end(), [](const ClaimResult& a, const ClaimResult& b) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "eval/sweep/ambiguity.h"
 #include "eval/sweep/results_table.h"
 #include "eval/sweep/segment_stats.h"
 
@@ -70,11 +71,19 @@ ErrorKnee errorKnee(const std::vector<double>& dt, const std::vector<double>& er
 /// With figures (H7 on the Fig. 5 scene's analytic chord vs rasterised DDA frames, H16 on any
 /// figure with two frames of one mode and Δt at Δs and Δs/2) and bandwidths (H18 on the
 /// postclass rows of ftle_pair); H4 from the rows of the H4 grid (peak-chord, W 1024, Δt 2,
-/// Δs 2 against every row of equal or lower time on its scene).
-std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows,
-                                        const std::vector<SegmentStats>& segments = {},
-                                        const std::vector<FigureEvidence>& figures = {},
-                                        const std::vector<SceneBandwidth>& bandwidths = {});
+/// Δs 2 against every row of equal or lower time on its scene); H9 from the one-channel
+/// scene's peak-separable and peak1d rows (time) and the ambiguity statistics (where the
+/// separable and chord images differ).
+/// What the claims read besides the rows; each part may be empty (its claims are then not
+/// measurable, with what they need).
+struct ClaimEvidence {
+  std::vector<SegmentStats> segments;      ///< per-segment statistics (H6, H12, H17)
+  std::vector<FigureEvidence> figures;     ///< rendered figures (H7, H16)
+  std::vector<SceneBandwidth> bandwidths;  ///< feature-truth bandwidths (H18)
+  std::vector<AmbiguityStats> ambiguity;   ///< separable double crossings (H9)
+};
+
+std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, const ClaimEvidence& evidence = {});
 std::string renderClaims(const std::vector<ClaimResult>& claims);
 
 }  // namespace peakcast::eval

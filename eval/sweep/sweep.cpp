@@ -11,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <variant>
 #include <sstream>
 
 #include "core/format.h"
@@ -23,6 +24,7 @@
 #include "eval/sweep/mosaic.h"
 #include "eval/sweep/report.h"
 #include "eval/sweep/results_table.h"
+#include "eval/sweep/ambiguity.h"
 #include "eval/sweep/segment_stats.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
@@ -85,6 +87,7 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
       spec.sceneNames.push_back(s);
     }
     if (spec.scenes.empty()) o.fail("scenes", "must name at least one scene file");
+    spec.mainScenes = spec.scenes.size();
     if (o.has("size")) {
       const std::vector<double> sz = o.numbers("size", 2, 2);
       if (!(sz[0] >= 1 && sz[1] >= 1 && sz[0] <= 16384 && sz[1] <= 16384 && sz[0] == std::floor(sz[0]) &&
@@ -235,9 +238,18 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
         SweepGrid grid;
         grid.name = g.string("name", where);
         for (const std::string& s : g.strings("scenes")) {
-          const auto it = std::find(spec.sceneNames.begin(), spec.sceneNames.end(), s);
-          if (it == spec.sceneNames.end())
-            g.fail("scenes", "'" + s + "' is not one of the spec's scenes (name it as \"scenes\" does)");
+          // One of the spec's scenes (named as "scenes" names it), or a scene file only the
+          // grids render (appended after the main product's scenes).
+          auto it = std::find(spec.sceneNames.begin(), spec.sceneNames.end(), s);
+          if (it == spec.sceneNames.end()) {
+            const fs::path p = fs::path(s).is_absolute() ? fs::path(s) : base / s;
+            if (!fs::exists(p))
+              g.fail("scenes", "'" + s + "' is neither one of the spec's scenes nor a file (relative paths are "
+                               "relative to the spec)");
+            spec.scenes.push_back(p.lexically_normal().string());
+            spec.sceneNames.push_back(s);
+            it = spec.sceneNames.end() - 1;
+          }
           grid.scenes.push_back(std::size_t(it - spec.sceneNames.begin()));
         }
         if (grid.scenes.empty()) g.fail("scenes", "must name at least one of the spec's scenes");
@@ -289,7 +301,7 @@ std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
                     if (seen.insert(c.key()).second) out.push_back(c);
                   }
   };
-  std::vector<std::size_t> all(spec.scenes.size());
+  std::vector<std::size_t> all(spec.mainScenes);
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   product(all, spec.modes, spec.tfRes,
           [&](const std::string& mode) -> const std::vector<double>& {
@@ -613,7 +625,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   std::vector<SegmentStats> segStats;
   Json segJson = Json::array();
   const bool hasChord = std::count(spec.modes.begin(), spec.modes.end(), "peak-chord") > 0;
-  for (std::size_t si = 0; hasChord && si < spec.scenes.size(); ++si) {
+  for (std::size_t si = 0; hasChord && si < spec.mainScenes; ++si) {
     SweepConfig like;
     like.scene = spec.scenes[si];
     Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
@@ -648,6 +660,33 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     }
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "segment_stats.json").string(), segJson.dump(2) + "\n"); !s)
+    return s;
+  // §16 H9: where peak-separable and peak-chord (Δs → 0) differ vs the double-crossing
+  // segments, at every swept Δt of peak-separable, on the sup-gaussian scenes with M ≥ 2
+  // (ambiguity.h).
+  std::vector<AmbiguityStats> ambiguity;
+  Json ambJson = Json::array();
+  const auto inModes = [&](const char* m) { return std::count(spec.modes.begin(), spec.modes.end(), m) > 0; };
+  for (std::size_t si = 0; inModes("peak-separable") && inModes("peak-chord") && si < spec.mainScenes; ++si) {
+    SweepConfig like;
+    like.scene = spec.scenes[si];
+    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    if (!loaded || !std::holds_alternative<SupGaussianTf>(loaded->scene.tf) || loaded->scene.tfSpace.dims() < 2) continue;
+    loaded->scene.render.threads = spec.threads;
+    const auto dtList = spec.dtByMode.count("peak-separable") ? spec.dtByMode.at("peak-separable") : spec.dt;
+    for (double dt : dtList) {
+      if (options.progress) {
+        progress.what = "ambiguity: " + spec.sceneNames[si] + " dt " + exactNumber(dt);
+        options.progress(progress);
+      }
+      Expected<AmbiguityStats> a =
+          separableAmbiguity(loaded->scene, fs::path(spec.scenes[si]).filename().string(), dt);
+      if (!a) return a.status();
+      ambJson.push_back(ambiguityJson(*a));
+      ambiguity.push_back(*a);
+    }
+  }
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "ambiguity.json").string(), ambJson.dump(2) + "\n"); !s)
     return s;
   // The paper's figures (spec key "figures"): every scene with a figure block, at the spec's size;
   // their frames' times, errors and alpha masks feed H7 and H16.
@@ -729,7 +768,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     bandwidths.push_back(bw);
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "claims.md").string(),
-                                     renderClaims(evaluateClaims(*rows, segStats, figureEvidence, bandwidths)));
+                                     renderClaims(evaluateClaims(*rows, {.segments = segStats, .figures = figureEvidence, .bandwidths = bandwidths, .ambiguity = ambiguity})));
       !s)
     return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)

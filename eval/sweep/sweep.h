@@ -36,7 +36,7 @@ struct GroundTruthOptions {
 /// smaller TF costs).
 struct SweepGrid {
   std::string name;                          ///< recorded in the report
-  std::vector<std::size_t> scenes;           ///< indices into SweepSpec::scenes
+  std::vector<std::size_t> scenes;           ///< indices into SweepSpec::scenes (grid-only scenes included)
   std::vector<std::string> modes;
   std::vector<double> dt;
   std::vector<std::optional<double>> ds;     ///< nullopt: the scene's
@@ -49,6 +49,9 @@ struct SweepSpec {
   std::string name;
   std::vector<std::string> scenes;    ///< scene files, resolved against the spec's directory
   std::vector<std::string> sceneNames;  ///< as written in the spec (row keys do not depend on the cwd)
+  /// scenes[0, mainScenes) are the spec's "scenes" (the main product, the segment statistics and
+  /// H9's ambiguity); the rest are files only a grid names (their figures are rendered too).
+  std::size_t mainScenes = 0;
   std::optional<std::array<int, 2>> size;  ///< camera.size override for every scene
   std::vector<std::string> modes;
   std::vector<double> dt;

@@ -9,12 +9,14 @@
 
 #include <gtest/gtest.h>
 
+#include "eval/sweep/ambiguity.h"
 #include "eval/sweep/claims.h"
 #include "eval/sweep/ground_truth.h"
 #include "eval/sweep/report.h"
 #include "eval/sweep/results_table.h"
 #include "eval/sweep/segment_stats.h"
 #include "eval/sweep/sweep.h"
+#include "render/scene_builders.h"
 #include "test_util.h"
 
 namespace peakcast::eval {
@@ -161,6 +163,28 @@ TEST(Sweep, GridsAddTheirProductJudgedAgainstTheScenesTruth) {
     EXPECT_TRUE(x.tfRes || (x.ds && *x.ds == 1.0)) << x.key();
   }
   EXPECT_EQ(gridRows, 8u);
+}
+
+// A grid may name a scene file the main product does not sweep: only the grid's product
+// renders it (H9's one-channel scene in the paper spec).
+TEST(Sweep, AGridOnlySceneGetsOnlyTheGridsRows) {
+  test::TempDir dir;
+  test::writeText(dir.file("extra.json"), kScene);
+  const Json grid{{"name", "one"}, {"scenes", {"extra.json"}}, {"modes", {"postclass"}}, {"dt", {0.5, 1.0, 2.0}}};
+  auto spec = loadSweepSpec(writeSpec(dir, Json{{"ds", {2.0}}, {"grids", {grid}}}));
+  ASSERT_TRUE(spec.hasValue()) << spec.status().message();
+  EXPECT_EQ(spec->mainScenes, 1u);
+  ASSERT_EQ(spec->scenes.size(), 2u);
+  const std::vector<SweepConfig> c = expandSweep(*spec);
+  ASSERT_EQ(c.size(), 4u + 3u);  // main: 2 modes × 2 Δt on scene.json; grid: postclass × 3 Δt on extra.json
+  std::size_t extra = 0;
+  for (const SweepConfig& x : c)
+    if (x.sceneName == "extra.json") {
+      ++extra;
+      EXPECT_EQ(x.mode, "postclass");
+      EXPECT_FALSE(x.truthAtRowTfRes);
+    }
+  EXPECT_EQ(extra, 3u);
 }
 
 TEST(Sweep, BadSpecsNameTheField) {
@@ -410,6 +434,28 @@ TEST(SegmentStats, DenseReferenceAndScanlineOrdering) {
   EXPECT_FALSE(segmentPeakStats(l->scene, "s", "peak1d", dt, std::nullopt, o));
 }
 
+// Claim evidence with one part filled.
+ClaimEvidence withSegments(std::vector<SegmentStats> s) {
+  ClaimEvidence e;
+  e.segments = std::move(s);
+  return e;
+}
+ClaimEvidence withFigures(std::vector<FigureEvidence> f) {
+  ClaimEvidence e;
+  e.figures = std::move(f);
+  return e;
+}
+ClaimEvidence withBandwidths(std::vector<SceneBandwidth> b) {
+  ClaimEvidence e;
+  e.bandwidths = std::move(b);
+  return e;
+}
+ClaimEvidence withAmbiguity(std::vector<AmbiguityStats> a) {
+  ClaimEvidence e;
+  e.ambiguity = std::move(a);
+  return e;
+}
+
 // H2 and H3 get one verdict per metric and peak-opacity rule (docs/algorithms.md §13.1): the
 // headline is F1 for `constant` and RMSE for `corrected`; every verdict names its metric.
 ClaimResult claimOf(const std::vector<ClaimResult>& c, const std::string& id, const std::string& metric) {
@@ -480,13 +526,13 @@ TEST(Claims, H6AndH12FollowSegmentStatistics) {
       if (x.id == id) return x;
     return ClaimResult{};
   };
-  std::vector<ClaimResult> c = evaluateClaims(rows, seg);
+  std::vector<ClaimResult> c = evaluateClaims(rows, withSegments(seg));
   EXPECT_EQ(byId(c, "H6").verdict, Verdict::kConfirmed) << byId(c, "H6").measured;
   EXPECT_NE(byId(c, "H6").measured.find("recall dda 0.95 vs chord 0.9"), std::string::npos) << byId(c, "H6").measured;
   EXPECT_EQ(byId(c, "H12").verdict, Verdict::kConfirmed) << byId(c, "H12").measured;
   seg[1].recalled = 80;  // DDA misses more peaks than chord
   seg[2].falsePeaks = 0;  // and slab finds no false peak
-  c = evaluateClaims(rows, seg);
+  c = evaluateClaims(rows, withSegments(seg));
   EXPECT_EQ(byId(c, "H6").verdict, Verdict::kRefuted);
   EXPECT_EQ(byId(c, "H12").verdict, Verdict::kRefuted);
   EXPECT_EQ(byId(evaluateClaims(rows), "H6").verdict, Verdict::kNotMeasurable);
@@ -561,7 +607,7 @@ TEST(Claims, FigureClaimsReadTheirScenesRows) {
     return s;
   };
   std::vector<SegmentStats> seg{chordStats(1.0, 1.6, 1.0), chordStats(4.0, 3.4, 4.0)};
-  std::vector<ClaimResult> c = evaluateClaims(rows, seg);
+  std::vector<ClaimResult> c = evaluateClaims(rows, withSegments(seg));
   const ClaimResult h8 = claimOf(c, "H8", "feature F1, peak_opacity constant (headline)");
   EXPECT_EQ(h8.verdict, Verdict::kConfirmed) << h8.measured;
   EXPECT_NE(h8.measured.find("t_b / t(a postclass Δt 4) 20"), std::string::npos) << h8.measured;
@@ -581,7 +627,7 @@ TEST(Claims, FigureClaimsReadTheirScenesRows) {
   const ClaimResult h17 = claimOf(c, "H17", "mean n");
   EXPECT_EQ(h17.verdict, Verdict::kConfirmed) << h17.measured;  // 1.6/1.5, 3.4/3
   seg[1].meanN = 4.0;  // 4 / 3 = 1.33: outside 25%
-  EXPECT_EQ(claimOf(evaluateClaims(rows, seg), "H17", "mean n").verdict, Verdict::kRefuted);
+  EXPECT_EQ(claimOf(evaluateClaims(rows, withSegments(seg)), "H17", "mean n").verdict, Verdict::kRefuted);
   // Without the scenes' rows every figure claim is unmeasured.
   for (ResultRow& r : rows) r.scene = "other.json";
   c = evaluateClaims(rows);
@@ -694,13 +740,13 @@ TEST(Claims, GridFigureAndBandwidthClaims) {
   FigureFrameEvidence chord{"e", "peak-chord", 4.0, 2.0, false, 0.3, 0.02, {}};
   FigureFrameEvidence dda{"f", "peak-dda", 4.0, std::nullopt, true, 0.6, 0.03, {}};
   fig.frames = {chord, dda};
-  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kConfirmed);
+  EXPECT_EQ(byIdOf(evaluateClaims({}, withFigures({fig})), "H7").verdict, Verdict::kConfirmed);
   fig.frames[0].timeMedian = 0.9;   // slower and better by a third: a trade
-  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kNotMeasurable);
+  EXPECT_EQ(byIdOf(evaluateClaims({}, withFigures({fig})), "H7").verdict, Verdict::kNotMeasurable);
   fig.frames[0].rmseVsReference = 0.0295;  // slower, and within 5 % of DDA's error: slower at equal error
-  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kRefuted);
+  EXPECT_EQ(byIdOf(evaluateClaims({}, withFigures({fig})), "H7").verdict, Verdict::kRefuted);
   fig.frames[0].rmseVsReference = 0.05;  // slower and worse
-  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {fig}), "H7").verdict, Verdict::kRefuted);
+  EXPECT_EQ(byIdOf(evaluateClaims({}, withFigures({fig})), "H7").verdict, Verdict::kRefuted);
   EXPECT_EQ(byIdOf(evaluateClaims({}), "H7").verdict, Verdict::kNotMeasurable);
 
   // H16: masks of 100 pixels; Δs 2 has 50 set, Δs 1 the same plus 2 more: IoU 50/52 = 0.96.
@@ -714,19 +760,19 @@ TEST(Claims, GridFigureAndBandwidthClaims) {
   for (int i = 0; i < 50; ++i) coarse.mask[std::size_t(i)] = fine.mask[std::size_t(i)] = 1;
   fine.mask[60] = fine.mask[61] = 1;
   c4.frames = {coarse, fine};
-  ClaimResult h16 = byIdOf(evaluateClaims({}, {}, {c4}), "H16");
+  ClaimResult h16 = byIdOf(evaluateClaims({}, withFigures({c4})), "H16");
   EXPECT_EQ(h16.verdict, Verdict::kConfirmed) << h16.measured;
   EXPECT_NE(h16.measured.find("0.962"), std::string::npos) << h16.measured;
   for (int i = 62; i < 66; ++i) c4.frames[1].mask[std::size_t(i)] = 1;  // 50/56 = 0.89
-  EXPECT_EQ(byIdOf(evaluateClaims({}, {}, {c4}), "H16").verdict, Verdict::kRefuted);
+  EXPECT_EQ(byIdOf(evaluateClaims({}, withFigures({c4})), "H16").verdict, Verdict::kRefuted);
 
   // H18: postclass on ftle_pair with E = min(Δt, 1): knee at Δt 1; ν = 0.5 predicts 1/(2·0.5) = 1.
   std::vector<ResultRow> post;
   for (double dt : {0.25, 0.5, 1.0, 2.0, 4.0}) post.push_back(on("ftle_pair.json", row("postclass", dt, std::min(dt, 1.0), 1.0 / dt)));
   SceneBandwidth bw{"ftle_pair.json", 0.5, 107.0, 0.5 / 107.0, 1.0};
-  EXPECT_EQ(claimOf(evaluateClaims(post, {}, {}, {bw}), "H18", "RMSE vs gt").verdict, Verdict::kConfirmed);
+  EXPECT_EQ(claimOf(evaluateClaims(post, withBandwidths({bw})), "H18", "RMSE vs gt").verdict, Verdict::kConfirmed);
   bw.bandwidth = 0.05;  // predicts Δt 10: a factor 10 off the measured knee
-  const ClaimResult h18 = claimOf(evaluateClaims(post, {}, {}, {bw}), "H18", "RMSE vs gt");
+  const ClaimResult h18 = claimOf(evaluateClaims(post, withBandwidths({bw})), "H18", "RMSE vs gt");
   EXPECT_EQ(h18.verdict, Verdict::kRefuted);
   EXPECT_NE(h18.measured.find("predicted knee Δt 10"), std::string::npos) << h18.measured;
   EXPECT_EQ(claimOf(evaluateClaims(post), "H18", "RMSE vs gt").verdict, Verdict::kNotMeasurable);
@@ -770,6 +816,101 @@ TEST(Report, FixedFrameCostFitsTheInterceptOfTimeAgainstOneOverDt) {
   EXPECT_NEAR(f[0].b, 0.2, 1e-12);
   EXPECT_NEAR(f[0].shareAtLargestDt, 0.03 / 0.08, 1e-9);
   EXPECT_LT(f[0].maxRelResidual, 1e-9);
+}
+
+// H9's counts from constructed masks: 10 hit pixels, 4 in the double-crossing mask; 3 differ
+// inside it and 1 outside: P(double | differ) = 3/4, lift (3/4) / (1/6) = 4.5.
+TEST(Ambiguity, CountsFromMasks) {
+  AmbiguityMasks m;
+  m.hit = {1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0, 0};
+  m.doubleCrossing = {1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 1, 0};
+  m.differs = {1, 1, 1, 0, 1, 0, 0, 0, 0, 0, 1, 1};  // the last two are not hit: not counted
+  const AmbiguityStats s = ambiguityFromMasks(m);
+  EXPECT_EQ(s.pixels, 10u);
+  EXPECT_EQ(s.doublePixels, 4u);
+  EXPECT_EQ(s.differPixels, 4u);
+  EXPECT_EQ(s.differInDouble, 3u);
+  EXPECT_DOUBLE_EQ(s.shareInDouble(), 0.75);
+  EXPECT_DOUBLE_EQ(s.lift(), 0.75 / (1.0 / 6.0));
+  m.differs[4] = 0;  // nothing differs outside: lift +∞
+  EXPECT_TRUE(std::isinf(ambiguityFromMasks(m).lift()));
+  m.differs.assign(m.differs.size(), 0);  // nothing differs: neither is defined
+  EXPECT_TRUE(std::isnan(ambiguityFromMasks(m).shareInDouble()));
+  EXPECT_TRUE(std::isnan(ambiguityFromMasks(m).lift()));
+}
+
+// The double-crossing mask on a known geometry: the ramp f = z/63 seen along +z from z = −10
+// (t = z + 10) by a 3×3 orthographic camera; tf_space axis 0 crosses ½ at z 17.5 (t 27.5), axis 1
+// at z 26 (t 36). At Δt 20 both lie in the segment [20, 40]: every ray has a double crossing.
+// At Δt 8 they fall in [24, 32] and [32, 40], each ≥ 4 from a segment end (so peak-separable's
+// regular sample at t1 adds no opacity): no ray has one, and with one crossing per segment
+// peak-separable and peak-chord agree (I17), so no pixel differs.
+TEST(Ambiguity, DoubleCrossingMaskOnARamp) {
+  const double f0 = 17.5 / 63.0, f1 = 26.0 / 63.0;
+  const auto axis = [](double c) {
+    return R"({"channel": "value", "range": [)" + test::num(c - 0.5) + ", " + test::num(c + 0.5) + "]}";
+  };
+  const Scene scene = test::sceneFromJson(R"({"peakcast": 1,
+    "volume": {"generator": "ramp", "gradient": [0, 0, 1], "dims": [8, 8, 64]},
+    "tf_space": [)" + axis(f0) + ", " + axis(f1) + R"(],
+    "transfer_function": {"type": "sup-gaussian"},
+    "camera": {"projection": "orthographic", "eye": [3.5, 3.5, -10], "target": [3.5, 3.5, 0], "up": [0, 1, 0],
+               "height": 1, "size": [3, 3]},
+    "render": {"mode": "peak-separable", "dt": 1}})");
+  AmbiguityMasks masks;
+  Expected<AmbiguityStats> shared = separableAmbiguity(scene, "ramp", 20.0, {}, &masks);
+  ASSERT_TRUE(shared) << shared.status().message();
+  EXPECT_EQ(shared->pixels, 9u);
+  EXPECT_EQ(shared->doublePixels, 9u);
+  EXPECT_EQ(shared->doubleSegments, 9u);  // one such segment per ray
+  EXPECT_EQ(masks.doubleCrossing.size(), 9u);
+  Expected<AmbiguityStats> apart = separableAmbiguity(scene, "ramp", 8.0);
+  ASSERT_TRUE(apart) << apart.status().message();
+  EXPECT_EQ(apart->pixels, 9u);
+  EXPECT_EQ(apart->doublePixels, 0u);
+  EXPECT_EQ(apart->differPixels, 0u);
+  EXPECT_EQ(apart->regularPixels, 0u);
+  // At Δt 5.51 the lattice point 5 · 5.51 = 27.55 lies 0.05 past axis 0's crossing: the
+  // regular sample there has a = 1 − e^{−0.99} ≈ 0.63, every ray is in the regular-sample mask
+  // and none in the double-crossing one (axis 1's crossing is in [33.06, 38.57]).
+  Expected<AmbiguityStats> near = separableAmbiguity(scene, "ramp", 5.51);
+  ASSERT_TRUE(near) << near.status().message();
+  EXPECT_EQ(near->doublePixels, 0u);
+  EXPECT_EQ(near->regularPixels, 9u);
+  EXPECT_EQ(near->differInRegularOnly, near->differPixels);
+  // A TF that is not a sup of Gaussians over M ≥ 2 has no double crossings to find.
+  Scene one = scene;
+  one.tf = TransferFunction(LobesTf{});
+  Expected<AmbiguityStats> bad = separableAmbiguity(one, "ramp", 20.0);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.status().message().find("sup-gaussian"), std::string::npos);
+}
+
+// H9 from constructed rows and statistics: the one-channel time ratio (≤ 1.1) and the
+// concentration (P(double | differ) ≥ 0.5 and lift ≥ 2).
+TEST(Claims, H9ReadsTheOneChannelTimesAndTheAmbiguity) {
+  auto on = [](ResultRow r) {
+    r.scene = "ftle_forward.json";
+    return r;
+  };
+  std::vector<ResultRow> rows{on(row("peak1d", 2.0, 0.1, 1.0)), on(row("peak-separable", 2.0, 0.1, 1.05)),
+                              on(row("peak1d", 4.0, 0.1, 0.5)), on(row("peak-separable", 4.0, 0.1, 0.54))};
+  AmbiguityStats a;
+  a.scene = "ftle_pair.json";
+  a.dt = 4.0;
+  a.pixels = 100;
+  a.doublePixels = 10;
+  a.differPixels = 8;
+  a.differInDouble = 6;  // share 0.75; lift 0.6 / (2/90) = 27
+  ClaimResult h9 = claimOf(evaluateClaims(rows, withAmbiguity({a})), "H9", "median frame time");
+  EXPECT_EQ(h9.verdict, Verdict::kConfirmed) << h9.measured;  // 1.05, 1.08, concentrated
+  EXPECT_NE(h9.measured.find("t_sep / t_peak1d 1.05"), std::string::npos) << h9.measured;
+  a.differInDouble = 3;  // share 3/8 < 0.5
+  EXPECT_EQ(claimOf(evaluateClaims(rows, withAmbiguity({a})), "H9", "median").verdict, Verdict::kRefuted);
+  a.differInDouble = 6;
+  rows[3].timeMedian = 0.6;  // 1.2 > 1.1
+  EXPECT_EQ(claimOf(evaluateClaims(rows, withAmbiguity({a})), "H9", "median").verdict, Verdict::kRefuted);
+  EXPECT_EQ(claimOf(evaluateClaims({}), "H9", "median").verdict, Verdict::kNotMeasurable);
 }
 
 }  // namespace
