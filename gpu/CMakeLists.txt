@@ -7,8 +7,11 @@ set(PEAKCAST_GPU_SHADERS
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/raycast.comp.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/sampling.glsl
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/tf.glsl
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shading.glsl
-  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/modes.glsl)
+  ${CMAKE_CURRENT_SOURCE_DIR}/shaders/shading.glsl)
+# One file per mode (src/integrators/<mode>.h: ModeT::kGlsl) and what they share; embedded by
+# file name, so names are unique across the folders.
+file(GLOB PEAKCAST_GPU_MODE_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/modes/*.glsl)
+list(APPEND PEAKCAST_GPU_SHADERS ${PEAKCAST_GPU_MODE_SHADERS})
 set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/shaders_embedded.cpp)
 string(REPLACE ";" "|" _files "${PEAKCAST_GPU_SHADERS}")
 add_custom_command(OUTPUT ${_embedded}

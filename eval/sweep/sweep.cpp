@@ -57,11 +57,12 @@ Json listOf(JsonObject& o, const std::string& key, const Json& fallback) {
 }  // namespace
 
 bool modeUsesDs(const std::string& mode) {
-  return mode == "chord-integrate" || mode == "preint" || mode == "peak-chord" || mode == "peak-spline";
+  const std::optional<Mode> m = parseMode(mode);
+  return m && modeInfo(*m).has(kUsesDs);
 }
 bool modeUsesPeakOpacity(const std::string& mode) {
-  return mode == "peak1d" || mode == "peak-separable" || mode == "peak-chord" || mode == "peak-spline" ||
-         mode == "peak-dda" || mode == "peak-wu" || mode == "peak-slab";
+  const std::optional<Mode> m = parseMode(mode);
+  return m && modeInfo(*m).has(kPeaks);
 }
 
 std::string SweepConfig::key() const {
@@ -631,8 +632,10 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
     if (!loaded) continue;  // already reported with the rows
     loaded->scene.render.threads = spec.threads;
-    for (const char* mode : {"peak-chord", "peak-dda", "peak-wu", "peak-slab"}) {
-      if (std::count(spec.modes.begin(), spec.modes.end(), mode) == 0) continue;
+    // peak-chord and every scanline mode of the spec.
+    for (const std::string& mode : spec.modes) {
+      const std::optional<Mode> m = parseMode(mode);
+      if (!m || (*m != Mode::kPeakChord && !modeInfo(*m).has(kScanline))) continue;
       if (options.progress) {
         progress.what = std::string("segment statistics: ") + spec.sceneNames[si] + " " + mode;
         options.progress(progress);

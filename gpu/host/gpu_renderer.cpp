@@ -25,23 +25,15 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 /// docs/algorithms.md §14.1 (as the CPU renderer): a ray with more than 2^31 segments is refused.
 constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
-int pcMode(Mode m, const RenderOptions& o) {
-  switch (m) {
-    case Mode::kPostclass: return PC_MODE_POSTCLASS;
-    case Mode::kPreclass: return PC_MODE_PRECLASS;
-    // preint `exact` is chord-integrate's computation with M = 1 (I3), as on the CPU.
-    case Mode::kPreint: return o.preint.variant == PreintVariant::kExact ? PC_MODE_CHORD_INTEGRATE : PC_MODE_PREINT;
-    case Mode::kChordIntegrate: return PC_MODE_CHORD_INTEGRATE;
-    case Mode::kPeakChord: return PC_MODE_PEAK_CHORD;
-    case Mode::kPeakSpline: return PC_MODE_PEAK_SPLINE;
-    case Mode::kPeakDda: return PC_MODE_PEAK_DDA;
-    case Mode::kPeakWu: return PC_MODE_PEAK_WU;
-    case Mode::kPeakSlab: return PC_MODE_PEAK_SLAB;
-    case Mode::kPreintBox: return PC_MODE_PREINT_BOX;
-    case Mode::kPeak1d: return PC_MODE_PEAK1D;
-    case Mode::kPeakSeparable: return PC_MODE_PEAK_SEPARABLE;
-    default: return -1;
-  }
+/// The mode whose GLSL file (ModeT::kGlsl, gpu/shaders/modes/) renders `o`: the mode itself, but
+/// preint `exact` is chord-integrate's computation with M = 1 (I3), as on the CPU.
+Mode glslKernel(const RenderOptions& o) {
+  return o.mode == Mode::kPreint && o.preint.variant == PreintVariant::kExact ? Mode::kChordIntegrate : o.mode;
+}
+
+std::string_view glslFile(Mode m) {
+  if (!isDvrMode(m)) return {};
+  return dispatchMode(m, [](auto tag) { return glslFileOf<decltype(tag)>(); });
 }
 
 int pcLaw(OpacityLawKind k) {
@@ -197,9 +189,13 @@ std::string sceneCode(const PcParams& P, int M, int slots, bool halfTexel) {
 }  // namespace
 
 const std::vector<Mode>& gpuModes() {
-  static const std::vector<Mode> modes{Mode::kPostclass, Mode::kPreclass, Mode::kPreint,
-                                       Mode::kChordIntegrate, Mode::kPreintBox, Mode::kPeak1d, Mode::kPeakSeparable, Mode::kPeakChord, Mode::kPeakSpline,
-                                       Mode::kPeakDda, Mode::kPeakWu, Mode::kPeakSlab};
+  // Every DVR mode with a GLSL file, in modes.h's order.
+  static const std::vector<Mode> modes = [] {
+    std::vector<Mode> out;
+    for (const ModeInfo& m : kModes)
+      if (!glslFile(m.mode).empty()) out.push_back(m.mode);
+    return out;
+  }();
   return modes;
 }
 
@@ -233,11 +229,6 @@ struct ProbeTarget {
   int capacity = 0;
   ProbeResult* out = nullptr;
 };
-
-bool modeHasPeaks(Mode m) {
-  return m == Mode::kPeak1d || m == Mode::kPeakSeparable || m == Mode::kPeakChord || m == Mode::kPeakSpline ||
-         m == Mode::kPeakDda || m == Mode::kPeakWu || m == Mode::kPeakSlab;
-}
 
 /// The context's identity and the setup times, for GpuInfo (nothing when info is null).
 void fillGpuInfo(const GpuRenderer::Impl& impl, double compileSeconds, double uploadSeconds, GpuInfo* info) {
@@ -294,12 +285,12 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
-  const int mode = pcMode(opt.mode, opt);
+  const Mode kernel = glslKernel(opt);
   if (!isDvrMode(opt.mode))
     return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
                             ": not a DVR mode: the isosurface-mesh oracle runs on the CPU only (GLSL modes: " +
                             gpuModeList() + ")");
-  if (mode < 0)
+  if (glslFile(kernel).empty())
     return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
                             ": not implemented on the GPU backend (GLSL modes: " + gpuModeList() +
                             "); render it with --backend cpu");
@@ -330,7 +321,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   // ---- tables the mode needs, built by the CPU modes' own code --------------------------
   const auto tTables = Clock::now();
   std::vector<float> preclassNodes, preintEntries;
-  std::vector<double> boxData;  // preint-box: sat, rows, cols, texel (pcBox*Base in modes.glsl)
+  std::vector<double> boxData;  // preint-box: sat, rows, cols, texel (pcBox*Base in modes/preint_box.glsl)
   int boxW0 = 0, boxW1 = 0;
   PeakTable peakTable;  // peak1d
   std::vector<PeakTable> separablePeaks;  // peak-separable, per axis
@@ -357,7 +348,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
           } else if constexpr (std::is_same_v<ModeT, Preclass>) {
             preclassNodes.assign(t->nodes.begin(), t->nodes.end());
           } else if constexpr (std::is_same_v<ModeT, Preint>) {
-            if (mode != PC_MODE_PREINT) return;  // variant exact: no table
+            if (kernel != Mode::kPreint) return;  // variant exact: no table
             const PreintTable& pt = t->table;
             preintW = pt.resolution;
             preintDt = pt.dt;
@@ -475,7 +466,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   // ---- program ---------------------------------------------------------------------------
   const auto tCompile = Clock::now();
   std::ostringstream defines;
-  defines << "#define PC_MODE " << mode << "\n#define PC_M " << M << "\n#define PC_SHADING "
+  defines << "#define PC_M " << M << "\n#define PC_SHADING "
           << (opt.shading.enabled ? 1 : 0) << "\n#define PC_NORMAL " << shade.rule << "\n#define PC_NUM_SHADE "
           << shade.channels.size() << "\n";
   for (std::size_t k = 0; k < shade.channels.size(); ++k)
@@ -483,7 +474,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   if (impl.options.exactTrilinear) defines << "#define PC_EXACT_TRILINEAR 1\n";
   if (halfTexel) defines << "#define PC_VOLUME_BOX_HALF_TEXEL 1\n";
   if (probe) defines << "#define PC_PROBE 1\n";
-  if (mode == PC_MODE_PEAK1D) {
+  if (kernel == Mode::kPeak1d) {
     const Peak1dOptions& po = opt.peak1d;
     defines << "#define PC_PEAK_FIRST " << tfProgram->records.size() << "\n#define PC_PEAK_COUNT "
             << peakTable.peaks.size() << "\n#define PC_PEAK_MAX " << peakTable.maxPeaks << "\n#define PC_PEAK_TABLE "
@@ -499,7 +490,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
       tfProgram->records.push_back(r);
     }
   }
-  if (mode == PC_MODE_PEAK_SEPARABLE) {
+  if (kernel == Mode::kPeakSeparable) {
     defines << "#define PC_BISECT_REFERENCE " << (opt.bisectionSolver == PeakSolver::kReference ? 1 : 0)
             << "\n#define PC_BISECT_STEPS " << std::clamp(opt.bisectionSteps, 1, kBisectionMaxIter) << "\n";
     for (int m = 0; m < PC_MAX_DIMS; ++m) {
@@ -520,6 +511,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
     defines << "#define PC_TF_TEXDIMS " << t->dims << "\n#define PC_TF_EXTINCTION "
             << (t->alpha == AlphaMeaning::kExtinction ? 1 : 0) << "\n";
   std::map<std::string, std::string> files = embeddedShaderFiles();
+  files["mode.glsl"] = "#include \"" + std::string(glslFile(kernel)) + "\"\n";
   files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size()), halfTexel) + tfProgram->glsl;
   Expected<ExpandedSource> src = expandShader("raycast.comp.glsl", files, defines.str());
   if (!src) return src.status();
@@ -548,7 +540,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   const bool needsGrid = std::any_of(slotChannel.begin(), slotChannel.end(), [&](int c) {
     return vol.channels[std::size_t(c)].kind == FieldKind::kGrid;
   });
-  if ((needsGrid || mode == PC_MODE_PRECLASS) && std::max({vol.dims.x, vol.dims.y, vol.dims.z}) > max3d)
+  if ((needsGrid || kernel == Mode::kPreclass) && std::max({vol.dims.x, vol.dims.y, vol.dims.z}) > max3d)
     return tooBig("the volume", std::max({vol.dims.x, vol.dims.y, vol.dims.z}), max3d);
   for (std::size_t s = 0; s < slotChannel.size(); ++s) {
     const Channel& ch = vol.channels[std::size_t(slotChannel[s])];
@@ -583,13 +575,13 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
       setSampling(gl, GL_TEXTURE_3D, linear);
     }
   }
-  if (mode == PC_MODE_PRECLASS) {
+  if (kernel == Mode::kPreclass) {
     objects.texture(PC_UNIT_PRECLASS, GL_TEXTURE_3D);
     gl.TexImage3D(GL_TEXTURE_3D, 0, GL_RGBA32F, vol.dims.x, vol.dims.y, vol.dims.z, 0, GL_RGBA, GL_FLOAT,
                   preclassNodes.data());
     setSampling(gl, GL_TEXTURE_3D, true);
   }
-  if (mode == PC_MODE_PREINT) {
+  if (kernel == Mode::kPreint) {
     if (preintW > max2d) return tooBig("the preintegration table", preintW, max2d);
     objects.texture(PC_UNIT_PREINT, GL_TEXTURE_2D);
     // Entry (front i, back j) at texel (x = j, y = i); node-centred lookups (pcTableTexcoord).
@@ -703,7 +695,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
       ps.accColor = {double(rec.acc.x), double(rec.acc.y), double(rec.acc.z)};
       ps.transmittance = double(rec.acc.w);
     }
-    if (modeHasPeaks(opt.mode)) r.nullFields = {"peaks"};
+    if (modeInfo(opt.mode).has(kPeaks)) r.nullFields = {"peaks"};
     r.rgba = {double(px.rgba[0]), double(px.rgba[1]), double(px.rgba[2]), double(px.rgba[3])};
     r.depth = double(px.depth);
     r.samples = px.samples;

@@ -1,6 +1,6 @@
 // peakcast GLSL — the ray caster: one compute invocation per pixel, the march loop of
 // docs/algorithms.md §1.4–§1.6 written once (src/render/march.h), the mode's segment integrator
-// chosen at compile time (PC_MODE). The host prepends #version, the defines (PC_MODE, PC_M, PC_SHADING,
+// chosen at compile time (mode.glsl: gpu/shaders/modes/<mode>.glsl). The host prepends #version, the defines (PC_M, PC_SHADING,
 // PC_NORMAL, PC_EXACT_TRILINEAR, …) and expands the includes itself (gpu/host/shader_program.cpp).
 
 #include "pc_shared.h"
@@ -12,7 +12,8 @@
 #else
 vec3 pcShade(float t, vec4 u, vec3 color) { return color; }
 #endif
-#include "modes.glsl"
+// mode.glsl: the host maps it to the mode's own file, gpu/shaders/modes/<ModeT::kGlsl>.
+#include "mode.glsl"
 
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 layout(std430, binding = PC_BINDING_PIXELS) writeonly buffer PcPixelBuffer { PcPixel pixels[]; };
@@ -27,12 +28,6 @@ layout(std430, binding = PC_BINDING_PROBE) writeonly buffer PcProbeBuffer {
 };
 #endif
 
-#if PC_MODE == PC_MODE_PEAK_SPLINE
-#define PC_STENCIL 1
-#endif
-#if PC_MODE == PC_MODE_PREINT || PC_MODE == PC_MODE_CHORD_INTEGRATE || PC_MODE >= PC_MODE_PEAK_CHORD
-#define PC_NEEDS_F0 1
-#endif
 
 void main() {
   ivec2 pix = ivec2(gl_GlobalInvocationID.xy) + P.image.zw;
@@ -114,7 +109,7 @@ void main() {
       s.f2 = i + 2 <= n ? fD : fGhostNext;
 #else
       s.t1 = pcBreakpoint(i + 1, n, tIn, tOut, kFirst, dt);
-#if PC_MODE == PC_MODE_POSTCLASS
+#if defined(PC_F1_AT_BACK_TAG_ONLY)
       if (P.rules.z == 0) s.f1 = pcPoint(pcPosition(s.t1));
 #elif defined(PC_NEEDS_F0)
       s.f1 = pcPoint(pcPosition(s.t1));

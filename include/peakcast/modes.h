@@ -24,6 +24,15 @@ enum class Mode {
   kIsosurfaceMesh,
 };
 
+/// Family facts of a mode, read by the scene parser, the sweep and the GLSL host instead of
+/// lists of mode names (a new mode states its facts here, once).
+enum ModeFact : unsigned {
+  kUsesDs = 1u << 0,         ///< steps in TF space Δs texels apart: render.ds applies
+  kPeaks = 1u << 1,          ///< composites peak samples: render.peak_opacity applies
+  kChordStepping = 1u << 2,  ///< samples a TF-space curve by (S10): render.chord_stepping applies
+  kScanline = 1u << 3,       ///< scans the nearest texels of the TF texture (§10)
+};
+
 struct ModeInfo {
   Mode mode;
   std::string_view name;
@@ -32,6 +41,8 @@ struct ModeInfo {
   /// one mode that is not, `isosurface-mesh`, is the oracle (src/oracle), which the CLI routes
   /// to its own renderer; loops over "every DVR mode" skip it (isDvrMode).
   bool dvr = true;
+  unsigned facts = 0;  ///< ModeFact bits
+  constexpr bool has(ModeFact f) const { return (facts & f) != 0; }
 };
 
 /// Every implemented mode, in the order of DESIGN.md's table.
@@ -40,24 +51,29 @@ inline constexpr ModeInfo kModes[] = {
      "Riemann sum of postclassified samples with opacity correction (docs/algorithms.md §2)"},
     {Mode::kPreclass, "preclass", "classify at the nodes, interpolate the classified field (§2)"},
     {Mode::kPreint, "preint",
-     "1D preintegration: (C, α) table over (s_f, s_b), or the exact segment quadrature (§3)"},
+     "1D preintegration: (C, α) table over (s_f, s_b), or the exact segment quadrature (§3)", true, kUsesDs},
     {Mode::kChordIntegrate, "chord-integrate",
-     "integrate colour and opacity along the TF-space chord (§4)"},
+     "integrate colour and opacity along the TF-space chord (§4)", true, kUsesDs},
     {Mode::kPreintBox, "preint-box", "simplified Kraus-style box integral over the endpoints' TF-space hull (§5)"},
     {Mode::kPeak1d, "peak1d",
-     "1D peak finding: peaks of the TF and Diracs found per segment, bracketed secant solve (§6)"},
+     "1D peak finding: peaks of the TF and Diracs found per segment, bracketed secant solve (§6)", true, kPeaks},
     {Mode::kPeakSeparable, "peak-separable",
-     "separable M-D TFs (sup-of-Gaussians): one bisection per segment over all channels (§7)"},
+     "separable M-D TFs (sup-of-Gaussians): one bisection per segment over all channels (§7)", true, kPeaks},
     {Mode::kPeakChord, "peak-chord",
-     "peak finding by ray marching along the TF-space chord, step Δs texels (§8)"},
+     "peak finding by ray marching along the TF-space chord, step Δs texels (§8)", true,
+     kUsesDs | kPeaks | kChordStepping},
     {Mode::kPeakSpline, "peak-spline",
-     "peak finding along a Catmull–Rom curve through the 4-sample stencil, step Δs texels (§9)"},
+     "peak finding along a Catmull–Rom curve through the 4-sample stencil, step Δs texels (§9)", true,
+     kUsesDs | kPeaks | kChordStepping},
     {Mode::kPeakDda, "peak-dda",
-     "scanline peak finding: Bresenham scan of the nearest TF texels between the endpoints' texels (§10)"},
+     "scanline peak finding: Bresenham scan of the nearest TF texels between the endpoints' texels (§10)", true,
+     kPeaks | kScanline},
     {Mode::kPeakWu, "peak-wu",
-     "scanline peak finding: Wu scan, both texels straddling the ideal line per step (§10)"},
+     "scanline peak finding: Wu scan, both texels straddling the ideal line per step (§10)", true,
+     kPeaks | kScanline},
     {Mode::kPeakSlab, "peak-slab",
-     "scanline peak finding: every texel the step's slab of the ideal line covers (§10)"},
+     "scanline peak finding: every texel the step's slab of the ideal line covers (§10)", true,
+     kPeaks | kScanline},
     {Mode::kIsosurfaceMesh, "isosurface-mesh",
      "oracle, not a DVR mode: the channel's isosurface at v extracted with VTK (flying edges or "
      "marching cubes) and traced with Embree; depth, normal and shaded colour (docs/algorithms.md §15 I4)",
@@ -70,6 +86,8 @@ std::string_view modeName(Mode mode);
 std::optional<Mode> parseMode(std::string_view name);
 /// True for the modes peakcast::render() integrates (every mode but `isosurface-mesh`).
 bool isDvrMode(Mode mode);
+/// The mode's entry of kModes.
+const ModeInfo& modeInfo(Mode mode);
 /// Comma-separated list of the implemented mode names, for error messages and --help.
 std::string modeNameList();
 

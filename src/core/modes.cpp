@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "core/check.h"
+
 namespace peakcast {
 
 std::string_view modeName(Mode mode) {
@@ -16,10 +18,12 @@ std::optional<Mode> parseMode(std::string_view name) {
   return std::nullopt;
 }
 
-bool isDvrMode(Mode mode) {
+bool isDvrMode(Mode mode) { return modeInfo(mode).dvr; }
+
+const ModeInfo& modeInfo(Mode mode) {
   for (const auto& m : kModes)
-    if (m.mode == mode) return m.dvr;
-  return false;
+    if (m.mode == mode) return m;
+  PEAKCAST_UNREACHABLE("modeInfo: mode " << int(mode) << " has no entry in kModes");
 }
 
 std::string modeNameList() {

@@ -25,20 +25,6 @@ PC_NAMESPACE_BEGIN
 
 // ---- identifiers shared by host and shader ------------------------------------------------
 
-// Modes (the GPU's own numbering; the host maps peakcast::Mode onto it).
-#define PC_MODE_POSTCLASS 0
-#define PC_MODE_PRECLASS 1
-#define PC_MODE_PREINT 2
-#define PC_MODE_CHORD_INTEGRATE 3
-#define PC_MODE_PEAK_CHORD 4
-#define PC_MODE_PEAK_SPLINE 5
-#define PC_MODE_PEAK_DDA 6
-#define PC_MODE_PEAK_WU 7
-#define PC_MODE_PEAK_SLAB 8
-#define PC_MODE_PREINT_BOX 9
-#define PC_MODE_PEAK1D 10
-#define PC_MODE_PEAK_SEPARABLE 11
-
 // Opacity laws (render.opacity_law, src/core/opacity.h) and corrections (§1.5).
 #define PC_LAW_NATIVE 0
 #define PC_LAW_VTK 1

@@ -4,6 +4,7 @@
 
 #include <string_view>
 
+#include "integrators/mode_facts.h"
 #include "integrators/segment.h"
 #include "integrators/tf_quadrature.h"
 #include "peakcast/scene.h"
@@ -13,6 +14,9 @@ namespace peakcast {
 
 struct ChordIntegrate : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "chord-integrate";
+  static constexpr std::string_view kGlsl = "chord_integrate.glsl";
+  /// a at points of the chord: empty space only (§14.4).
+  static SkipPolicy skipPolicy(const Scene&) { return SkipPolicy::emptyOnly(); }
 
 
   /// (S8): n = max(1, ⌈‖W ⊙ (f1 − f0)‖/Δs⌉) ≤ max_tf_samples midpoint samples of the chord,

@@ -8,6 +8,8 @@
 #include <string>
 #include <string_view>
 
+#include "core/memory_budget.h"
+#include "integrators/mode_facts.h"
 #include "core/opacity.h"
 #include "integrators/segment.h"
 #include "peakcast/scene.h"
@@ -23,6 +25,15 @@ inline constexpr int kPeakSolveMaxIter = 64;
 
 struct Peak1d {
   static constexpr std::string_view kName = "peak1d";
+  static constexpr std::string_view kGlsl = "peak1d.glsl";
+  // Never skipped: Dirac peaks and root solves have no exactness proof here (§14.4).
+  static std::optional<std::uint64_t> tableBytes(const Scene& scene) {
+    const Peak1dOptions& o = scene.render.peak1d;
+    if (o.detection != PeakDetection::kTable) return 0;
+    return memory::checkedProduct({std::uint64_t(std::max(0, o.tableResolution)), std::uint64_t(std::max(0, o.tableResolution)),
+                                   std::uint64_t(std::max(0, o.maxPeaks)), sizeof(std::int32_t)});
+  }
+  static std::string tableField(const Scene&) { return "the peak table (render.peak1d.table_resolution)"; }
 
   struct Tables {
     PeakTable peaks;

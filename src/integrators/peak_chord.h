@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "integrators/mode_facts.h"
 #include "integrators/segment.h"
 #include "integrators/tf_quadrature.h"
 #include "peakcast/render_options.h"
@@ -148,6 +149,8 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
 
 struct PeakChord : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "peak-chord";
+  static constexpr std::string_view kGlsl = "peak_chord.glsl";
+  static SkipPolicy skipPolicy(const Scene&) { return SkipPolicy::peakSearch(); }
 
   /// §8: sample the chord F(s) = f0 + s(f1 − f0) at s_j (S10, each F_j computed directly;
   /// s = 1 on the ray's last segment is f1 itself) and composite the one sample of largest

@@ -1,7 +1,7 @@
-// peakcast — the scanline peak modes `peak-dda`, `peak-wu`, `peak-slab` (docs/algorithms.md §10,
-// paper Sec. 4.5, Fig. 6), generalised to M-D: each scans the nearest texels of the TF texture
-// between the texels of the segment's endpoints and composites the maximum with §8's peak
-// rules (peakComposite). peak_dda.h, peak_wu.h and peak_slab.h name the three modes.
+// peakcast — the scanline peak modes (docs/algorithms.md §10, paper Sec. 4.5, Fig. 6),
+// generalised to M-D: each scans the nearest texels of the TF texture between the texels of the
+// segment's endpoints and composites the maximum with §8's peak rules (peakComposite). Each
+// variant's file defines the texels a step visits and names the mode.
 #pragma once
 
 #include <cmath>
@@ -11,6 +11,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "integrators/mode_facts.h"
 #include "core/check.h"
 #include "integrators/peak_chord.h"
 #include "integrators/segment.h"
@@ -20,16 +21,11 @@
 
 namespace peakcast {
 
-enum class ScanVariant { kDda, kWu, kSlab };
-
-constexpr std::string_view scanVariantName(ScanVariant v) {
-  switch (v) {
-    case ScanVariant::kDda: return "peak-dda";
-    case ScanVariant::kWu: return "peak-wu";
-    case ScanVariant::kSlab: return "peak-slab";
-  }
-  return "?";
-}
+/// A scanline variant (peak_dda.h, peak_wu.h, peak_slab.h) is a struct with
+///   static constexpr std::string_view kName, kGlsl;   // the mode's name and GLSL file
+///   static constexpr TfFootprint kFootprint;          // the texels its steps may visit (§14.4)
+///   static void offsets(std::int64_t j, std::int64_t a, std::int64_t N, std::int64_t& lo, std::int64_t& hi);
+/// the offsets [lo, hi] along a minor axis with |Δ_m| = a at step j of N (N > 0).
 
 /// The result of one scan (§10): ρ̄ = best (−1 if nothing was visited, which cannot happen),
 /// its κ and colour, the step j̄ of its first occurrence, N, the texel, and how many texel
@@ -58,17 +54,14 @@ inline std::int64_t ceilDiv(std::int64_t a, std::int64_t b) {  // b > 0
 /// §10 for TF points f0, f1 ∈ [0,1]^M of a texture: p = texel(f) (nearest, min(⌊uW⌋, W − 1)),
 /// Δ = p1 − p0, N = max|Δ_m|, steps j = 0..N−1 (C5 half-open) or 0..N (`closed`, the ray's
 /// last segment); N = 0 visits p0 only. Per step and minor axis m the variant's offsets
-/// r ∈ [r_lo, r_hi] (texel p0_m + sign(Δ_m)·r) — dda: ⌊(2j|Δ_m| + N)/(2N)⌋; wu: ⌊j|Δ_m|/N⌋ and
-/// +1 if the remainder is non-zero; slab: ⌊(|Δ_m|(2j−1) + N)/(2N)⌋ (0 at j = 0) to
-/// ⌈(|Δ_m|(2j+1) − N)/(2N)⌉ — visited as a Cartesian product, offsets ascending, lexicographic
+/// r ∈ [r_lo, r_hi] (texel p0_m + sign(Δ_m)·r, V::offsets) — visited as a Cartesian product,
+/// offsets ascending, lexicographic
 /// with axis 0 most significant. a = 1 − e^{−κ} of the stored texel; strict '>' keeps the first
 /// maximum in visit order.
-template <ScanVariant V, class L>
+template <class V, class L>
 ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool closed) {
   using std::expm1;
   using std::floor;
-  using scan_detail::ceilDiv;
-  using scan_detail::floorDiv;
   const int M = tf.dims;
   const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
   std::int64_t p0[3] = {0, 0, 0}, ad[3] = {0, 0, 0}, sg[3] = {1, 1, 1};
@@ -92,16 +85,7 @@ ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool close
     std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     for (int m = 0; m < M; ++m) {
       if (N == 0) continue;
-      const std::int64_t a = ad[m];
-      if constexpr (V == ScanVariant::kDda) {
-        lo[m] = hi[m] = floorDiv(2 * j * a + N, 2 * N);
-      } else if constexpr (V == ScanVariant::kWu) {
-        lo[m] = floorDiv(j * a, N);
-        hi[m] = (j * a) % N != 0 ? lo[m] + 1 : lo[m];
-      } else {
-        lo[m] = j == 0 ? 0 : floorDiv(a * (2 * j - 1) + N, 2 * N);
-        hi[m] = std::max(lo[m], ceilDiv(a * (2 * j + 1) - N, 2 * N));
-      }
+      V::offsets(j, ad[m], N, lo[m], hi[m]);
     }
     std::int64_t off[3] = {lo[0], lo[1], lo[2]};
     for (;;) {
@@ -138,9 +122,12 @@ ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool close
 /// rejected with kBadInput. The texture's filter setting is irrelevant: the scan reads nearest
 /// texels. Depth t_ρ̄ = t0 + (j̄/N)·ℓ (S9, s = 0 for N = 0); the TF point handed to shading is
 /// the centre of the winning texel.
-template <ScanVariant V>
+template <class V>
 struct PeakScanline {
-  static constexpr std::string_view kName = scanVariantName(V);
+  static constexpr std::string_view kName = V::kName;
+  static constexpr std::string_view kGlsl = V::kGlsl;
+  /// Empty space and monotonic segments over the variant's texels (§14.4).
+  static SkipPolicy skipPolicy(const Scene&) { return SkipPolicy::peakSearch(V::kFootprint); }
   struct Tables {};
 
   template <class Tf>
@@ -162,7 +149,7 @@ struct PeakScanline {
 
   /// Monotonic-segment skipping (§14.4, render/skipping.h): every variant visits texel p0
   /// first (all offsets are 0 at j = 0), and every texel it visits lies in the nearest-texel
-  /// box of f0 and f1 (peak-wu: widened by one). When the bound over that box is no larger
+  /// box of f0 and f1 (widened by one where V::kFootprint says so). When the bound over that box is no larger
   /// than a(p0), the scan's first maximum is p0 at j = 0: that is its result, exactly.
   template <class L, class Tf>
   static bool monotonicFirstTexel(RayContext<L, Tf>& ctx, const L* f0, const L* f1, ScanPeak<L>& out) {

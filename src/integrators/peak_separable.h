@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "integrators/mode_facts.h"
 #include "core/check.h"
 #include "integrators/segment.h"
 #include "peakcast/scene.h"
@@ -32,6 +33,8 @@ inline constexpr int kBisectionMaxIter = 60;
 
 struct PeakSeparable {
   static constexpr std::string_view kName = "peak-separable";
+  static constexpr std::string_view kGlsl = "peak_separable.glsl";
+  // Never skipped: root solves have no exactness proof here (§14.4).
 
   struct Tables {
     std::vector<PeakTable> channels;  ///< per TF axis: its sorted peaks (exact detection, P_max = 1)

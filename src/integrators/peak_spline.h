@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "integrators/mode_facts.h"
 #include "integrators/peak_chord.h"
 #include "integrators/segment.h"
 #include "integrators/tf_quadrature.h"
@@ -18,6 +19,14 @@ namespace peakcast {
 
 struct PeakSpline : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "peak-spline";
+  static constexpr std::string_view kGlsl = "peak_spline.glsl";
+  /// The footprint is the 4-point stencil, and the curve may leave the chord's box by κr/3.
+  static SkipPolicy skipPolicy(const Scene& scene) {
+    SkipPolicy p = SkipPolicy::peakSearch();
+    p.stencil = true;
+    p.splineKappa = scene.render.splineTangents == SplineTangents::kCatmullRom ? 1.0 : 2.0;
+    return p;
+  }
   /// Reads the 4-point stencil (fm1()/f2()): the march loop sets it only for such modes.
   static constexpr bool kUsesStencil = true;
 

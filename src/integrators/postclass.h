@@ -5,6 +5,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "integrators/mode_facts.h"
 #include "core/opacity.h"
 #include "integrators/segment.h"
 #include "peakcast/scene.h"
@@ -14,6 +15,9 @@ namespace peakcast {
 
 struct Postclass : NoTables {  // classifies on the fly: no tables
   static constexpr std::string_view kName = "postclass";
+  static constexpr std::string_view kGlsl = "postclass.glsl";
+  /// a at points of the segment: empty space only (§14.4).
+  static SkipPolicy skipPolicy(const Scene&) { return SkipPolicy::emptyOnly(); }
   /// With tag rule `back` it classifies exactly the breakpoints, so the packet lane can
   /// classify them a packet at a time (packet_math `simd`, tf/classify_packet.h).
   static constexpr bool kClassifiesBreakpoints = true;

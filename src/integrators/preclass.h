@@ -9,6 +9,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/memory_budget.h"
+#include "integrators/mode_facts.h"
 #include "core/opacity.h"
 #include "integrators/segment.h"
 #include "peakcast/scene.h"
@@ -19,6 +21,14 @@ namespace peakcast {
 
 struct Preclass {
   static constexpr std::string_view kName = "preclass";
+  static constexpr std::string_view kGlsl = "preclass.glsl";
+  /// Classified at the nodes inside the apron: empty space only (§14.4).
+  static SkipPolicy skipPolicy(const Scene&) { return SkipPolicy::emptyOnly(); }
+  /// 4 doubles per node.
+  static std::optional<std::uint64_t> tableBytes(const Scene& scene) {
+    return memory::checkedProduct({scene.volume->nodeCount(), 32});
+  }
+  static std::string tableField(const Scene&) { return "the preclass node table (volume.dims)"; }
 
   /// Per node v: (a_v, a_v·c_v) in double, interleaved (4 values per node). The only table
   /// proportional to the volume, so it is built only for this mode.

@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "integrators/mode_facts.h"
 #include "core/opacity.h"
 #include "integrators/segment.h"
 #include "integrators/tf_quadrature.h"
@@ -18,6 +19,24 @@ namespace peakcast {
 
 struct Preint {
   static constexpr std::string_view kName = "preint";
+  static constexpr std::string_view kGlsl = "preint.glsl";  // `exact` runs chord_integrate.glsl (I3)
+  /// Empty space; a table entry at nodes s_i = i/(W−1) of the (bi)linear or nearest footprint
+  /// of (s_f, s_b) composites sub-samples of a over [s_i, s_j] (exactly 0 where a is 0), so
+  /// the box widens by one node spacing.
+  static SkipPolicy skipPolicy(const Scene& scene) {
+    SkipPolicy p = SkipPolicy::emptyOnly();
+    if (scene.render.preint.variant != PreintVariant::kExact)
+      p.widen = 1.0 / double(std::max(1, preintResolution(scene) - 1));
+    return p;
+  }
+  static std::optional<std::uint64_t> tableBytes(const Scene& scene) {
+    if (scene.render.preint.variant == PreintVariant::kExact || scene.tfSpace.dims() != 1) return 0;
+    return preintTableBytes(preintResolution(scene), preintSubsteps(scene));
+  }
+  static std::string tableField(const Scene& scene) {
+    return "the preint table (render.preint.resolution = " + std::to_string(preintResolution(scene)) + ", substeps " +
+           std::to_string(preintSubsteps(scene)) + ")";
+  }
 
   /// The table for ℓ = Δt (variant `table`); empty for `exact`.
   struct Tables {

@@ -12,6 +12,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/memory_budget.h"
+#include "integrators/mode_facts.h"
 #include "integrators/segment.h"
 #include "integrators/tf_quadrature.h"
 #include "peakcast/scene.h"
@@ -21,6 +23,20 @@ namespace peakcast {
 
 struct PreintBox {
   static constexpr std::string_view kName = "preint-box";
+  static constexpr std::string_view kGlsl = "preint_box.glsl";
+  // Never skipped: the summed-area differences round (§14.4).
+  /// Texels, summed-area table, row and column prefix sums: 4 channels of doubles.
+  static std::optional<std::uint64_t> tableBytes(const Scene& scene) {
+    using memory::checkedProduct;
+    if (tfDims(scene.tf) != 2) return 0;
+    const std::uint64_t w0 = std::uint64_t(std::max(1, tfAxisResolution(scene.tf, 0)));
+    const std::uint64_t w1 = std::uint64_t(std::max(1, tfAxisResolution(scene.tf, 1)));
+    const std::optional<std::uint64_t> perChannel =
+        memory::checkedAdd(checkedProduct({w0, w1}).value_or(~0ull), checkedProduct({3, w0 + 1, w1 + 1}).value_or(~0ull));
+    if (!perChannel) return std::nullopt;
+    return checkedProduct({*perChannel, 4, sizeof(double)});
+  }
+  static std::string tableField(const Scene&) { return "the preint-box tables (transfer_function.resolution)"; }
 
   /// ε_box of §5: a box narrower than this on an axis is treated as a line on it.
   static constexpr double kMinBoxWidth = 1e-9;

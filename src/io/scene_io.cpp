@@ -694,10 +694,9 @@ struct SceneParser {
     if (o.has("peak1d") || r.mode == Mode::kPeak1d) peak1d(o, r.peak1d);
     if (o.has("isosurface") || r.mode == Mode::kIsosurfaceMesh) isosurface(o, r.isosurface);
     // Peak-mode options (docs/algorithms.md §8): recorded for the peak modes, or wherever given.
-    const bool peakMode = r.mode == Mode::kPeakChord || r.mode == Mode::kPeakSpline;
-    const bool scanMode = r.mode == Mode::kPeakDda || r.mode == Mode::kPeakWu || r.mode == Mode::kPeakSlab;
-    const bool solvedPeakMode = r.mode == Mode::kPeak1d || r.mode == Mode::kPeakSeparable;
-    if (o.has("peak_opacity") || peakMode || scanMode || solvedPeakMode)
+    const ModeInfo& info = modeInfo(r.mode);
+    const bool peakMode = info.has(kChordStepping);
+    if (o.has("peak_opacity") || info.has(kPeaks))
       r.peakOpacity = o.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
                           ? PeakOpacity::kConstant
                           : PeakOpacity::kCorrected;

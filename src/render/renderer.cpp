@@ -194,48 +194,6 @@ void renderAll(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables&
                     });
 }
 
-/// The field that sizes the mode's tables (for the budget's message).
-std::string tableField(const Scene& scene) {
-  switch (scene.render.mode) {
-    case Mode::kPreclass: return "the preclass node table (volume.dims)";
-    case Mode::kPreint:
-      return "the preint table (render.preint.resolution = " + std::to_string(preintResolution(scene)) +
-             ", substeps " + std::to_string(preintSubsteps(scene)) + ")";
-    case Mode::kPeak1d: return "the peak table (render.peak1d.table_resolution)";
-    case Mode::kPreintBox: return "the preint-box tables (transfer_function.resolution)";
-    default: return std::string(modeName(scene.render.mode)) + " tables";
-  }
-}
-
-/// Bytes of the mode's tables, from the resolutions alone, before any is built (§14.2).
-std::optional<std::uint64_t> tableBytes(const Scene& scene) {
-  using memory::checkedProduct;
-  const RenderOptions& opt = scene.render;
-  switch (opt.mode) {
-    case Mode::kPreclass:  // 4 doubles per node
-      return checkedProduct({scene.volume->nodeCount(), 32});
-    case Mode::kPreint:
-      if (opt.preint.variant == PreintVariant::kExact || scene.tfSpace.dims() != 1) return 0;
-      return preintTableBytes(preintResolution(scene), preintSubsteps(scene));
-    case Mode::kPeak1d:
-      if (opt.peak1d.detection != PeakDetection::kTable) return 0;
-      return checkedProduct({std::uint64_t(std::max(0, opt.peak1d.tableResolution)),
-                             std::uint64_t(std::max(0, opt.peak1d.tableResolution)),
-                             std::uint64_t(std::max(0, opt.peak1d.maxPeaks)), sizeof(std::int32_t)});
-    case Mode::kPreintBox: {  // texels, summed-area table, row and column prefix sums: 4 channels of doubles
-      if (tfDims(scene.tf) != 2) return 0;
-      const std::uint64_t w0 = std::uint64_t(std::max(1, tfAxisResolution(scene.tf, 0)));
-      const std::uint64_t w1 = std::uint64_t(std::max(1, tfAxisResolution(scene.tf, 1)));
-      const std::optional<std::uint64_t> perChannel =
-          memory::checkedAdd(checkedProduct({w0, w1}).value_or(~0ull), checkedProduct({3, w0 + 1, w1 + 1}).value_or(~0ull));
-      if (!perChannel) return std::nullopt;
-      return checkedProduct({*perChannel, 4, sizeof(double)});
-    }
-    default:
-      return 0;
-  }
-}
-
 /// A film pixel: RGBA, depth and Z_hit in double, samples in uint32.
 constexpr std::uint64_t kFilmBytesPerPixel = 4 * sizeof(double) + 2 * sizeof(double) + sizeof(std::uint32_t);
 
@@ -271,8 +229,11 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
     std::uint64_t volumeBytes = 0;
     for (const Channel& c : vol.channels) volumeBytes += c.data.size() * sizeof(float);
     tally.add("volume", volumeBytes);
-    const std::optional<std::uint64_t> tables = tableBytes(scene);
-    tally.add(tables == std::uint64_t(0) ? std::string("tables") : tableField(scene), tables);
+    const auto [tables, field] = dispatchMode(opt.mode, [&](auto tag) {
+      using ModeT = decltype(tag);
+      return std::pair(tableBytesOf<ModeT>(scene), tableFieldOf<ModeT>(scene));
+    });
+    tally.add(tables == std::uint64_t(0) ? std::string("tables") : field, tables);
     if (filmPixels) tally.add("film", memory::checkedMul(filmPixels, kFilmBytesPerPixel));
     if (Status st = tally.check(where + ": render"); !st) return st;
   }
@@ -309,7 +270,7 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
           // Skipping structures (§14.4): macrocells and the TF's bound, built before any ray
           // and only when the mode can use them; their time counts with the tables'.
           const auto t1 = std::chrono::steady_clock::now();
-          const SkipPolicy policy = skipPolicyFor<ModeT>(scene);
+          const SkipPolicy policy = skipPolicyOf<ModeT>(scene);
           std::optional<SkipContext> skip;
           if ((opt.skipping.empty && policy.empty) || (opt.skipping.monotonic && policy.monotonic))
             skip.emplace(scene, policy, opt.skipping.empty, opt.skipping.monotonic, opt.skipping.macrocell);

@@ -23,58 +23,13 @@
 
 #include <glm/vec3.hpp>
 
-#include "integrators/registry.h"
+#include "integrators/mode_facts.h"
 #include "peakcast/scene.h"
 #include "tf/preint_table.h"
 #include "tf/tf_bound.h"
 #include "volume/macrocells.h"
 
 namespace peakcast {
-
-/// What skipping may assume about a mode: which lookups it makes, how far its TF-space
-/// footprint reaches beyond the chord's box, and whether its peak search has a first sample.
-struct SkipPolicy {
-  bool empty = false;      ///< empty-space skipping is exact for this mode and scene
-  bool monotonic = false;  ///< the mode runs a peak search that monotonic skipping can replace
-  TfFootprint footprint = TfFootprint::kFilter;
-  double widen = 0.0;        ///< absolute widening per axis (a table's node spacing)
-  double splineKappa = 0.0;  ///< peak-spline: widen each axis by κr/3 (r: the box's width)
-  bool stencil = false;      ///< the footprint is the 4-point stencil [t_{i−1}, t_{i+2}]
-};
-
-/// The policy of mode ModeT for `scene` (§14.4's list: "the function the mode actually
-/// evaluates"). Modes without a proof here (preint-box: summed-area differences round;
-/// peak1d and peak-separable: Dirac peaks and root solves) are never skipped.
-template <class ModeT>
-SkipPolicy skipPolicyFor(const Scene& scene) {
-  SkipPolicy p;
-  const RenderOptions& o = scene.render;
-  if constexpr (std::is_same_v<ModeT, Postclass> || std::is_same_v<ModeT, Preclass> ||
-                std::is_same_v<ModeT, ChordIntegrate>) {
-    p.empty = true;  // a at points of the segment (preclass: at nodes inside the apron)
-  } else if constexpr (std::is_same_v<ModeT, Preint>) {
-    p.empty = true;
-    if (o.preint.variant != PreintVariant::kExact) {
-      // Table entries at nodes s_i = i/(W−1) of the (bi)linear or nearest footprint of
-      // (s_f, s_b); an entry composites sub-samples of a over [s_i, s_j] (exactly 0 where a
-      // is 0), so the box widens by one node spacing.
-      p.widen = 1.0 / double(std::max(1, preintResolution(scene) - 1));
-    }
-  } else if constexpr (std::is_same_v<ModeT, PeakChord>) {
-    p.empty = p.monotonic = true;
-  } else if constexpr (std::is_same_v<ModeT, PeakSpline>) {
-    p.empty = p.monotonic = true;
-    p.stencil = true;
-    p.splineKappa = o.splineTangents == SplineTangents::kCatmullRom ? 1.0 : 2.0;
-  } else if constexpr (std::is_same_v<ModeT, PeakDda> || std::is_same_v<ModeT, PeakSlab>) {
-    p.empty = p.monotonic = true;
-    p.footprint = TfFootprint::kNearest;
-  } else if constexpr (std::is_same_v<ModeT, PeakWu>) {
-    p.empty = p.monotonic = true;
-    p.footprint = TfFootprint::kNearestWidened;
-  }
-  return p;
-}
 
 /// Everything skipping needs for one render, built once before any ray (§14.5).
 class SkipContext {

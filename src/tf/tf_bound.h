@@ -3,9 +3,10 @@
 //
 // maxOpacity(box) bounds the reference opacity a = 1 − e^{−κ} that either lane can compute at
 // any point of the box, through the lookup rule the mode uses (the texture's own filter,
-// nearest texels, or nearest texels widened by one for peak-wu). Textures keep a max-mipmap
-// of their alpha; a query takes at most 2^M entries of the level where the box spans two
-// entries per axis, so it is conservative (never below the true maximum) and O(1). Analytic
+// nearest texels, or nearest texels widened by one for a scan that visits the texels
+// straddling the line). Textures keep a max-mipmap of their alpha; a query takes at most 2^M
+// entries of the level where the box spans two entries per axis, so it is conservative (never
+// below the true maximum) and O(1). Analytic
 // TFs are bounded in closed form; products multiply their factors' bounds. The bound includes
 // a margin for the float lane's rounding, and it is exactly 0 only where every lookup the
 // lanes can make returns exactly 0.
@@ -22,8 +23,8 @@ namespace peakcast {
 
 enum class TfFootprint {
   kFilter,          ///< the TF as evaluated at a point (a texture's own filter)
-  kNearest,         ///< nearest texels (peak-dda, peak-slab)
-  kNearestWidened,  ///< nearest texels and one more on each side (peak-wu)
+  kNearest,         ///< nearest texels (a scan that visits one texel column per step)
+  kNearestWidened,  ///< nearest texels and one more on each side (both texels straddling the line)
 };
 
 /// How far a TF-space box is widened before it is bounded (peak_chord.h, peak_scanline.h): the

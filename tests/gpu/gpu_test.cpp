@@ -21,6 +21,7 @@
 #include "peakcast/metrics.h"
 #include "peakcast/renderer.h"
 #include "render/march.h"
+#include "integrators/registry.h"
 #include "test_util.h"
 
 #include "core/opacity.h"
@@ -706,12 +707,23 @@ TEST(GpuShaders, IncludesExpandAndLogsNameFileAndLine) {
   Expected<gpu::ExpandedSource> bad = gpu::expandShader("x.glsl", {{"x.glsl", "#include \"missing.glsl\"\n"}}, "");
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.status().message().find("x.glsl:1: #include \"missing.glsl\""), std::string::npos);
-  // Every embedded file expands (pc_shared.h's prelude dropped, its GLSL branch kept).
+  // The caster expands with every DVR mode's own file as mode.glsl (pc_shared.h's prelude
+  // dropped, its GLSL branch kept); each mode names an embedded file that defines pcIntegrate.
   std::map<std::string, std::string> all = gpu::embeddedShaderFiles();
   all["generated_scene.glsl"] = "";
-  Expected<gpu::ExpandedSource> caster = gpu::expandShader("raycast.comp.glsl", all, "");
-  ASSERT_TRUE(caster) << caster.status().message();
-  EXPECT_EQ(caster->text.find("#include \"pc_prelude.h\""), std::string::npos);
+  int modes = 0;
+  for (const ModeInfo& m : kModes) {
+    if (!m.dvr) continue;
+    const std::string file(dispatchMode(m.mode, [](auto tag) { return glslFileOf<decltype(tag)>(); }));
+    ASSERT_TRUE(all.count(file)) << m.name << ": " << file << " is not embedded";
+    all["mode.glsl"] = "#include \"" + file + "\"\n";
+    Expected<gpu::ExpandedSource> caster = gpu::expandShader("raycast.comp.glsl", all, "");
+    ASSERT_TRUE(caster) << m.name << ": " << caster.status().message();
+    EXPECT_EQ(caster->text.find("#include \"pc_prelude.h\""), std::string::npos);
+    EXPECT_NE(caster->text.find("SegmentResult pcIntegrate(Segment s)"), std::string::npos) << m.name;
+    ++modes;
+  }
+  EXPECT_EQ(modes, int(std::size(kModes)) - 1);
 }
 
 // A GLSL error surfaces as kFailure with the mapped log (compiled on the real context).
