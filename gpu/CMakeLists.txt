@@ -29,12 +29,8 @@ add_library(peakcast_gpu STATIC
   ${_embedded})
 target_include_directories(peakcast_gpu PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS})
-# PEAKCAST_HAVE_GPU is set only on the sources that call the GLSL path, so turning the path
-# on or off does not rebuild everything that links it.
-
-# `peakcast render --backend gpu` (src/cli/commands.cpp, guarded by PEAKCAST_HAVE_GPU), and
-# `peakcast probe --backend gpu` (src/cli/probe_command.cpp).
+# PEAKCAST_HAVE_GPU is set on the one source that calls the GLSL path, src/cli/backend.cpp (the
+# commands choose their backend through it), so turning the path on or off rebuilds one file.
 target_link_libraries(peakcast PRIVATE peakcast_gpu)
-set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/cli/commands.cpp ${PROJECT_SOURCE_DIR}/src/cli/conformance_command.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/sweep_command.cpp ${PROJECT_SOURCE_DIR}/src/cli/probe_command.cpp
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/cli/backend.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/src APPEND PROPERTY COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)

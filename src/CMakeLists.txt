@@ -55,7 +55,7 @@ target_link_libraries(peakcast_io PUBLIC peakcast_core peakcast_datagen nlohmann
 # peakcast_oracle (src/oracle): VTK + Embree.
 add_subdirectory(oracle)
 
-add_executable(peakcast cli/main.cpp cli/commands.cpp cli/histogram_command.cpp cli/probe_command.cpp
+add_executable(peakcast cli/main.cpp cli/backend.cpp cli/commands.cpp cli/histogram_command.cpp cli/probe_command.cpp
   cli/convert_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
 # The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).

@@ -1,5 +1,7 @@
 #include "cli/commands.h"
 
+#include "cli/backend.h"
+
 #include "cli/oracle_report.h"
 #include "cli/progress.h"
 #include "cli/report.h"
@@ -20,9 +22,6 @@
 #include "io/scene_io.h"
 #include "io/volume_io.h"
 #include "peakcast/renderer.h"
-#ifdef PEAKCAST_HAVE_GPU
-#include "gpu/host/gpu_renderer.h"
-#endif
 
 namespace peakcast::cli {
 
@@ -185,35 +184,17 @@ int runRender(const RenderArgs& args) {
     if (!f) return fail(f.status());
     oracleFilm = std::move(f.value());
   }
-  const bool gpu = args.backend == "gpu";
-  if (args.backend != "cpu" && !gpu) return badInput("--backend " + args.backend + ": must be cpu or gpu");
-  if (gpu && (oracleMode || args.compareOracle))
+  if (args.backend == "gpu" && (oracleMode || args.compareOracle))
     return badInput("--backend gpu: the isosurface-mesh oracle runs on the CPU only (use --backend cpu)");
-  Json gpuRecord;
+  Expected<std::unique_ptr<Backend>> backend = Backend::create({args.backend, args.glPlatform, args.gpuExactTrilinear});
+  if (!backend) return fail(backend.status());
+  const bool gpu = (*backend)->gpu();
   auto renderScene = [&]() -> Expected<Film> {
     if (oracleMode) return oracle::renderIsosurface(scene, &oracleStats);
-    if (!gpu) {
-      ProgressLine line("render", args.progress, args.quiet);
-      const RenderProgress progress = line.renderProgress();
-      return peakcast::render(scene, &stats, &progress);
-    }
-#ifdef PEAKCAST_HAVE_GPU
-    gpu::GpuOptions options;
-    if (!gpu::parseGlPlatform(args.glPlatform, options.context.platform))
-      return Status::badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
-    options.exactTrilinear = args.gpuExactTrilinear;
-    gpu::GpuInfo info;
-    Expected<Film> f = gpu::renderGpu(scene, options, &stats, &info);
-    if (f)
-      gpuRecord = {{"platform", info.platform}, {"renderer", info.renderer}, {"version", info.version},
-                   {"vendor", info.vendor}, {"glsl_version", info.glsl}, {"precision", "float"},
-                   {"exact_trilinear", info.exactTrilinear}, {"context_seconds", info.contextSeconds},
-                   {"compile_seconds", info.compileSeconds}, {"upload_seconds", info.uploadSeconds}};
-    return f;
-#else
-    return Status::failure("--backend gpu: this peakcast was built without the GLSL path "
-                           "(configure with libosmesa6-dev or libegl-dev installed)");
-#endif
+    if (gpu) return (*backend)->render(scene, &stats);
+    ProgressLine line("render", args.progress, args.quiet);
+    const RenderProgress progress = line.renderProgress();
+    return (*backend)->render(scene, &stats, &progress);
   };
   Expected<Film> film = renderScene();
   if (!film) return fail(film.status());
@@ -234,7 +215,7 @@ int runRender(const RenderArgs& args) {
   record["scene_hash"] = loaded->hash;
   record["scene"] = loaded->resolved;
   record["backend"] = gpu ? "gpu" : "cpu";
-  if (gpu) record["gpu"] = gpuRecord;
+  if (gpu) record["gpu"] = (*backend)->info();
   record["stats"] = oracleMode ? Json{{"rays", oracleStats.rays}, {"rays_hit", oracleStats.raysHit},
                                       {"triangles", oracleStats.triangles}, {"threads", oracleStats.threads}}
                               : statsJson(stats);
@@ -262,7 +243,7 @@ int runRender(const RenderArgs& args) {
                                           {"stats", record["stats"].dump()},
                                           {"timings", record["timings"].dump()},
                                           {"backend", record["backend"].get<std::string>()}};
-  if (gpu) meta["gpu"] = gpuRecord.dump();
+  if (gpu) meta["gpu"] = (*backend)->info().dump();
   io::AtomicOutputs outputs;
   if (Status s = io::writeExr(*film, outputs.add(out), meta); !s) return fail(s);
   if (!png.empty())
@@ -301,9 +282,11 @@ int runRender(const RenderArgs& args) {
       return 0;
     }
     if (oracleFilm) printDepthComparison(std::cout, scene, compareDepth(*film, *oracleFilm), film->width);
-    if (gpu)
-      std::cout << "gpu: " << gpuRecord.value("renderer", std::string()) << " (" << gpuRecord.value("version", std::string())
-                << ", " << gpuRecord.value("platform", std::string()) << ")\n";
+    if (gpu) {
+      const Json& gi = (*backend)->info();
+      std::cout << "gpu: " << gi.value("renderer", std::string()) << " (" << gi.value("version", std::string()) << ", "
+                << gi.value("platform", std::string()) << ")\n";
+    }
     std::cout << std::setprecision(4) << "time: " << stats.wallSeconds << " s ("
               << (gpu ? std::string("GLSL") : std::to_string(stats.threads) + " threads") << ", "
               << (gpu ? "float" : precisionName(scene.render.precision)) << ", mode "

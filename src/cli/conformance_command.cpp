@@ -5,13 +5,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/backend.h"
 #include "cli/report.h"
 #include "eval/conformance/conformance.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
-#ifdef PEAKCAST_HAVE_GPU
-#include "gpu/host/gpu_renderer.h"
-#endif
 
 namespace peakcast::cli {
 
@@ -132,23 +130,11 @@ int runConformanceRender(const ConformanceArgs& args) {
   options.threads = args.threads;
   options.command = args.commandLine;
   options.backend = args.backend;
-#ifdef PEAKCAST_HAVE_GPU
-  std::unique_ptr<gpu::GpuRenderer> gpuRenderer;  // one context for every scene
-  if (args.backend == "gpu") {
-    gpu::GpuOptions go;
-    if (!gpu::parseGlPlatform(args.glPlatform, go.context.platform))
-      return badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
-    go.exactTrilinear = args.gpuExactTrilinear;
-    Expected<std::unique_ptr<gpu::GpuRenderer>> r = gpu::GpuRenderer::create(go);
-    if (!r) return fail(r.status());
-    gpuRenderer = std::move(*r);
-    options.render = [&gpuRenderer](const Scene& scene, RenderStats* stats) { return gpuRenderer->render(scene, stats); };
-  }
-#else
-  if (args.backend == "gpu")
-    return fail(Status::failure("--backend gpu: this peakcast was built without the GLSL path "
-                                "(configure with libosmesa6-dev or libegl-dev installed)"));
-#endif
+  // One backend (one GL context) for every scene.
+  Expected<std::unique_ptr<Backend>> backend = Backend::create({args.backend, args.glPlatform, args.gpuExactTrilinear});
+  if (!backend) return fail(backend.status());
+  if ((*backend)->gpu())
+    options.render = [&backend](const Scene& scene, RenderStats* stats) { return (*backend)->render(scene, stats); };
   if (!args.quiet) options.progress = [](const std::string& name) { std::cerr << "peakcast conformance: " << name << "\n"; };
   if (Status s = eval::renderConformance(*suite, args.dir, options); !s) return fail(s);
   if (!args.quiet) std::cout << "wrote " << args.dir << "/NAME.exr for " << (args.only.empty() ? suite->scenes.size() : args.only.size())

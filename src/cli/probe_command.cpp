@@ -7,14 +7,12 @@
 #include <limits>
 #include <sstream>
 
+#include "cli/backend.h"
 #include "cli/report.h"
 #include "io/atomic_file.h"
 #include "io/probe_json.h"
 #include "io/scene_io.h"
 #include "peakcast/probe.h"
-#ifdef PEAKCAST_HAVE_GPU
-#include "gpu/host/gpu_renderer.h"
-#endif
 
 namespace peakcast::cli {
 
@@ -49,21 +47,9 @@ int runProbe(const ProbeArgs& args) {
                                             : io::loadScene(args.scene, *patch);
   if (!loaded) return fail(loaded.status());
   const Scene& scene = loaded->scene;
-  if (args.backend != "cpu" && args.backend != "gpu") return badInput("--backend " + args.backend + ": must be cpu or gpu");
-  auto trace = [&]() -> Expected<ProbeResult> {
-    if (args.backend == "cpu") return probePixel(scene, x, y);
-#ifdef PEAKCAST_HAVE_GPU
-    gpu::GpuOptions options;
-    if (!gpu::parseGlPlatform(args.glPlatform, options.context.platform))
-      return Status::badInput("--gl-platform " + args.glPlatform + ": must be auto, osmesa, egl-device or egl-surfaceless");
-    options.exactTrilinear = args.gpuExactTrilinear;
-    return gpu::probeGpu(scene, options, x, y);
-#else
-    return Status::failure("--backend gpu: this peakcast was built without the GLSL path "
-                           "(configure with libosmesa6-dev or libegl-dev installed)");
-#endif
-  };
-  Expected<ProbeResult> probe = trace();
+  Expected<std::unique_ptr<Backend>> backend = Backend::create({args.backend, args.glPlatform, args.gpuExactTrilinear});
+  if (!backend) return fail(backend.status());
+  Expected<ProbeResult> probe = (*backend)->probe(scene, x, y);
   if (!probe) return fail(probe.status());
 
   const Json j = io::probeJson(*probe, *loaded, args.onlyContributing);

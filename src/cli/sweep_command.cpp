@@ -7,11 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/backend.h"
 #include "cli/report.h"
 #include "eval/sweep/sweep.h"
-#ifdef PEAKCAST_HAVE_GPU
-#include "gpu/host/gpu_renderer.h"
-#endif
 
 namespace peakcast::cli {
 
@@ -53,20 +51,10 @@ int runSweep(const SweepArgs& args) {
                 << "  " << p.what << (tty && p.what != "done" ? "" : "\n") << std::flush;
     };
   }
-#ifdef PEAKCAST_HAVE_GPU
   // Backend "gpu": one GL context for the whole sweep, created only if a row needs it.
-  std::unique_ptr<gpu::GpuRenderer> gpuRenderer;
-  Status gpuStatus;
-  options.gpuRender = [&](const Scene& scene, RenderStats* stats) -> Expected<Film> {
-    if (!gpuRenderer && gpuStatus) {
-      Expected<std::unique_ptr<gpu::GpuRenderer>> r = gpu::GpuRenderer::create();
-      if (!r) gpuStatus = r.status();
-      else gpuRenderer = std::move(*r);
-    }
-    if (!gpuRenderer) return gpuStatus;
-    return gpuRenderer->render(scene, stats);
-  };
-#endif
+  Expected<std::unique_ptr<Backend>> gpuBackend = Backend::create({"gpu", "auto", false});
+  if (gpuBackend)
+    options.gpuRender = [&gpuBackend](const Scene& scene, RenderStats* stats) { return (*gpuBackend)->render(scene, stats); };
   Expected<eval::SweepSummary> s = eval::runSweep(*spec, args.output, options);
   if (!s && s.status().code() == ErrorCode::kInterrupted)
     return fail(interruptedStatus("every finished row of " + args.output +
