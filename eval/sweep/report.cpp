@@ -184,9 +184,15 @@ std::vector<FixedCost> fixedFrameCosts(const std::vector<ResultRow>& rows) {
   return out;
 }
 
+io::Json oneSegmentJson(const OneSegmentCost& c) {
+  return {{"scene", c.scene}, {"mode", c.mode}, {"ds", c.ds ? io::Json(*c.ds) : io::Json()}, {"dt", c.dt},
+          {"time_median_s", c.timeMedian}, {"segments", c.segments}, {"rays_hit", c.raysHit}};
+}
+
 std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                          const std::vector<io::Json>& groundTruths, const io::Json& notApplicable,
-                         const std::vector<io::Json>& featureTruths) {
+                         const std::vector<io::Json>& featureTruths,
+                         const std::vector<OneSegmentCost>& oneSegment) {
   std::ostringstream md;
   md << "# Sweep `" << spec.name << "`\n\n"
      << "Spec: `" << spec.path << "`. " << rows.size() << " configurations; times are the median of " << spec.repeats
@@ -266,14 +272,23 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
           "the swept Δt (≥ 3 of them) per scene, mode, Δs, W and peak opacity: a is the cost no world-space sample "
           "count explains: for postclass, ray set-up, entry and exit, per-pixel writes and thread start-up; for the "
           "modes that march in TF space (chord-integrate, peak-chord, peak-spline) it also holds their TF samples, "
-          "whose total over a ray, about W·Σ‖Δf‖/Δs, does not depend on Δt (H17).\n\n"
-          "| scene | mode | Δs | W | peak α | Δt swept | a (ms) | a / t(largest Δt) | b (ms·Δt) | max rel. residual |\n"
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-    for (const FixedCost& c : fixed)
+          "whose total over a ray, about W·Σ‖Δf‖/Δs, does not depend on Δt (H17). **one segment** is the cost "
+          "measured directly: the same mode with Δt longer than every ray (at most two segments per ray, "
+          "one_segment.json); where it is far below a, the intercept is not overhead but a per-sample cost that grows "
+          "with Δt (fewer samples share a cache line).\n\n"
+          "| scene | mode | Δs | W | peak α | Δt swept | a (ms) | a / t(largest Δt) | b (ms·Δt) | max rel. residual | one "
+          "segment (ms) |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const FixedCost& c : fixed) {
+      std::string measured = "–";
+      for (const OneSegmentCost& o : oneSegment)
+        if (o.scene == c.scene && o.mode == c.mode && o.ds == c.ds && !c.tfRes &&
+            (c.peakOpacity.empty() || c.peakOpacity == "constant"))
+          measured = fmt(o.timeMedian * 1e3, "%.3g");
       md << "| " << c.scene << " | " << c.mode << " | " << (c.ds ? fmt(*c.ds) : "") << " | "
          << (c.tfRes ? std::to_string(*c.tfRes) : "scene") << " | " << c.peakOpacity << " | " << c.points << " | "
          << fmt(c.a * 1e3, "%.3g") << " | " << fmt(c.shareAtLargestDt, "%.2f") << " | " << fmt(c.b * 1e3, "%.3g")
-         << " | " << fmt(c.maxRelResidual, "%.2f") << " |\n";
+         << " | " << fmt(c.maxRelResidual, "%.2f") << " | " << measured << " |\n";
+    }
   }
   if (!featureTruths.empty()) {
     md << "\n## Feature truth\n\n| key | rays with a feature | features | step h0 | voxel | ν (cycles/unit) | "

@@ -66,8 +66,21 @@ struct FixedCost {
 };
 std::vector<FixedCost> fixedFrameCosts(const std::vector<ResultRow>& rows);
 
+/// The Δt-independent cost measured directly: a frame of `mode` on `scene` with Δt longer than
+/// every ray's path through the box (at most two segments per ray), median of the spec's
+/// repeats, Δs and rule as the rows the fit groups (Δs the spec's first, rule `constant`).
+/// Where the per-sample cost depends on Δt (cache locality), the fit's intercept a is not this.
+struct OneSegmentCost {
+  std::string scene, mode;
+  std::optional<double> ds;
+  double dt = 0.0, timeMedian = 0.0;
+  std::uint64_t segments = 0, raysHit = 0;
+};
+io::Json oneSegmentJson(const OneSegmentCost& c);
+
 std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& rows,
                          const std::vector<io::Json>& groundTruths, const io::Json& notApplicable,
-                         const std::vector<io::Json>& featureTruths = {});
+                         const std::vector<io::Json>& featureTruths = {},
+                         const std::vector<OneSegmentCost>& oneSegment = {});
 
 }  // namespace peakcast::eval

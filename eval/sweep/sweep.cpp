@@ -11,8 +11,10 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <variant>
 #include <sstream>
+#include <variant>
+
+#include <glm/geometric.hpp>
 
 #include "core/format.h"
 #include "core/interrupt.h"
@@ -691,6 +693,60 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   }
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "ambiguity.json").string(), ambJson.dump(2) + "\n"); !s)
     return s;
+  // The Δt-independent cost measured directly (report.h OneSegmentCost): every main scene and
+  // CPU mode at one segment per ray, after the rows, so it never competes with their timings.
+  std::vector<OneSegmentCost> oneSegment;
+  Json oneJson = Json::array();
+  for (std::size_t si = 0; si < spec.mainScenes; ++si) {
+    SweepConfig like;
+    like.scene = spec.scenes[si];
+    Expected<io::LoadedScene> base = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    if (!base) continue;  // already reported with the rows
+    // Δt = twice the distance from the eye to the farthest box corner: no ray has more than one
+    // lattice point inside the box.
+    const Volume& vol = *base->scene.volume;
+    const glm::dvec3 lo = vol.boxLo(base->scene.render.volumeBox), hi = vol.boxHi(base->scene.render.volumeBox);
+    double reach = glm::length(hi - lo);
+    for (int k = 0; k < 8; ++k) {
+      const glm::dvec3 corner((k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z);
+      reach = std::max(reach, glm::length(corner - base->scene.camera.eye));
+    }
+    for (const std::string& mode : spec.modes) {
+      SweepConfig c = like;
+      c.mode = mode;
+      c.precision = "double";
+      c.dt = 2.0 * reach;
+      if (modeUsesDs(mode) && !spec.ds.empty()) c.ds = spec.ds.front();
+      if (modeUsesPeakOpacity(mode)) c.peakOpacity = "constant";
+      Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
+      if (!loaded) continue;
+      if (options.progress) {
+        progress.what = "one-segment cost: " + spec.sceneNames[si] + " " + mode;
+        options.progress(progress);
+      }
+      std::vector<double> times;
+      RenderStats st;
+      bool ok = true;
+      for (int w = 0; w < spec.warmup && ok; ++w) ok = bool(render(loaded->scene, nullptr));
+      for (int r = 0; r < spec.repeats && ok; ++r) {
+        ok = bool(render(loaded->scene, &st));
+        times.push_back(st.wallSeconds);
+      }
+      if (!ok) continue;  // the mode refuses the scene (listed in not_applicable.json)
+      OneSegmentCost o;
+      o.scene = fs::path(c.scene).filename().string();
+      o.mode = mode;
+      o.ds = c.ds;
+      o.dt = c.dt;
+      o.timeMedian = median(times);
+      o.segments = st.segments;
+      o.raysHit = st.raysHit;
+      oneJson.push_back(oneSegmentJson(o));
+      oneSegment.push_back(o);
+    }
+  }
+  if (Status s = io::writeFileAtomic((fs::path(outDir) / "one_segment.json").string(), oneJson.dump(2) + "\n"); !s)
+    return s;
   // The paper's figures (spec key "figures"): every scene with a figure block, at the spec's size;
   // their frames' times, errors and alpha masks feed H7 and H16.
   std::vector<FigureEvidence> figureEvidence;
@@ -777,7 +833,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n"); !s)
     return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "report.md").string(),
-                                     renderReport(spec, *rows, records, notApplicable, featureRecords));
+                                     renderReport(spec, *rows, records, notApplicable, featureRecords, oneSegment));
       !s)
     return s;
   return summary;

@@ -284,6 +284,22 @@ TEST(Sweep, FeatureDepthToleranceRule) {
   EXPECT_LE(byVoxel[0].featRecall, byDt[0].featRecall);
 }
 
+// one_segment.json: each mode of the spec at one segment per ray (Δt longer than every ray):
+// at most two segments per ray that hits (one lattice point inside the box at most).
+TEST(Sweep, OneSegmentCostIsMeasuredPerMode) {
+  test::TempDir dir;
+  runAndRead(writeSpec(dir, Json{{"ds", {2.0}}}), dir.file("out"));
+  const Json one = io::parseJsonFile(dir.file("out/one_segment.json"));
+  ASSERT_EQ(one.size(), 2u);  // postclass and peak-chord on the one scene
+  for (const Json& o : one) {
+    EXPECT_GT(o["rays_hit"].get<std::uint64_t>(), 0u) << o.dump();
+    EXPECT_LE(o["segments"].get<std::uint64_t>(), 2 * o["rays_hit"].get<std::uint64_t>()) << o.dump();
+    EXPECT_GT(o["time_median_s"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(one[1]["mode"], "peak-chord");
+  EXPECT_EQ(one[1]["ds"].get<double>(), 2.0);  // the spec's first Δs
+}
+
 TEST(Sweep, ResumesWithoutLosingOrDuplicatingRows) {
   test::TempDir dir;
   const std::string spec = writeSpec(dir);
