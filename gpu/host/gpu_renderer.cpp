@@ -390,17 +390,23 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   P.dims = ivec4(vol.dims.x, vol.dims.y, vol.dims.z, 0);
   for (int m = 0; m < M; ++m) P.tfRes[m] = float(tfAxisResolution(scene.tf, m));
   P.background = vec4(f4(opt.background));
-  P.law = vec4(float(scene.dtRef()), float(opt.vtkUnitDistance), float(opt.osprayDensityScale), float(opt.ds));
+  P.dtRef = float(scene.dtRef());
+  P.vtkUnitDistance = float(opt.vtkUnitDistance);
+  P.osprayDensityScale = float(opt.osprayDensityScale);
+  P.ds = float(opt.ds);
   P.shading = vec4(float(opt.shading.ka), float(opt.shading.kd), float(opt.shading.ks), float(opt.shading.shininess));
-  P.preint = vec4(float(preintW), float(preintDt), 0.0f, 0.0f);
-  P.misc = vec4(float(opt.ert), 0.0f, 0.0f, 0.0f);
+  P.preintRes = float(preintW);
+  P.preintDt = float(preintDt);
+  P.ert = float(opt.ert);
   P.image = ivec4(cam.width, cam.height, 0, 0);
-  P.rules = ivec4(pcLaw(opt.opacityLaw), pcCorrection(opt.correction), opt.tagRule == TagRule::kMid ? 1 : 0,
-                  opt.peakOpacity == PeakOpacity::kCorrected ? 1 : 0);
-  P.rules2 = ivec4(opt.chordStepping == ChordStepping::kLiteral ? 1 : 0,
-                   opt.splineTangents == SplineTangents::kPaperLiteral ? 1 : 0,
-                   opt.splineLength == SplineLength::kPolygon ? 1 : 0,
-                   int(std::min<std::int64_t>(opt.maxTfSamples, INT_MAX)));
+  P.opacityLaw = pcLaw(opt.opacityLaw);
+  P.correction = pcCorrection(opt.correction);
+  P.tagMid = opt.tagRule == TagRule::kMid ? 1 : 0;
+  P.peakCorrected = opt.peakOpacity == PeakOpacity::kCorrected ? 1 : 0;
+  P.chordLiteral = opt.chordStepping == ChordStepping::kLiteral ? 1 : 0;
+  P.splinePaperTangents = opt.splineTangents == SplineTangents::kPaperLiteral ? 1 : 0;
+  P.splinePolygonLength = opt.splineLength == SplineLength::kPolygon ? 1 : 0;
+  P.maxTfSamples = int(std::min<std::int64_t>(opt.maxTfSamples, INT_MAX));
 
   // Channel slots: every channel an axis, a derived axis or the shading reads, once.
   std::map<int, int> slotOf;
@@ -434,8 +440,10 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
     }
   }
   const ShadeSetup shade = shadeSetup(scene);
-  P.rules3 = ivec4(opt.shading.enabled ? 1 : 0, shade.rule, int(shade.channels.size()),
-                   opt.preint.lookup == PreintLookup::kNearest ? 1 : 0);
+  P.shadingOn = opt.shading.enabled ? 1 : 0;
+  P.normalRule = shade.rule;
+  P.shadeChannelCount = int(shade.channels.size());
+  P.preintNearest = opt.preint.lookup == PreintLookup::kNearest ? 1 : 0;
   for (std::size_t k = 0; k < shade.channels.size() && k < PC_MAX_DIMS; ++k) {
     P.shadeChannels[k].info = ivec4(slot(shade.channels[k].channel), 0, 0, 0);
     P.shadeChannels[k].norm = vec4(invRangeOf(shade.channels[k].lo, shade.channels[k].hi),
@@ -591,7 +599,10 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   const int tile = std::max(8, impl.options.tileSize);
   // A probe dispatches its pixel alone: a 1×1 tile at (x, y).
   const int tileW = probe ? 1 : std::min(tile, cam.width), tileH = probe ? 1 : std::min(tile, cam.height);
-  P.tile = ivec4(tileW, tileH, boxW0, boxW1);
+  P.tileW = tileW;
+  P.tileH = tileH;
+  P.boxW0 = boxW0;
+  P.boxW1 = boxW1;
   const GLuint paramsBuffer = objects.buffer(PC_BINDING_PARAMS, &P, sizeof(P), GL_DYNAMIC_DRAW);
   const GLuint pixelBuffer =
       objects.buffer(PC_BINDING_PIXELS, nullptr, sizeof(PcPixel) * std::size_t(tileW) * tileH, GL_STREAM_READ);

@@ -31,7 +31,7 @@ layout(std430, binding = PC_BINDING_PROBE) writeonly buffer PcProbeBuffer {
 
 void main() {
   ivec2 pix = ivec2(gl_GlobalInvocationID.xy) + P.image.zw;
-  if (pix.x >= P.image.x || pix.y >= P.image.y || pix.x - P.image.z >= P.tile.x || pix.y - P.image.w >= P.tile.y) return;
+  if (pix.x >= P.image.x || pix.y >= P.image.y || pix.x - P.image.z >= P.tileW || pix.y - P.image.w >= P.tileH) return;
   PcPixel px;
   px.rgba = vec4(P.background.rgb, 0.0f);
   px.depth = pcInf();
@@ -54,7 +54,7 @@ void main() {
   if (pcClipRay(o, d, P.boxLo.xyz, P.boxHi.xyz, tIn, tOut)) {
     gOrigin = vec3(o);
     gDir = vec3(d);
-    gTexScale = (P.rules.x == PC_LAW_VOREEN || P.rules.x == PC_LAW_INVIWO) ? float(length(d / P.texExtent.xyz)) : 1.0f;
+    gTexScale = (P.opacityLaw == PC_LAW_VOREEN || P.opacityLaw == PC_LAW_INVIWO) ? float(length(d / P.texExtent.xyz)) : 1.0f;
     gSamples = 0u;
     gCapHits = 0u;
     gSolverIterations = 0u;
@@ -64,7 +64,7 @@ void main() {
     int n = kLast >= kFirst ? int(kLast - kFirst) + 2 : 1;
     vec3 C = vec3(0.0f);
     float T = 1.0f;
-    float ert = P.misc.x;
+    float ert = P.ert;
     bool terminated = false;
     uint segments = 0u;
 
@@ -110,7 +110,7 @@ void main() {
 #else
       s.t1 = pcBreakpoint(i + 1, n, tIn, tOut, kFirst, dt);
 #if defined(PC_F1_AT_BACK_TAG_ONLY)
-      if (P.rules.z == 0) s.f1 = pcPoint(pcPosition(s.t1));
+      if (P.tagMid == 0) s.f1 = pcPoint(pcPosition(s.t1));
 #elif defined(PC_NEEDS_F0)
       s.f1 = pcPoint(pcPosition(s.t1));
 #endif
@@ -177,5 +177,5 @@ void main() {
     probeHeader.info = ivec4(int(segments), 1, terminated ? 1 : 0, 0);
 #endif
   }
-  pixels[(pix.y - P.image.w) * P.tile.x + (pix.x - P.image.z)] = px;
+  pixels[(pix.y - P.image.w) * P.tileW + (pix.x - P.image.z)] = px;
 }

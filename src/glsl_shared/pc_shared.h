@@ -136,19 +136,37 @@ struct PcParams {
   vec4 gridDims;        ///< xyz: N as float
   vec4 tfRes;           ///< W_m per axis as float (§1.3, Δs → TF-space steps)
   vec4 background;      ///< rgb: B
-  vec4 law;             ///< x: dt_ref (float), y: vtk unit distance, z: ospray density scale, w: Δs (float)
-  vec4 shading;         ///< x: k_a, y: k_d, z: k_s, w: shininess
-  vec4 preint;          ///< x: W_pi, y: Δt of the table (float)
-  vec4 misc;            ///< x: ε_ert (float)
-  ivec4 image;          ///< x, y: image size; z, w: this dispatch's pixel offset
-  ivec4 rules;          ///< x: PC_LAW_*, y: PC_CORR_*, z: tag rule (1 = mid), w: peak opacity (1 = corrected)
-  ivec4 rules2;         ///< x: chord stepping (1 = literal), y: spline tangents (1 = paper-literal), z: spline length (1 = polygon), w: max TF samples
-  ivec4 rules3;         ///< x: shading on, y: PC_NORMAL_*, z: shading channels, w: preint lookup (1 = nearest)
+  // Named scalars in groups of four, each group on a 16-byte boundary (std430 lays four
+  // scalars out as one vec4; pc_layout.h checks every offset).
+  float dtRef;               ///< dt_ref (float)
+  float vtkUnitDistance;     ///< render.vtk_unit_distance
+  float osprayDensityScale;  ///< render.ospray_density_scale
+  float ds;                  ///< Δs (float)
+  vec4 shading;              ///< x: k_a, y: k_d, z: k_s, w: shininess
+  float preintRes;           ///< W_pi, the preint table's resolution
+  float preintDt;            ///< Δt the preint table was built for
+  float pad0, pad1;
+  float ert;                 ///< ε_ert (float)
+  float pad2, pad3, pad4;
+  ivec4 image;               ///< x, y: image size; z, w: this dispatch's pixel offset
+  int opacityLaw;            ///< PC_LAW_*
+  int correction;            ///< PC_CORR_*
+  int tagMid;                ///< tag rule: 1 = mid, 0 = back
+  int peakCorrected;         ///< peak opacity: 1 = corrected, 0 = constant
+  int chordLiteral;          ///< chord stepping: 1 = literal, 0 = corrected
+  int splinePaperTangents;   ///< spline tangents: 1 = paper-literal (κ = 2), 0 = Catmull–Rom
+  int splinePolygonLength;   ///< spline length: 1 = polygon, 0 = chord
+  int maxTfSamples;          ///< render.max_tf_samples (clamped to INT_MAX)
+  int shadingOn;             ///< 1 when shading is enabled
+  int normalRule;            ///< PC_NORMAL_*
+  int shadeChannelCount;     ///< shading channels
+  int preintNearest;         ///< preint lookup: 1 = nearest, 0 = bilinear
   ivec4 dims;           ///< xyz: N
   PcAxis axes[PC_MAX_DIMS];
   PcShadeChannel shadeChannels[PC_MAX_DIMS];
   PcChannel channels[PC_MAX_CHANNELS];
-  ivec4 tile;           ///< x, y: this dispatch's tile size (the pixel buffer holds one tile); z, w: preint-box W0, W1
+  int tileW, tileH;      ///< this dispatch's tile size (the pixel buffer holds one tile)
+  int boxW0, boxW1;      ///< preint-box: the texture's W0, W1
   vec4 nodeLo;          ///< xyz: the node hull in float (render.volume_box opengl-half-texel: analytic clamp, §1.2)
   vec4 nodeHi;
 };

@@ -32,15 +32,15 @@ TfSample pcClassify(vec4 u) {
 
 // RayContext::segmentAlpha: the scene's opacity law.
 float pcSegmentAlpha(float kappa, float ell) {
-  return pcLawAlpha(P.rules.x, P.rules.y, kappa, ell, P.law.x, P.law.y, P.law.z, gTexScale);
+  return pcLawAlpha(P.opacityLaw, P.correction, kappa, ell, P.dtRef, P.vtkUnitDistance, P.osprayDensityScale, gTexScale);
 }
 
 // RayContext::tfSampleCount: n = max(1, ⌈x⌉), capped at max_tf_samples (a cap hit is counted).
 int pcTfSampleCount(float x) {
   double n = max(double(1), double(ceil(x)));
-  if (!(n <= double(P.rules2.w))) {  // also catches NaN
+  if (!(n <= double(P.maxTfSamples))) {  // also catches NaN
     gCapHits += 1u;
-    return P.rules2.w;
+    return P.maxTfSamples;
   }
   return int(n);
 }
@@ -52,7 +52,7 @@ float pcChordTexels(vec4 f0, vec4 f1) {
     precise float d = P.tfRes[m] * (f1[m] - f0[m]);
     sq = sq + d * d;
   }
-  precise float x = sqrt(sq) / P.law.w;
+  precise float x = sqrt(sq) / P.ds;
   return x;
 }
 

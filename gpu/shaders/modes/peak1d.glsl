@@ -112,12 +112,12 @@ SegmentResult pcIntegrate(Segment s) {
     vec3 c;
     if (p.mean.y != 0.0f) {  // a Dirac
       a = p.mean.z;
-      if (P.rules.w != 0) a = pcSegmentAlpha(-pcLog1p(-a), s.ell);
+      if (P.peakCorrected != 0) a = pcSegmentAlpha(-pcLog1p(-a), s.ell);
       c = p.colorHeight.rgb;
     } else {
       TfSample smp = pcClassify(u);
       float rho = -pcExpm1(-smp.kappa);
-      a = P.rules.w != 0 ? pcSegmentAlpha(smp.kappa, s.ell) : rho;
+      a = P.peakCorrected != 0 ? pcSegmentAlpha(smp.kappa, s.ell) : rho;
       c = smp.color;
     }
     if (a == 0.0f) continue;  // zero-opacity no-op: no shading

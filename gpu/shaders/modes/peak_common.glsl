@@ -8,7 +8,7 @@ void pcStepsForLength(float x, out int n, out float denom) {
   uint capsBefore = gCapHits;
   n = pcTfSampleCount(x);
   denom = float(n);
-  if (P.rules2.x != 0 && gCapHits == capsBefore && x > 0.0f) denom = x;
+  if (P.chordLiteral != 0 && gCapHits == capsBefore && x > 0.0f) denom = x;
 }
 
 void pcPeakStepping(vec4 f0, vec4 f1, out int n, out float denom) { pcStepsForLength(pcChordTexels(f0, f1), n, denom); }
@@ -36,7 +36,7 @@ SegmentResult pcPeakComposite(Segment s, PeakBest b) {
   SegmentResult r = pcNoContribution();
   if (!(b.rho > 0.0f)) return r;
   precise float tPeak = s.t0 + b.s * s.ell;
-  r.alpha = P.rules.w == 0 ? b.rho : pcSegmentAlpha(b.kappa, s.ell);
+  r.alpha = P.peakCorrected == 0 ? b.rho : pcSegmentAlpha(b.kappa, s.ell);
   if (r.alpha == 0.0f) return r;
   r.color = pcShade(tPeak, b.u, b.color) * r.alpha;
   r.tShade = tPeak;

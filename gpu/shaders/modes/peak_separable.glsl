@@ -120,7 +120,7 @@ SegmentResult pcIntegrate(Segment s) {
     up[mStar] = v[mStar];  // snapped (§7)
     TfSample smp = pcClassify(up);
     float rho = -pcExpm1(-smp.kappa);
-    float a = P.rules.w == 0 ? rho : pcSegmentAlpha(smp.kappa, s.ell);
+    float a = P.peakCorrected == 0 ? rho : pcSegmentAlpha(smp.kappa, s.ell);
     if (a > 0.0f) {
       r.color = pcShadeAxis(tPeak, up, smp.color, mStar) * a;
       r.alpha = a;

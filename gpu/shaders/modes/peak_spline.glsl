@@ -10,14 +10,14 @@
 // m1 = κℓ(f2 − f0)/(t2 − t0) (κ = 1 Catmull–Rom, 2 paper-literal), sampled as peak-chord,
 // each sample clamped into [0,1]^M.
 SegmentResult pcIntegrate(Segment s) {
-  float kappa = P.rules2.y == 0 ? 1.0f : 2.0f;
+  float kappa = P.splinePaperTangents == 0 ? 1.0f : 2.0f;
   precise float w0 = kappa * s.ell / (s.t1 - s.tm1);
   precise float w1 = kappa * s.ell / (s.t2 - s.t0);
   precise vec4 m0 = w0 * (s.f1 - s.fm1);
   precise vec4 m1 = w1 * (s.f2 - s.f0);
   int n;
   float denom;
-  if (P.rules2.z == 0) {
+  if (P.splinePolygonLength == 0) {
     pcPeakStepping(s.f0, s.f1, n, denom);
   } else {
     // The Bézier control polygon f0, f0 + m0/3, f1 − m1/3, f1, its length in texels.
@@ -36,7 +36,7 @@ SegmentResult pcIntegrate(Segment s) {
       }
       length = length + sqrt(sq);
     }
-    precise float x = length / P.law.w;
+    precise float x = length / P.ds;
     pcStepsForLength(x, n, denom);
   }
   int jmax = s.last ? n : n - 1;

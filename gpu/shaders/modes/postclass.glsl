@@ -2,13 +2,13 @@
 #include "mode_common.glsl"
 
 // What the march loop (raycast.comp.glsl) evaluates for this mode.
-#define PC_F1_AT_BACK_TAG_ONLY 1  // f(R(t1)) only for tag rule `back` (P.rules.z == 0)
+#define PC_F1_AT_BACK_TAG_ONLY 1  // f(R(t1)) only for tag rule `back` (P.tagMid == 0)
 
 // (S4): tag point t1 (`back`) or the midpoint (`mid`); α = corr(a, ℓ), C = α·shade(c).
 SegmentResult pcIntegrate(Segment s) {
   float tStar;
   vec4 u;
-  if (P.rules.z == 0) {
+  if (P.tagMid == 0) {
     tStar = s.t1;
     u = s.f1;
   } else {

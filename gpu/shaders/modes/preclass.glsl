@@ -7,7 +7,7 @@ layout(binding = PC_UNIT_PRECLASS) uniform sampler3D uPreclass;
 // C = p̂·α/â, shaded at R(t*).
 SegmentResult pcIntegrate(Segment s) {
   precise float m = (s.t0 + s.t1) * 0.5f;
-  float tStar = P.rules.z == 0 ? s.t1 : m;
+  float tStar = P.tagMid == 0 ? s.t1 : m;
   vec3 p = pcPosition(tStar);
   vec3 x = pcNodeIndex(p, P.gridOrigin.xyz, P.gridInvSpacing.xyz, P.gridDims.xyz);
 #ifdef PC_EXACT_TRILINEAR

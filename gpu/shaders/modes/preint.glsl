@@ -11,10 +11,10 @@ layout(binding = PC_UNIT_PREINT) uniform sampler2D uPreint;
 // node; then α' = corr(α, ℓ) over the table's Δt, C' = C·α'/α, shaded at the midpoint.
 SegmentResult pcIntegrate(Segment s) {
   float sf = s.f0.x, sb = s.f1.x;
-  float W = P.preint.x;
+  float W = P.preintRes;
   gSamples += 1u;  // the lookup is this segment's one TF sample
   vec4 e;
-  if (P.rules3.w != 0) {
+  if (P.preintNearest != 0) {
     int Wi = int(W);
     int i = clamp(int(floor(sf * (W - 1.0f) + 0.5f)), 0, Wi - 1);
     int j = clamp(int(floor(sb * (W - 1.0f) + 0.5f)), 0, Wi - 1);
@@ -25,7 +25,7 @@ SegmentResult pcIntegrate(Segment s) {
   SegmentResult r = pcNoContribution();
   float alpha = min(1.0f, e.a);
   if (alpha == 0.0f) return r;  // zero-opacity no-op (§1.5)
-  float a = pcCorrOpacity(alpha, s.ell, P.preint.y);
+  float a = pcCorrOpacity(alpha, s.ell, P.preintDt);
   if (a == 0.0f) return r;
   r.alpha = a;
   r.color = e.rgb * (a / alpha);

@@ -13,10 +13,10 @@ layout(std430, binding = PC_BINDING_DOUBLES) readonly buffer PcDoubleBuffer { do
 
 const double kMinBoxWidth = 1e-9lf;  // ε_box of §5 (PreintBox::kMinBoxWidth)
 
-int pcBoxSatBase(int c) { return c * (P.tile.z + 1) * (P.tile.w + 1); }
-int pcBoxRowsBase(int c) { return 4 * (P.tile.z + 1) * (P.tile.w + 1) + c * P.tile.w * (P.tile.z + 1); }
-int pcBoxColsBase(int c) { return pcBoxRowsBase(4) + c * P.tile.z * (P.tile.w + 1); }
-int pcBoxTexelBase(int c) { return pcBoxColsBase(4) + c * P.tile.z * P.tile.w; }
+int pcBoxSatBase(int c) { return c * (P.boxW0 + 1) * (P.boxW1 + 1); }
+int pcBoxRowsBase(int c) { return 4 * (P.boxW0 + 1) * (P.boxW1 + 1) + c * P.boxW1 * (P.boxW0 + 1); }
+int pcBoxColsBase(int c) { return pcBoxRowsBase(4) + c * P.boxW0 * (P.boxW1 + 1); }
+int pcBoxTexelBase(int c) { return pcBoxColsBase(4) + c * P.boxW0 * P.boxW1; }
 
 // Linear interpolation of a prefix-sum array of W + 1 entries at coordinate x·W.
 double pcBoxPrefix(int base, int W, double x) {
@@ -27,7 +27,7 @@ double pcBoxPrefix(int base, int W, double x) {
 
 // S(x, y): bilinear interpolation of the SAT at (x W0, y W1).
 double pcBoxSat(int c, double x, double y) {
-  int w0 = P.tile.z, w1 = P.tile.w;
+  int w0 = P.boxW0, w1 = P.boxW1;
   double gx = clamp(x, 0.0lf, 1.0lf) * double(w0), gy = clamp(y, 0.0lf, 1.0lf) * double(w1);
   int i = min(int(gx), w0 - 1), j = min(int(gy), w1 - 1);
   double wx = gx - double(i), wy = gy - double(j);
@@ -38,7 +38,7 @@ double pcBoxSat(int c, double x, double y) {
 }
 
 SegmentResult pcIntegrate(Segment s) {
-  int w0 = P.tile.z, w1 = P.tile.w;
+  int w0 = P.boxW0, w1 = P.boxW1;
   double x0 = min(double(s.f0.x), double(s.f1.x)), x1 = max(double(s.f0.x), double(s.f1.x));
   double y0 = min(double(s.f0.y), double(s.f1.y)), y1 = max(double(s.f0.y), double(s.f1.y));
   int i0 = min(int(x0 * double(w0)), w0 - 1), i1 = min(int(x1 * double(w0)), w0 - 1);
