@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "peakcast/enum_names.h"
 #include "peakcast/modes.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
@@ -17,35 +18,47 @@ namespace peakcast {
 
 /// Postclass tag point (§2): `back` t* = t1 (first order), `mid` t* = (t0+t1)/2 (second order).
 enum class TagRule { kBack, kMid };
+inline constexpr EnumName<TagRule> kTagRuleNames[] = {{TagRule::kBack, "back"}, {TagRule::kMid, "mid"}};
+constexpr std::span<const EnumName<TagRule>> enumNames(TagRule) { return kTagRuleNames; }
 /// Opacity correction for a sample of length ℓ (§1.5). `exact` is (S2) with expm1/log1p
 /// [S, default]; `pow` evaluates 1 − (1 − a)^{ℓ/dt_ref} literally; `none` uses a unchanged
 /// (an uncorrected Riemann sum, for comparison with renderers that do not correct).
 enum class OpacityCorrection { kExact, kPow, kNone };
+inline constexpr EnumName<OpacityCorrection> kOpacityCorrectionNames[] = {{OpacityCorrection::kExact, "exact"}, {OpacityCorrection::kPow, "pow"}, {OpacityCorrection::kNone, "none"}};
+constexpr std::span<const EnumName<OpacityCorrection>> enumNames(OpacityCorrection) { return kOpacityCorrectionNames; }
 /// The lane (DESIGN.md "Lanes"): `double`, the exact reference; `float`, the scalar fast path;
 /// `packet`, the float lane with breakpoints reconstructed kPacketWidth at a time in SIMD
 /// (volume/sampler_packet.h), bit-identical to `float` under packet_math `libm`.
 enum class Precision { kDouble, kFloat, kPacket };
+inline constexpr EnumName<Precision> kPrecisionNames[] = {{Precision::kDouble, "double"}, {Precision::kFloat, "float"}, {Precision::kPacket, "packet"}};
+constexpr std::span<const EnumName<Precision>> enumNames(Precision) { return kPrecisionNames; }
 /// How the packet lane classifies (`render.packet_math`, read for precision `packet`):
 /// `simd` (default) classifies postclass's breakpoints a packet at a time with vector
 /// log1p/expm1 (tf/classify_packet.h), within a stated tolerance of `float`; `libm` classifies
 /// one by one with libm, so the packet lane is bit-identical to `float`.
 enum class PacketMath { kSimd, kLibm };
+inline constexpr EnumName<PacketMath> kPacketMathNames[] = {{PacketMath::kSimd, "simd"}, {PacketMath::kLibm, "libm"}};
+constexpr std::span<const EnumName<PacketMath>> enumNames(PacketMath) { return kPacketMathNames; }
 /// Whose per-step opacity rule to apply (`render.opacity_law`): peakcast's own (§1.5) or a
 /// peer renderer's, for validating that renderer's images (src/core/opacity.h cites each).
 enum class OpacityLawKind { kNative, kVtk, kOspray, kVoreen, kInviwo };
-const char* opacityLawName(OpacityLawKind k);
+inline constexpr EnumName<OpacityLawKind> kOpacityLawKindNames[] = {{OpacityLawKind::kNative, "native"}, {OpacityLawKind::kVtk, "vtk"}, {OpacityLawKind::kOspray, "ospray"}, {OpacityLawKind::kVoreen, "voreen"}, {OpacityLawKind::kInviwo, "inviwo"}};
+constexpr std::span<const EnumName<OpacityLawKind>> enumNames(OpacityLawKind) { return kOpacityLawKindNames; }
 
-const char* tagRuleName(TagRule r);
-const char* opacityCorrectionName(OpacityCorrection c);
-const char* precisionName(Precision p);
-const char* packetMathName(PacketMath m);
+inline const char* opacityLawName(OpacityLawKind k) { return enumName(k).data(); }
+inline const char* tagRuleName(TagRule r) { return enumName(r).data(); }
+inline const char* opacityCorrectionName(OpacityCorrection c) { return enumName(c).data(); }
+inline const char* precisionName(Precision p) { return enumName(p).data(); }
+inline const char* packetMathName(PacketMath m) { return enumName(m).data(); }
 
 /// Where the shading normal comes from (§11.2): `channel` — the central-difference gradient
 /// of one channel (the paper's choice; which channel: ShadingOptions::gradientChannel);
 /// `tf-gradient` — ∇(a∘f), the gradient of the classified opacity; `average` — shade with each
 /// TF channel's normal and average the shaded colours.
 enum class ShadingNormal { kChannel, kTfGradient, kAverage };
-const char* shadingNormalName(ShadingNormal n);
+inline constexpr EnumName<ShadingNormal> kShadingNormalNames[] = {{ShadingNormal::kChannel, "channel"}, {ShadingNormal::kTfGradient, "tf-gradient"}, {ShadingNormal::kAverage, "average"}};
+constexpr std::span<const EnumName<ShadingNormal>> enumNames(ShadingNormal) { return kShadingNormalNames; }
+inline const char* shadingNormalName(ShadingNormal n) { return enumName(n).data(); }
 
 /// Blinn–Phong (§11.1) with defaults k_a = 0.2, k_d = 0.8, k_s = 0.2, p = 32, headlight.
 struct ShadingOptions {
@@ -71,18 +84,18 @@ enum class PreintLookup { kBilinear, kNearest };
 /// windows, O(W_pi² q), default) or `brute-force` (one quadrature per entry, O(W_pi³ q)).
 enum class PreintBuilder { kSliding, kBruteForce };
 
-inline const char* preintVariantName(PreintVariant v) { return v == PreintVariant::kTable ? "table" : "exact"; }
-inline const char* preintColorName(PreintColor c) {
-  switch (c) {
-    case PreintColor::kFull: return "full";
-    case PreintColor::kEngel: return "engel";
-    case PreintColor::kEngelClamped: return "engel-clamped";
-    case PreintColor::kNormalised: return "normalised";
-  }
-  return "?";
-}
-inline const char* preintLookupName(PreintLookup l) { return l == PreintLookup::kBilinear ? "bilinear" : "nearest"; }
-inline const char* preintBuilderName(PreintBuilder b) { return b == PreintBuilder::kSliding ? "sliding" : "brute-force"; }
+inline constexpr EnumName<PreintVariant> kPreintVariantNames[] = {{PreintVariant::kTable, "table"}, {PreintVariant::kExact, "exact"}};
+constexpr std::span<const EnumName<PreintVariant>> enumNames(PreintVariant) { return kPreintVariantNames; }
+inline constexpr EnumName<PreintColor> kPreintColorNames[] = {{PreintColor::kFull, "full"}, {PreintColor::kEngel, "engel"}, {PreintColor::kEngelClamped, "engel-clamped"}, {PreintColor::kNormalised, "normalised"}};
+constexpr std::span<const EnumName<PreintColor>> enumNames(PreintColor) { return kPreintColorNames; }
+inline constexpr EnumName<PreintLookup> kPreintLookupNames[] = {{PreintLookup::kBilinear, "bilinear"}, {PreintLookup::kNearest, "nearest"}};
+constexpr std::span<const EnumName<PreintLookup>> enumNames(PreintLookup) { return kPreintLookupNames; }
+inline constexpr EnumName<PreintBuilder> kPreintBuilderNames[] = {{PreintBuilder::kSliding, "sliding"}, {PreintBuilder::kBruteForce, "brute-force"}};
+constexpr std::span<const EnumName<PreintBuilder>> enumNames(PreintBuilder) { return kPreintBuilderNames; }
+inline const char* preintVariantName(PreintVariant v) { return enumName(v).data(); }
+inline const char* preintColorName(PreintColor c) { return enumName(c).data(); }
+inline const char* preintLookupName(PreintLookup l) { return enumName(l).data(); }
+inline const char* preintBuilderName(PreintBuilder b) { return enumName(b).data(); }
 
 struct PreintOptions {
   PreintVariant variant = PreintVariant::kTable;
@@ -100,15 +113,21 @@ struct PreintOptions {
 /// `literal` the paper's printed stepping with the corrected increment d_s = Δs/‖W ⊙ (f1 − f0)‖,
 /// s = 0, d_s, 2d_s, … while s < 1 (only s = 0 when f0 = f1; s = 1 added on the last segment).
 enum class ChordStepping { kCorrected, kLiteral };
-inline const char* chordSteppingName(ChordStepping c) { return c == ChordStepping::kCorrected ? "corrected" : "literal"; }
+inline constexpr EnumName<ChordStepping> kChordSteppingNames[] = {{ChordStepping::kCorrected, "corrected"}, {ChordStepping::kLiteral, "literal"}};
+constexpr std::span<const EnumName<ChordStepping>> enumNames(ChordStepping) { return kChordSteppingNames; }
+inline const char* chordSteppingName(ChordStepping c) { return enumName(c).data(); }
 /// `peak-spline` tangents (`render.spline_tangents`, §9 S11, §17 item 8): `catmull-rom`
 /// (default, κ = 1) or `paper-literal` (κ = 2, the printed f1 − f−1 and f2 − f0).
 enum class SplineTangents { kCatmullRom, kPaperLiteral };
-inline const char* splineTangentsName(SplineTangents t) { return t == SplineTangents::kCatmullRom ? "catmull-rom" : "paper-literal"; }
+inline constexpr EnumName<SplineTangents> kSplineTangentsNames[] = {{SplineTangents::kCatmullRom, "catmull-rom"}, {SplineTangents::kPaperLiteral, "paper-literal"}};
+constexpr std::span<const EnumName<SplineTangents>> enumNames(SplineTangents) { return kSplineTangentsNames; }
+inline const char* splineTangentsName(SplineTangents t) { return enumName(t).data(); }
 /// `peak-spline` sample count (`render.spline_length`, §9): n from the chord length (S10,
 /// default `chord`) or from the length of the Bézier control polygon (`polygon-length`).
 enum class SplineLength { kChord, kPolygon };
-inline const char* splineLengthName(SplineLength l) { return l == SplineLength::kChord ? "chord" : "polygon-length"; }
+inline constexpr EnumName<SplineLength> kSplineLengthNames[] = {{SplineLength::kChord, "chord"}, {SplineLength::kPolygon, "polygon-length"}};
+constexpr std::span<const EnumName<SplineLength>> enumNames(SplineLength) { return kSplineLengthNames; }
+inline const char* splineLengthName(SplineLength l) { return enumName(l).data(); }
 
 /// `peak1d` options (`render.peak1d`, docs/algorithms.md §6). Detection `exact` (binary search in
 /// the sorted peak list, default) or `table` (Knoll-faithful W_p × W_p table, candidates
@@ -118,9 +137,15 @@ inline const char* splineLengthName(SplineLength l) { return l == SplineLength::
 enum class PeakDetection { kExact, kTable };
 enum class PeakSolver { kReference, kGpu };
 enum class PeakOpacity { kConstant, kCorrected };
-inline const char* peakDetectionName(PeakDetection d) { return d == PeakDetection::kExact ? "exact" : "table"; }
-inline const char* peakSolverName(PeakSolver s) { return s == PeakSolver::kReference ? "reference" : "gpu"; }
-inline const char* peakOpacityName(PeakOpacity o) { return o == PeakOpacity::kConstant ? "constant" : "corrected"; }
+inline constexpr EnumName<PeakDetection> kPeakDetectionNames[] = {{PeakDetection::kExact, "exact"}, {PeakDetection::kTable, "table"}};
+constexpr std::span<const EnumName<PeakDetection>> enumNames(PeakDetection) { return kPeakDetectionNames; }
+inline constexpr EnumName<PeakSolver> kPeakSolverNames[] = {{PeakSolver::kReference, "reference"}, {PeakSolver::kGpu, "gpu"}};
+constexpr std::span<const EnumName<PeakSolver>> enumNames(PeakSolver) { return kPeakSolverNames; }
+inline constexpr EnumName<PeakOpacity> kPeakOpacityNames[] = {{PeakOpacity::kConstant, "constant"}, {PeakOpacity::kCorrected, "corrected"}};
+constexpr std::span<const EnumName<PeakOpacity>> enumNames(PeakOpacity) { return kPeakOpacityNames; }
+inline const char* peakDetectionName(PeakDetection d) { return enumName(d).data(); }
+inline const char* peakSolverName(PeakSolver s) { return enumName(s).data(); }
+inline const char* peakOpacityName(PeakOpacity o) { return enumName(o).data(); }
 
 /// A user-supplied isovalue surface (§6.1): contributes only as a peak, with reference
 /// opacity `alpha` ∈ [0, 1] and non-premultiplied colour `color`.
@@ -147,13 +172,17 @@ struct Peak1dOptions {
 /// place vertices on grid edges by linear interpolation of the node values, so on every edge
 /// the mesh meets the trilinear field exactly.
 enum class IsoExtractor { kFlyingEdges, kMarchingCubes };
-inline const char* isoExtractorName(IsoExtractor e) { return e == IsoExtractor::kFlyingEdges ? "flying-edges" : "marching-cubes"; }
+inline constexpr EnumName<IsoExtractor> kIsoExtractorNames[] = {{IsoExtractor::kFlyingEdges, "flying-edges"}, {IsoExtractor::kMarchingCubes, "marching-cubes"}};
+constexpr std::span<const EnumName<IsoExtractor>> enumNames(IsoExtractor) { return kIsoExtractorNames; }
+inline const char* isoExtractorName(IsoExtractor e) { return enumName(e).data(); }
 /// The oracle's normal AOV and shading normal (`render.isosurface.normals`): `vertex` (default)
 /// interpolates the extractor's per-vertex normals (central-difference gradients of the node
 /// values) with the hit's barycentrics; `face` is the triangle's geometric normal. Either is
 /// turned toward the camera.
 enum class IsoNormals { kVertex, kFace };
-inline const char* isoNormalsName(IsoNormals n) { return n == IsoNormals::kVertex ? "vertex" : "face"; }
+inline constexpr EnumName<IsoNormals> kIsoNormalsNames[] = {{IsoNormals::kVertex, "vertex"}, {IsoNormals::kFace, "face"}};
+constexpr std::span<const EnumName<IsoNormals>> enumNames(IsoNormals) { return kIsoNormalsNames; }
+inline const char* isoNormalsName(IsoNormals n) { return enumName(n).data(); }
 
 /// `render.isosurface`: what the oracle extracts (src/scene/isosurface_target.h resolves it).
 /// `channel` names a volume channel, or `axis` a TF-space axis whose channel is used; neither:

@@ -8,6 +8,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "peakcast/enum_names.h"
 #include "peakcast/status.h"
 
 namespace peakcast {
@@ -31,7 +32,10 @@ const char* fieldKindName(FieldKind kind);
 /// definition over the node hull and are evaluated at the point clamped into it (the same
 /// clamp-to-edge); gradient stencils are clamped into the larger box.
 enum class VolumeBox { kNode, kOpenGlHalfTexel };
-const char* volumeBoxName(VolumeBox box);
+inline constexpr EnumName<VolumeBox> kVolumeBoxNames[] = {{VolumeBox::kNode, "node"},
+                                                        {VolumeBox::kOpenGlHalfTexel, "opengl-half-texel"}};
+constexpr std::span<const EnumName<VolumeBox>> enumNames(VolumeBox) { return kVolumeBoxNames; }
+inline const char* volumeBoxName(VolumeBox box) { return enumName(box).data(); }
 
 /// How a grid channel's node values are ordered in memory (`render.channel_layout`). A
 /// storage choice only: every reader goes through NodeAddressing, the same eight values enter
@@ -41,7 +45,10 @@ const char* volumeBoxName(VolumeBox box);
 /// last node. The option's default `auto` picks with autoChannelLayout()
 /// (eval/results/perf/layout.md measures the trade).
 enum class ChannelLayout { kLinear, kBricked8 };
-const char* channelLayoutName(ChannelLayout layout);
+inline constexpr EnumName<ChannelLayout> kChannelLayoutNames[] = {{ChannelLayout::kLinear, "linear"},
+                                                                {ChannelLayout::kBricked8, "bricked8"}};
+constexpr std::span<const EnumName<ChannelLayout>> enumNames(ChannelLayout) { return kChannelLayoutNames; }
+inline const char* channelLayoutName(ChannelLayout layout) { return enumName(layout).data(); }
 
 /// Where node (x, y, z) of a grid channel lives: one term per axis, summed,
 /// off_m(i) = (i >> shift)·outer[m] + (i & mask)·inner[m]. Linear is shift 0, mask 0 and

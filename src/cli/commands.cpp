@@ -29,6 +29,16 @@ namespace fs = std::filesystem;
 using io::Json;
 
 /// Command-line values are checked here so that the message names the flag.
+/// kBadInput naming `flag` unless `value` is one of E's names (its table, peakcast/enum_names.h);
+/// `extra` lists names the option accepts besides them.
+template <class E>
+Status checkEnumName(const std::string& flag, const std::string& value, const std::string& extra = "") {
+  if (parseEnumName<E>(value)) return Status::ok();
+  std::string names = extra;
+  for (const std::string& n : enumNameList<E>()) names += (names.size() > extra.size() ? ", " : "") + n;
+  return Status::badInput(flag + ": '" + value + "' must be one of " + names);
+}
+
 Expected<Json> overridesToPatch(const RenderOverrides& o) {
   Json patch = Json::object();
   Json r = Json::object();
@@ -57,26 +67,23 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
     r["tile"] = *o.tile;
   }
   if (o.precision) {
-    if (*o.precision != "double" && *o.precision != "float" && *o.precision != "packet")
-      return Status::badInput("--precision: '" + *o.precision + "' must be double, float or packet");
+    if (Status st = checkEnumName<Precision>("--precision", *o.precision); !st) return st;
     r["precision"] = *o.precision;
   }
   if (o.packetMath) {
-    if (*o.packetMath != "simd" && *o.packetMath != "libm")
-      return Status::badInput("--packet-math: '" + *o.packetMath + "' must be simd or libm");
+    if (Status st = checkEnumName<PacketMath>("--packet-math", *o.packetMath); !st) return st;
     r["packet_math"] = *o.packetMath;
   }
   if (o.channelLayout) {
-    if (*o.channelLayout != "auto" && *o.channelLayout != "linear" && *o.channelLayout != "bricked8")
-      return Status::badInput("--channel-layout: '" + *o.channelLayout + "' must be auto, linear or bricked8");
+    if (*o.channelLayout != "auto")
+      if (Status st = checkEnumName<ChannelLayout>("--channel-layout", *o.channelLayout, "auto, "); !st) return st;
     r["channel_layout"] = *o.channelLayout;
   }
   if (o.simd) {  // not a scene field: it picks how the packet lane runs, never a pixel
     if (Status st = setSimdTarget(*o.simd); !st) return Status::badInput("--simd: " + st.message());
   }
   if (o.volumeBox) {
-    if (*o.volumeBox != "node" && *o.volumeBox != "opengl-half-texel")
-      return Status::badInput("--volume-box: '" + *o.volumeBox + "' must be node or opengl-half-texel");
+    if (Status st = checkEnumName<VolumeBox>("--volume-box", *o.volumeBox); !st) return st;
     r["volume_box"] = *o.volumeBox;
   }
   if (o.size) {

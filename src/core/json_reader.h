@@ -12,6 +12,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include "peakcast/enum_names.h"
 #include "peakcast/status.h"
 
 namespace peakcast::io {
@@ -44,6 +45,12 @@ class JsonObject {
   /// A string that must be one of `choices`.
   std::string choice(const std::string& key, const std::vector<std::string>& choices,
                      std::optional<std::string> fallback = std::nullopt);
+  /// An option enum by its name table (peakcast/enum_names.h): one of E's names, `fallback`'s
+  /// when the key is absent.
+  template <class E>
+  E enumChoice(const std::string& key, E fallback) {
+    return *parseEnumName<E>(choice(key, enumNameList<E>(), std::string(enumName(fallback))));
+  }
   std::vector<double> numbers(const std::string& key, std::size_t minSize, std::size_t maxSize,
                               std::optional<std::vector<double>> fallback = std::nullopt);
   glm::dvec3 vec3(const std::string& key, std::optional<glm::dvec3> fallback = std::nullopt);

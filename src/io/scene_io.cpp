@@ -550,16 +550,10 @@ struct SceneParser {
     Json resolved = Json::object();
     const bool given = render.has("preint");
     JsonObject p = given ? render.object("preint") : JsonObject(empty, file, "render.preint", &resolved);
-    po.variant = p.choice("variant", {"table", "exact"}, std::string("table")) == "table" ? PreintVariant::kTable
-                                                                                        : PreintVariant::kExact;
-    const std::string color = p.choice("color", {"full", "engel", "engel-clamped", "normalised"}, std::string("full"));
-    for (PreintColor c : {PreintColor::kFull, PreintColor::kEngel, PreintColor::kEngelClamped, PreintColor::kNormalised})
-      if (color == preintColorName(c)) po.color = c;
-    po.lookup = p.choice("lookup", {"bilinear", "nearest"}, std::string("bilinear")) == "bilinear" ? PreintLookup::kBilinear
-                                                                                                 : PreintLookup::kNearest;
-    po.builder = p.choice("builder", {"sliding", "brute-force"}, std::string("sliding")) == "sliding"
-                     ? PreintBuilder::kSliding
-                     : PreintBuilder::kBruteForce;
+    po.variant = p.enumChoice("variant", PreintVariant::kTable);
+    po.color = p.enumChoice("color", PreintColor::kFull);
+    po.lookup = p.enumChoice("lookup", PreintLookup::kBilinear);
+    po.builder = p.enumChoice("builder", PreintBuilder::kSliding);
     if (auto w = p.optionalInteger("resolution", LLONG_MIN, 1 << 20)) {
       if (*w < 2)
         p.fail("resolution", "= " + std::to_string(*w) + ": a preintegration table needs W_pi ≥ 2 nodes (docs/algorithms.md §14.2)");
@@ -580,11 +574,9 @@ struct SceneParser {
     po.peakReplacesRegular = p.boolean("peak_replaces_regular", false);
     if (p.has("peak_opacity"))  // one rule for every peak mode: render.peak_opacity
       p.fail("peak_opacity", "is render.peak_opacity (one peak opacity rule for every peak mode); move it there");
-    po.detection = p.choice("detection", {"exact", "table"}, std::string("exact")) == "exact" ? PeakDetection::kExact
-                                                                                          : PeakDetection::kTable;
+    po.detection = p.enumChoice("detection", PeakDetection::kExact);
     po.tableResolution = int(p.integer("table_resolution", 256, 1, 4096));
-    po.solver = p.choice("solver", {"reference", "gpu"}, std::string("reference")) == "reference" ? PeakSolver::kReference
-                                                                                              : PeakSolver::kGpu;
+    po.solver = p.enumChoice("solver", PeakSolver::kReference);
     po.iterations = int(p.integer("iterations", 4, 1, 64));
     po.minOpacity = p.number("min_opacity", 0.0);
     if (!(po.minOpacity >= 0.0 && po.minOpacity <= 1.0)) p.fail("min_opacity", "must lie in [0, 1]");
@@ -638,11 +630,8 @@ struct SceneParser {
       }
     }
     iso.value = s.optionalNumber("value");
-    iso.extractor = s.choice("extractor", {"flying-edges", "marching-cubes"}, std::string("flying-edges")) == "flying-edges"
-                       ? IsoExtractor::kFlyingEdges
-                       : IsoExtractor::kMarchingCubes;
-    iso.normals = s.choice("normals", {"vertex", "face"}, std::string("vertex")) == "vertex" ? IsoNormals::kVertex
-                                                                                         : IsoNormals::kFace;
+    iso.extractor = s.enumChoice("extractor", IsoExtractor::kFlyingEdges);
+    iso.normals = s.enumChoice("normals", IsoNormals::kVertex);
     s.finish();
     if (!given) render.resolve("isosurface", resolved);
   }
@@ -657,31 +646,19 @@ struct SceneParser {
     r.dtRef = o.optionalNumber("dt_ref");
     r.ds = o.number("ds", 2.0);
     if (auto t = o.optionalInteger("tf_res", LLONG_MIN, 1 << 26)) r.tfRes = int(*t);
-    r.tagRule = o.choice("tag_rule", {"back", "mid"}, std::string("back")) == "back" ? TagRule::kBack : TagRule::kMid;
-    const std::string corr = o.choice("opacity_correction", {"exact", "pow", "none"}, std::string("exact"));
-    r.correction = corr == "exact" ? OpacityCorrection::kExact
-                                   : corr == "pow" ? OpacityCorrection::kPow : OpacityCorrection::kNone;
-    {
-      const std::string law = o.choice("opacity_law", {"native", "vtk", "ospray", "voreen", "inviwo"}, std::string("native"));
-      for (OpacityLawKind k : {OpacityLawKind::kNative, OpacityLawKind::kVtk, OpacityLawKind::kOspray,
-                               OpacityLawKind::kVoreen, OpacityLawKind::kInviwo})
-        if (law == opacityLawName(k)) r.opacityLaw = k;
-      r.vtkUnitDistance = o.number("vtk_unit_distance", 1.0);
-      r.osprayDensityScale = o.number("ospray_density_scale", 1.0);
-    }
+    r.tagRule = o.enumChoice("tag_rule", TagRule::kBack);
+    r.correction = o.enumChoice("opacity_correction", OpacityCorrection::kExact);
+    r.opacityLaw = o.enumChoice("opacity_law", OpacityLawKind::kNative);
+    r.vtkUnitDistance = o.number("vtk_unit_distance", 1.0);
+    r.osprayDensityScale = o.number("ospray_density_scale", 1.0);
     // §1.2's labelled compatibility box; recorded wherever given, so an absent key is the node
     // box and the scenes written before the option keep their hashes.
-    if (o.has("volume_box"))
-      r.volumeBox = o.choice("volume_box", {"node", "opengl-half-texel"}, std::string("node")) == "node"
-                        ? VolumeBox::kNode
-                        : VolumeBox::kOpenGlHalfTexel;
+    if (o.has("volume_box")) r.volumeBox = o.enumChoice("volume_box", VolumeBox::kNode);
     if (o.has("shading")) {
       JsonObject s = o.object("shading");
       r.shading.enabled = s.choice("model", {"none", "blinn-phong"}, std::string("blinn-phong")) == "blinn-phong";
       r.shading.gradientChannel = s.string("gradient", std::string());
-      const std::string normal = s.choice("normal", {"channel", "tf-gradient", "average"}, std::string("channel"));
-      r.shading.normal = normal == "channel" ? ShadingNormal::kChannel
-                         : normal == "tf-gradient" ? ShadingNormal::kTfGradient : ShadingNormal::kAverage;
+      r.shading.normal = s.enumChoice("normal", ShadingNormal::kChannel);
       r.shading.ka = s.number("ka", 0.2);
       r.shading.kd = s.number("kd", 0.8);
       r.shading.ks = s.number("ks", 0.2);
@@ -697,45 +674,33 @@ struct SceneParser {
     const ModeInfo& info = modeInfo(r.mode);
     const bool peakMode = info.has(kChordStepping);
     if (o.has("peak_opacity") || info.has(kPeaks))
-      r.peakOpacity = o.choice("peak_opacity", {"constant", "corrected"}, std::string("constant")) == "constant"
-                          ? PeakOpacity::kConstant
-                          : PeakOpacity::kCorrected;
+      r.peakOpacity = o.enumChoice("peak_opacity", PeakOpacity::kConstant);
     if (o.has("chord_stepping") || peakMode)
-      r.chordStepping = o.choice("chord_stepping", {"corrected", "literal"}, std::string("corrected")) == "corrected"
-                            ? ChordStepping::kCorrected
-                            : ChordStepping::kLiteral;
+      r.chordStepping = o.enumChoice("chord_stepping", ChordStepping::kCorrected);
     if (o.has("spline_tangents") || r.mode == Mode::kPeakSpline)
-      r.splineTangents = o.choice("spline_tangents", {"catmull-rom", "paper-literal"}, std::string("catmull-rom")) == "catmull-rom"
-                             ? SplineTangents::kCatmullRom
-                             : SplineTangents::kPaperLiteral;
+      r.splineTangents = o.enumChoice("spline_tangents", SplineTangents::kCatmullRom);
     if (o.has("spline_length") || r.mode == Mode::kPeakSpline)
-      r.splineLength = o.choice("spline_length", {"chord", "polygon-length"}, std::string("chord")) == "chord"
-                           ? SplineLength::kChord
-                           : SplineLength::kPolygon;
+      r.splineLength = o.enumChoice("spline_length", SplineLength::kChord);
     if (o.has("bisection_solver") || o.has("bisection_steps") || r.mode == Mode::kPeakSeparable) {  // §7
-      r.bisectionSolver = o.choice("bisection_solver", {"gpu", "reference"}, std::string("gpu")) == "gpu"
-                              ? PeakSolver::kGpu
-                              : PeakSolver::kReference;
+      r.bisectionSolver = o.enumChoice("bisection_solver", PeakSolver::kGpu);
       r.bisectionSteps = int(o.integer("bisection_steps", 8, 1, 60));
     }
     r.ert = o.number("ert", 0.0);
-    {
-      const std::string p = o.choice("precision", {"double", "float", "packet"}, std::string("double"));
-      r.precision = p == "double" ? Precision::kDouble : p == "float" ? Precision::kFloat : Precision::kPacket;
-    }
+    r.precision = o.enumChoice("precision", Precision::kDouble);
     // Work only (the packet lane's SIMD width; never a pixel): read when given.
     if (o.has("packet_width")) r.packetWidth = int(o.integer("packet_width", 8, 1, 8));
     // Pixels (within a tolerance of float under `simd`), so recorded for every packet scene.
     if (o.has("packet_math") || r.precision == Precision::kPacket)
-      r.packetMath = o.choice("packet_math", {"simd", "libm"}, std::string("simd")) == "simd" ? PacketMath::kSimd
-                                                                                           : PacketMath::kLibm;
+      r.packetMath = o.enumChoice("packet_math", PacketMath::kSimd);
     r.background = o.vec3("background", glm::dvec3(0.0));
     r.maxTfSamples = o.integer("max_tf_samples", r.maxTfSamples, 1, std::int64_t(1) << 40);
     r.threads = int(o.integer("threads", 0, 0, 4096));
     r.tileSize = int(o.integer("tile", 16, 1, 1 << 16));
     if (o.has("channel_layout")) {  // work only (peakcast/volume.h): read when given
-      const std::string l = o.choice("channel_layout", {"auto", "linear", "bricked8"}, std::string("auto"));
-      if (l != "auto") r.channelLayout = l == "linear" ? ChannelLayout::kLinear : ChannelLayout::kBricked8;
+      std::vector<std::string> names = enumNameList<ChannelLayout>();
+      names.insert(names.begin(), "auto");
+      const std::string l = o.choice("channel_layout", names, std::string("auto"));
+      if (l != "auto") r.channelLayout = parseEnumName<ChannelLayout>(l);
     }
     if (o.has("skipping")) {  // work only (§14.4, I7): read when given, never defaulted into the hash
       JsonObject k = o.object("skipping");

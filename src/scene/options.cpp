@@ -7,44 +7,6 @@
 
 namespace peakcast {
 
-const char* tagRuleName(TagRule r) { return r == TagRule::kBack ? "back" : "mid"; }
-const char* opacityCorrectionName(OpacityCorrection c) {
-  switch (c) {
-    case OpacityCorrection::kExact: return "exact";
-    case OpacityCorrection::kPow: return "pow";
-    case OpacityCorrection::kNone: return "none";
-  }
-  return "?";
-}
-const char* opacityLawName(OpacityLawKind k) {
-  switch (k) {
-    case OpacityLawKind::kNative: return "native";
-    case OpacityLawKind::kVtk: return "vtk";
-    case OpacityLawKind::kOspray: return "ospray";
-    case OpacityLawKind::kVoreen: return "voreen";
-    case OpacityLawKind::kInviwo: return "inviwo";
-  }
-  return "?";
-}
-const char* shadingNormalName(ShadingNormal n) {
-  switch (n) {
-    case ShadingNormal::kChannel: return "channel";
-    case ShadingNormal::kTfGradient: return "tf-gradient";
-    case ShadingNormal::kAverage: return "average";
-  }
-  return "?";
-}
-const char* packetMathName(PacketMath m) { return m == PacketMath::kSimd ? "simd" : "libm"; }
-
-const char* precisionName(Precision p) {
-  switch (p) {
-    case Precision::kDouble: return "double";
-    case Precision::kFloat: return "float";
-    case Precision::kPacket: return "packet";
-  }
-  return "?";
-}
-
 Status validateOptions(const RenderOptions& o, const std::string& where) {
   std::ostringstream s;
   if (!(std::isfinite(o.dt) && o.dt > 0.0)) {

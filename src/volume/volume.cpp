@@ -24,14 +24,6 @@ const char* fieldKindName(FieldKind kind) {
   return "?";
 }
 
-const char* volumeBoxName(VolumeBox box) {
-  return box == VolumeBox::kNode ? "node" : "opengl-half-texel";
-}
-
-const char* channelLayoutName(ChannelLayout layout) {
-  return layout == ChannelLayout::kLinear ? "linear" : "bricked8";
-}
-
 namespace {
 
 constexpr int kBrickShift = 3;  // bricked8: 8 nodes per brick edge
