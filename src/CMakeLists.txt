@@ -30,6 +30,9 @@ target_compile_definitions(peakcast_core PUBLIC PEAKCAST_VERSION="${PROJECT_VERS
 # peakcast_io: scene/volume/image files (nlohmann-json, OIIO, OpenEXR, VTK).
 add_library(peakcast_io STATIC
   io/scene_io.cpp
+  io/scene_volume.cpp
+  io/scene_tf.cpp
+  io/scene_render.cpp
   io/paraview_preset.cpp
   io/raw_reader.cpp
   io/vtk_reader.cpp

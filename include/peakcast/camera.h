@@ -3,11 +3,15 @@
 
 #include <glm/vec3.hpp>
 
+#include "peakcast/enum_names.h"
 #include "peakcast/status.h"
 
 namespace peakcast {
 
 enum class Projection { kPerspective, kOrthographic };
+inline constexpr EnumName<Projection> kProjectionNames[] = {{Projection::kPerspective, "perspective"},
+                                                          {Projection::kOrthographic, "orthographic"}};
+constexpr std::span<const EnumName<Projection>> enumNames(Projection) { return kProjectionNames; }
 
 /// Look-at camera. Basis (C1): e_f = normalize(target − eye), e_r = normalize(e_f × up),
 /// e_u = e_r × e_f. Pixel (p, q), q from the top, has its ray through the pixel centre:

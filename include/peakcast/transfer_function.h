@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "peakcast/enum_names.h"
 #include "peakcast/status.h"
 
 namespace peakcast {
@@ -63,10 +64,15 @@ enum class AlphaMeaning {
   kOpacity,     ///< a = x, τ = −ln(1 − x)/dt_ref (texture default)
   kExtinction,  ///< τ = x/dt_ref, a = 1 − e^{−x} (analytic default)
 };
+inline constexpr EnumName<AlphaMeaning> kAlphaMeaningNames[] = {{AlphaMeaning::kOpacity, "opacity"},
+                                                              {AlphaMeaning::kExtinction, "extinction"}};
+constexpr std::span<const EnumName<AlphaMeaning>> enumNames(AlphaMeaning) { return kAlphaMeaningNames; }
 enum class TfFilter { kNearest, kLinear };
+inline constexpr EnumName<TfFilter> kTfFilterNames[] = {{TfFilter::kNearest, "nearest"}, {TfFilter::kLinear, "linear"}};
+constexpr std::span<const EnumName<TfFilter>> enumNames(TfFilter) { return kTfFilterNames; }
 
-const char* alphaMeaningName(AlphaMeaning a);
-const char* tfFilterName(TfFilter f);
+inline const char* alphaMeaningName(AlphaMeaning a) { return enumName(a).data(); }
+inline const char* tfFilterName(TfFilter f) { return enumName(f).data(); }
 
 /// A control point (u, x, rgb) of a piecewise-linear 1D TF (C7).
 struct ControlPoint {
@@ -96,7 +102,9 @@ struct GaussianLobe {
   glm::dvec3 color{1.0};
 };
 enum class LobeCombine { kMax, kSum };
-const char* lobeCombineName(LobeCombine c);
+inline constexpr EnumName<LobeCombine> kLobeCombineNames[] = {{LobeCombine::kMax, "max"}, {LobeCombine::kSum, "sum"}};
+constexpr std::span<const EnumName<LobeCombine>> enumNames(LobeCombine) { return kLobeCombineNames; }
+inline const char* lobeCombineName(LobeCombine c) { return enumName(c).data(); }
 
 /// Analytic M-D Gaussian lobes, evaluated exactly (no texture). `effectiveRes` is W_eff of
 /// §1.3, used only to turn Δs into a TF-space step.

@@ -11,12 +11,6 @@
 
 namespace peakcast {
 
-const char* alphaMeaningName(AlphaMeaning a) {
-  return a == AlphaMeaning::kOpacity ? "opacity" : "extinction";
-}
-const char* tfFilterName(TfFilter f) { return f == TfFilter::kNearest ? "nearest" : "linear"; }
-const char* lobeCombineName(LobeCombine c) { return c == LobeCombine::kMax ? "max" : "sum"; }
-
 std::uint64_t TextureTf::texelCount() const {
   std::uint64_t n = 1;
   for (int m = 0; m < dims; ++m) n *= std::uint64_t(res[m]);
