@@ -21,7 +21,7 @@
 
 namespace peakcast {
 
-/// A scanline variant (peak_dda.h, peak_wu.h, peak_slab.h) is a struct with
+/// A scanline variant (each in its own mode file) is a struct with
 ///   static constexpr std::string_view kName, kGlsl;   // the mode's name and GLSL file
 ///   static constexpr TfFootprint kFootprint;          // the texels its steps may visit (§14.4)
 ///   static void offsets(std::int64_t j, std::int64_t a, std::int64_t N, std::int64_t& lo, std::int64_t& hi);

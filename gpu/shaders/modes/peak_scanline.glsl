@@ -1,5 +1,5 @@
-// peakcast GLSL — the scanline peak modes (src/integrators/peak_scanline.h): peak_dda.glsl,
-// peak_wu.glsl and peak_slab.glsl include this, then define pcScanOffsets (their per-step texel offsets).
+// peakcast GLSL — the scanline peak modes (src/integrators/peak_scanline.h): each variant's file
+// includes this, then defines pcScanOffsets (its per-step texel offsets).
 #include "mode_common.glsl"
 #include "peak_common.glsl"
 
@@ -9,9 +9,8 @@
 // §10 scanline modes (peak_scanline.h): the nearest texels of the TF texture (uTf<d>[0],
 // PC_TF_TEXDIMS = d) between the endpoints' texels, p = min(⌊uW⌋, W − 1); Δ = p1 − p0,
 // N = max|Δ_m|, steps j = 0..N−1 (C5) or 0..N on the ray's last segment. Per step and axis the
-// offsets [lo, hi] — dda ⌊(2j|Δ| + N)/(2N)⌋; wu ⌊j|Δ|/N⌋ (+1 with a remainder); slab
-// ⌊(|Δ|(2j−1) + N)/(2N)⌋ (0 at j = 0) to ⌈(|Δ|(2j+1) − N)/(2N)⌉ — visited as a product with
-// axis 0 most significant; strict '>' keeps the first maximum.
+// variant's offsets [lo, hi] (pcScanOffsets) are visited as a product with axis 0 most
+// significant; strict '>' keeps the first maximum.
 // ⌊a/b⌋ and ⌈a/b⌉ for b > 0 (scan_detail in peak_scanline.h), written with non-negative
 // operands only: GLSL leaves % of a negative operand undefined.
 int pcFloorDiv(int a, int b) {
