@@ -280,12 +280,10 @@ Expected<ProbeResult> GpuRenderer::probe(const Scene& scene, int x, int y, int m
 
 namespace {
 
-Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats* stats, GpuInfo* info,
-                       const ProbeTarget* probe) {
-  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
-  if (Status st = validateScene(scene, where); !st) return st;
+/// What the GLSL path refuses before any GL call: a mode it has no file for, and rays whose
+/// segment count or lattice index its arithmetic cannot hold.
+Status checkGlslScene(const Scene& scene, const std::string& where, Mode kernel) {
   const RenderOptions& opt = scene.render;
-  const Mode kernel = glslKernel(opt);
   if (!isDvrMode(opt.mode))
     return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
                             ": not a DVR mode: the isosurface-mesh oracle runs on the CPU only (GLSL modes: " +
@@ -296,9 +294,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
                             "); render it with --backend cpu");
   const Volume& vol = *scene.volume;
   // The box rays are clipped to and gradient stencils clamp into (render.volume_box, §1.2).
-  const VolumeBox volumeBox = opt.volumeBox;
-  const bool halfTexel = volumeBox == VolumeBox::kOpenGlHalfTexel;
-  const glm::dvec3 boxLo = vol.boxLo(volumeBox), boxHi = vol.boxHi(volumeBox);
+  const glm::dvec3 boxLo = vol.boxLo(opt.volumeBox), boxHi = vol.boxHi(opt.volumeBox);
   const glm::dvec3 diag = boxHi - boxLo;
   if (std::sqrt(diag.x * diag.x + diag.y * diag.y + diag.z * diag.z) / opt.dt + 2.0 > kMaxSegmentsPerRay)
     return Status::badInput(where + ": render.dt: a ray through the box would have more than 2^31 segments (docs/algorithms.md §14.1)");
@@ -314,19 +310,29 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
       return Status::badInput(where + ": render.dt: the box lies more than 2^52·Δt from the eye; the GLSL path's "
                                       "lattice index (a double) would not be exact there");
   }
-  const GlApi& gl = impl.context->gl();
-  if (!impl.context->makeCurrent()) return Status::failure("the GL context could not be made current again");
-  const int M = scene.tfSpace.dims();
+  return Status::ok();
+}
 
-  // ---- tables the mode needs, built by the CPU modes' own code --------------------------
-  const auto tTables = Clock::now();
+/// What the mode's own buildTables (src/integrators) produced, in the forms the GLSL path
+/// uploads: the same validation as the CPU renderer (M = 1 for preint, a texture TF for the
+/// scanline modes, …) and the same tables.
+struct GlslTables {
   std::vector<float> preclassNodes, preintEntries;
-  std::vector<double> boxData;  // preint-box: sat, rows, cols, texel (pcBox*Base in modes/preint_box.glsl)
+  std::vector<double> boxData;  ///< preint-box: sat, rows, cols, texel (pcBox*Base in modes/preint_box.glsl)
   int boxW0 = 0, boxW1 = 0;
-  PeakTable peakTable;  // peak1d
-  std::vector<PeakTable> separablePeaks;  // peak-separable, per axis
+  PeakTable peakTable;                    ///< peak1d
+  std::vector<PeakTable> separablePeaks;  ///< peak-separable, per axis
   int preintW = 0;
   double preintDt = 0.0;
+  double seconds = 0.0;
+};
+
+Expected<GlslTables> buildGlslTables(const Scene& scene, Mode kernel) {
+  const RenderOptions& opt = scene.render;
+  // ---- tables the mode needs, built by the CPU modes' own code --------------------------
+  const auto tTables = Clock::now();
+  GlslTables out;
+  auto& [preclassNodes, preintEntries, boxData, boxW0, boxW1, peakTable, separablePeaks, preintW, preintDt, seconds] = out;
   Status tableStatus;
   // Every mode's own buildTables (src/integrators): the same validation as the CPU renderer
   // (M = 1 for preint, a texture TF for the scanline modes, …) and the same tables.
@@ -365,14 +371,30 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
         scene.tf);
   });
   if (!tableStatus) return tableStatus;
-  const double tableSeconds = since(tTables);
+  seconds = since(tTables);
+  return out;
+}
 
-  // ---- the TF as code and parameters ----------------------------------------------------
-  Expected<TfProgram> tfProgram = generateTf(scene.tf, where + ": transfer_function");
-  if (!tfProgram) return tfProgram.status();
-
-  // ---- parameters ----------------------------------------------------------------------
+/// The parameter block and the channel slots it binds: every channel an axis, a derived axis or
+/// the shading reads, once.
+struct GlslParams {
   PcParams P{};
+  std::map<int, int> slotOf;
+  std::vector<int> slotChannel;
+  ShadeSetup shade;
+};
+
+Expected<GlslParams> fillGlslParams(const Scene& scene, const GlslTables& tables, const std::string& where) {
+  const RenderOptions& opt = scene.render;
+  const Volume& vol = *scene.volume;
+  const glm::dvec3 boxLo = vol.boxLo(opt.volumeBox), boxHi = vol.boxHi(opt.volumeBox);
+  const int M = scene.tfSpace.dims();
+  const int preintW = tables.preintW;
+  const double preintDt = tables.preintDt;
+  GlslParams out;
+  PcParams& P = out.P;
+  std::map<int, int>& slotOf = out.slotOf;
+  std::vector<int>& slotChannel = out.slotChannel;
   const Camera& cam = scene.camera;
   P.camera = pcCameraOf(cam);
   P.boxLo = d4(boxLo);
@@ -409,8 +431,6 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   P.maxTfSamples = int(std::min<std::int64_t>(opt.maxTfSamples, INT_MAX));
 
   // Channel slots: every channel an axis, a derived axis or the shading reads, once.
-  std::map<int, int> slotOf;
-  std::vector<int> slotChannel;
   auto slot = [&](int channel) {
     auto it = slotOf.find(channel);
     if (it != slotOf.end()) return it->second;
@@ -439,7 +459,8 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
       previousDerived = &a;
     }
   }
-  const ShadeSetup shade = shadeSetup(scene);
+  out.shade = shadeSetup(scene);
+  const ShadeSetup& shade = out.shade;
   P.shadingOn = opt.shading.enabled ? 1 : 0;
   P.normalRule = shade.rule;
   P.shadeChannelCount = int(shade.channels.size());
@@ -471,7 +492,25 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
     pc.info = ivec4(kind, int(s), f.permute ? 1 : 0, 0);
   }
 
-  // ---- program ---------------------------------------------------------------------------
+  return out;
+}
+
+/// The program for this scene's structure: the defines (mode options, shading, channel slots),
+/// the generated scene code and TF, the mode's own file as mode.glsl; compiled once per source
+/// text and cached in `impl`. Appends the mode's peak records to `tfProgram`.
+Expected<GLuint> glslProgram(GpuRenderer::Impl& impl, const Scene& scene, Mode kernel, const GlslParams& params,
+                             const GlslTables& tables, TfProgram& tfProgram, bool probe, double* compileSeconds) {
+  const RenderOptions& opt = scene.render;
+  const GlApi& gl = impl.context->gl();
+  const int M = scene.tfSpace.dims();
+  const bool halfTexel = opt.volumeBox == VolumeBox::kOpenGlHalfTexel;
+  const PcParams& P = params.P;
+  const std::map<int, int>& slotOf = params.slotOf;
+  const std::vector<int>& slotChannel = params.slotChannel;
+  const ShadeSetup& shade = params.shade;
+  const PeakTable& peakTable = tables.peakTable;
+  const std::vector<PeakTable>& separablePeaks = tables.separablePeaks;
+  TfProgram* tfp = &tfProgram;
   const auto tCompile = Clock::now();
   std::ostringstream defines;
   defines << "#define PC_M " << M << "\n#define PC_SHADING "
@@ -484,7 +523,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   if (probe) defines << "#define PC_PROBE 1\n";
   if (kernel == Mode::kPeak1d) {
     const Peak1dOptions& po = opt.peak1d;
-    defines << "#define PC_PEAK_FIRST " << tfProgram->records.size() << "\n#define PC_PEAK_COUNT "
+    defines << "#define PC_PEAK_FIRST " << tfp->records.size() << "\n#define PC_PEAK_COUNT "
             << peakTable.peaks.size() << "\n#define PC_PEAK_MAX " << peakTable.maxPeaks << "\n#define PC_PEAK_TABLE "
             << (po.detection == PeakDetection::kTable ? 1 : 0) << "\n#define PC_PEAK_TABLE_RES "
             << std::max(1, peakTable.resolution) << "\n#define PC_PEAK_REFERENCE "
@@ -495,21 +534,21 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
       r.mean = vec4(float(p.value), p.dirac ? 1.0f : 0.0f, float(p.alpha), 0.0f);
       r.sigma = vec4(0.0f);
       r.colorHeight = vec4(float(p.color.x), float(p.color.y), float(p.color.z), 0.0f);
-      tfProgram->records.push_back(r);
+      tfp->records.push_back(r);
     }
   }
   if (kernel == Mode::kPeakSeparable) {
     defines << "#define PC_BISECT_REFERENCE " << (opt.bisectionSolver == PeakSolver::kReference ? 1 : 0)
             << "\n#define PC_BISECT_STEPS " << std::clamp(opt.bisectionSteps, 1, kBisectionMaxIter) << "\n";
     for (int m = 0; m < PC_MAX_DIMS; ++m) {
-      const std::size_t first = tfProgram->records.size();
+      const std::size_t first = tfp->records.size();
       std::size_t count = 0;
       if (m < int(separablePeaks.size()))
         for (const Peak& p : separablePeaks[std::size_t(m)].peaks) {
           PcLobe r;
           r.mean = vec4(float(p.value), 0.0f, 0.0f, 0.0f);
           r.sigma = r.colorHeight = vec4(0.0f);
-          tfProgram->records.push_back(r);
+          tfp->records.push_back(r);
           ++count;
         }
       defines << "#define PC_SEP_FIRST_" << m << " " << first << "\n#define PC_SEP_COUNT_" << m << " " << count << "\n";
@@ -520,7 +559,7 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
             << (t->alpha == AlphaMeaning::kExtinction ? 1 : 0) << "\n";
   std::map<std::string, std::string> files = embeddedShaderFiles();
   files["mode.glsl"] = "#include \"" + std::string(glslFile(kernel)) + "\"\n";
-  files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size()), halfTexel) + tfProgram->glsl;
+  files["generated_scene.glsl"] = sceneCode(P, M, int(slotChannel.size()), halfTexel) + tfp->glsl;
   Expected<ExpandedSource> src = expandShader("raycast.comp.glsl", files, defines.str());
   if (!src) return src.status();
   GLuint program = 0;
@@ -532,7 +571,124 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
     program = *p;
     impl.programs[src->text] = program;
   }
-  const double compileSeconds = since(tCompile);
+  *compileSeconds = since(tCompile);
+  return program;
+}
+
+/// The probed pixel's ray and segment records, read back after its 1×1 dispatch.
+Status readGlslProbe(const GlApi& gl, const Scene& scene, const ProbeTarget* probe, GLuint paramsBuffer,
+                     GLuint pixelBuffer, GLuint probeBuffer, std::size_t probeRecords) {
+  const RenderOptions& opt = scene.render;
+  const Camera& cam = scene.camera;
+  const int M = scene.tfSpace.dims();
+  const ivec4 image(cam.width, cam.height, probe->x, probe->y);
+  gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, paramsBuffer);
+  gl.BufferSubData(GL_SHADER_STORAGE_BUFFER, offsetof(PcParams, image), sizeof(image), &image);
+  gl.DispatchCompute(1, 1, 1);
+  gl.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
+  PcPixel px{};
+  gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, pixelBuffer);
+  gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(PcPixel)), &px);
+  PcProbeHeader header{};
+  std::vector<PcProbeSegment> records(probeRecords);
+  gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, probeBuffer);
+  gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(header)), &header);
+  if (!records.empty())
+    gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, GLintptr(sizeof(header)),
+                        GLsizeiptr(sizeof(PcProbeSegment) * records.size()), records.data());
+  gl.UseProgram(0);
+  if (Status s = glStatus(gl, "running the ray caster's probe"); !s) return s;
+  ProbeResult& r = *probe->out;
+  glm::dvec3 o, d;
+  cam.ray(probe->x, probe->y, o, d);  // Camera::ray runs pcPixelRay: the shader's ray
+  r.origin = {o.x, o.y, o.z};
+  r.direction = {d.x, d.y, d.z};
+  r.backend = "gpu";
+  r.hit = header.info.y != 0;
+  if (r.hit) {
+    r.tIn = header.ray.x;
+    r.tOut = header.ray.y;
+    r.kFirst = std::int64_t(header.ray.z);
+    r.kLast = std::int64_t(header.ray.w);
+  }
+  const std::size_t marched = std::size_t(std::max(0, header.info.x));
+  r.segmentCount = std::int64_t(marched);
+  r.segmentsTruncated = marched > records.size();
+  auto widen = [M](const vec4& u) {
+    std::vector<double> v(static_cast<std::size_t>(M));
+    for (int m = 0; m < M; ++m) v[std::size_t(m)] = double(u[m]);
+    return v;
+  };
+  for (std::size_t k = 0; k < std::min(marched, records.size()); ++k) {
+    const PcProbeSegment& rec = records[k];
+    ProbeSegment& ps = r.segments.emplace_back();
+    ps.index = rec.counts.z;
+    ps.t0 = double(rec.t.x);
+    ps.t1 = double(rec.t.y);
+    ps.ell = double(rec.t.z);
+    ps.last = (rec.counts.w & PC_PROBE_LAST) != 0;
+    ps.f0 = widen(rec.f0);
+    ps.f1 = widen(rec.f1);
+    if (rec.counts.w & PC_PROBE_STENCIL) {
+      ps.hasStencil = true;
+      ps.tm1 = double(rec.stencilT.x);
+      ps.t2 = double(rec.stencilT.y);
+      ps.fm1 = widen(rec.fm1);
+      ps.f2 = widen(rec.f2);
+    }
+    ps.tfSamples = std::uint64_t(std::max(0, rec.counts.x));
+    ps.solverIterations = std::uint64_t(std::max(0, rec.counts.y));
+    ps.capped = (rec.counts.w & PC_PROBE_CAPPED) != 0;
+    ps.alpha = double(rec.color.w);
+    ps.color = {double(rec.color.x), double(rec.color.y), double(rec.color.z)};
+    ps.tShade = double(rec.t.w);
+    ps.accColor = {double(rec.acc.x), double(rec.acc.y), double(rec.acc.z)};
+    ps.transmittance = double(rec.acc.w);
+  }
+  if (modeInfo(opt.mode).has(kPeaks)) r.nullFields = {"peaks"};
+  r.rgba = {double(px.rgba[0]), double(px.rgba[1]), double(px.rgba[2]), double(px.rgba[3])};
+  r.depth = double(px.depth);
+  r.samples = px.samples;
+  r.solverIterations = px.solverIterations;
+  r.terminatedEarly = (px.flags & PC_PIXEL_TERMINATED_EARLY) != 0;
+  return Status::ok();
+}
+
+Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats* stats, GpuInfo* info,
+                       const ProbeTarget* probe) {
+  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
+  if (Status st = validateScene(scene, where); !st) return st;
+  const RenderOptions& opt = scene.render;
+  const Mode kernel = glslKernel(opt);
+  if (Status st = checkGlslScene(scene, where, kernel); !st) return st;
+  const Volume& vol = *scene.volume;
+  const glm::dvec3 boxLo = vol.boxLo(opt.volumeBox), boxHi = vol.boxHi(opt.volumeBox);
+  const GlApi& gl = impl.context->gl();
+  if (!impl.context->makeCurrent()) return Status::failure("the GL context could not be made current again");
+
+  const Expected<GlslTables> tables = buildGlslTables(scene, kernel);
+  if (!tables) return tables.status();
+  const double tableSeconds = tables->seconds;
+  const std::vector<float>& preclassNodes = tables->preclassNodes;
+  const std::vector<float>& preintEntries = tables->preintEntries;
+  const int preintW = tables->preintW;
+  const PeakTable& peakTable = tables->peakTable;
+  std::vector<double> boxData = tables->boxData;
+
+  // ---- the TF as code and parameters ----------------------------------------------------
+  Expected<TfProgram> tfProgram = generateTf(scene.tf, where + ": transfer_function");
+  if (!tfProgram) return tfProgram.status();
+
+  Expected<GlslParams> params = fillGlslParams(scene, *tables, where);
+  if (!params) return params.status();
+  PcParams& P = params->P;
+  const std::vector<int>& slotChannel = params->slotChannel;
+  double compileSeconds = 0.0;
+  const Expected<GLuint> programOrError =
+      glslProgram(impl, scene, kernel, *params, *tables, *tfProgram, probe != nullptr, &compileSeconds);
+  if (!programOrError) return programOrError.status();
+  const GLuint program = *programOrError;
+  const Camera& cam = scene.camera;
 
   // ---- uploads ---------------------------------------------------------------------------
   const auto tUpload = Clock::now();
@@ -601,8 +757,8 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   const int tileW = probe ? 1 : std::min(tile, cam.width), tileH = probe ? 1 : std::min(tile, cam.height);
   P.tileW = tileW;
   P.tileH = tileH;
-  P.boxW0 = boxW0;
-  P.boxW1 = boxW1;
+  P.boxW0 = tables->boxW0;
+  P.boxW1 = tables->boxW1;
   const GLuint paramsBuffer = objects.buffer(PC_BINDING_PARAMS, &P, sizeof(P), GL_DYNAMIC_DRAW);
   const GLuint pixelBuffer =
       objects.buffer(PC_BINDING_PIXELS, nullptr, sizeof(PcPixel) * std::size_t(tileW) * tileH, GL_STREAM_READ);
@@ -642,76 +798,9 @@ Expected<Film> runGlsl(GpuRenderer::Impl& impl, const Scene& scene, RenderStats*
   std::vector<PcPixel> pixels(std::size_t(tileW) * tileH);
   gl.UseProgram(program);
   if (probe) {
-    const ivec4 image(cam.width, cam.height, probe->x, probe->y);
-    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, paramsBuffer);
-    gl.BufferSubData(GL_SHADER_STORAGE_BUFFER, offsetof(PcParams, image), sizeof(image), &image);
-    gl.DispatchCompute(1, 1, 1);
-    gl.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT | GL_SHADER_STORAGE_BARRIER_BIT);
-    PcPixel px{};
-    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, pixelBuffer);
-    gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(PcPixel)), &px);
-    PcProbeHeader header{};
-    std::vector<PcProbeSegment> records(probeRecords);
-    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, probeBuffer);
-    gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, GLsizeiptr(sizeof(header)), &header);
-    if (!records.empty())
-      gl.GetBufferSubData(GL_SHADER_STORAGE_BUFFER, GLintptr(sizeof(header)),
-                          GLsizeiptr(sizeof(PcProbeSegment) * records.size()), records.data());
-    gl.UseProgram(0);
-    if (Status s = glStatus(gl, "running the ray caster's probe"); !s) return s;
-    ProbeResult& r = *probe->out;
-    glm::dvec3 o, d;
-    cam.ray(probe->x, probe->y, o, d);  // Camera::ray runs pcPixelRay: the shader's ray
-    r.origin = {o.x, o.y, o.z};
-    r.direction = {d.x, d.y, d.z};
-    r.backend = "gpu";
-    r.hit = header.info.y != 0;
-    if (r.hit) {
-      r.tIn = header.ray.x;
-      r.tOut = header.ray.y;
-      r.kFirst = std::int64_t(header.ray.z);
-      r.kLast = std::int64_t(header.ray.w);
-    }
-    const std::size_t marched = std::size_t(std::max(0, header.info.x));
-    r.segmentCount = std::int64_t(marched);
-    r.segmentsTruncated = marched > records.size();
-    auto widen = [M](const vec4& u) {
-      std::vector<double> v(static_cast<std::size_t>(M));
-      for (int m = 0; m < M; ++m) v[std::size_t(m)] = double(u[m]);
-      return v;
-    };
-    for (std::size_t k = 0; k < std::min(marched, records.size()); ++k) {
-      const PcProbeSegment& rec = records[k];
-      ProbeSegment& ps = r.segments.emplace_back();
-      ps.index = rec.counts.z;
-      ps.t0 = double(rec.t.x);
-      ps.t1 = double(rec.t.y);
-      ps.ell = double(rec.t.z);
-      ps.last = (rec.counts.w & PC_PROBE_LAST) != 0;
-      ps.f0 = widen(rec.f0);
-      ps.f1 = widen(rec.f1);
-      if (rec.counts.w & PC_PROBE_STENCIL) {
-        ps.hasStencil = true;
-        ps.tm1 = double(rec.stencilT.x);
-        ps.t2 = double(rec.stencilT.y);
-        ps.fm1 = widen(rec.fm1);
-        ps.f2 = widen(rec.f2);
-      }
-      ps.tfSamples = std::uint64_t(std::max(0, rec.counts.x));
-      ps.solverIterations = std::uint64_t(std::max(0, rec.counts.y));
-      ps.capped = (rec.counts.w & PC_PROBE_CAPPED) != 0;
-      ps.alpha = double(rec.color.w);
-      ps.color = {double(rec.color.x), double(rec.color.y), double(rec.color.z)};
-      ps.tShade = double(rec.t.w);
-      ps.accColor = {double(rec.acc.x), double(rec.acc.y), double(rec.acc.z)};
-      ps.transmittance = double(rec.acc.w);
-    }
-    if (modeInfo(opt.mode).has(kPeaks)) r.nullFields = {"peaks"};
-    r.rgba = {double(px.rgba[0]), double(px.rgba[1]), double(px.rgba[2]), double(px.rgba[3])};
-    r.depth = double(px.depth);
-    r.samples = px.samples;
-    r.solverIterations = px.solverIterations;
-    r.terminatedEarly = (px.flags & PC_PIXEL_TERMINATED_EARLY) != 0;
+    // The probed invocation's records (readGlslProbe); its pixel is all the film it has.
+    Status s = readGlslProbe(gl, scene, probe, paramsBuffer, pixelBuffer, probeBuffer, probeRecords);
+    if (!s) return s;
     fillGpuInfo(impl, compileSeconds, uploadSeconds, info);
     return Film{};
   }
