@@ -74,7 +74,6 @@ void forEachLane(TypeList<Ls...>, F&& f) {
 template <class F>
 void forEachDvrMode(F&& f) {
   for (const ModeInfo& info : kModes) {
-    if (!isDvrMode(info.mode)) continue;
     dispatchMode(info.mode, [&](auto mode) { f(mode, info.name); });
   }
 }

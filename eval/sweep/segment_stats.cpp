@@ -43,7 +43,7 @@ int largestTextureRes(const TransferFunction& tf) {
 Expected<SegmentStats> segmentPeakStats(const Scene& scene, const std::string& sceneName, const std::string& mode,
                                         double dt, std::optional<double> ds, const SegmentStatsOptions& options) {
   const std::optional<Mode> m = parseMode(mode);
-  if (!m || !isDvrMode(*m)) return Status::badInput("segment statistics: '" + mode + "' is not a DVR mode");
+  if (!m) return Status::badInput("segment statistics: '" + mode + "' is not a DVR mode");
   Scene test = scene, dense = scene;
   test.render.mode = *m;
   test.render.dt = dt;

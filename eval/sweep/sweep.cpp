@@ -102,9 +102,9 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
     const auto modesOf = [](JsonObject& obj) {
       std::vector<std::string> out;
       for (const std::string& m : obj.strings("modes")) {
-        const std::optional<Mode> mode = parseMode(m);
-        if (!mode || !isDvrMode(*mode))
-          obj.fail("modes", "'" + m + "' is not a DVR mode (implemented: " + modeNameList() + ")");
+        if (!parseMode(m))
+          obj.fail("modes", "'" + m + "' is not a DVR mode (implemented: " + modeNameList() + ")" +
+                                (m == kIsosurfaceMeshName ? ": the isosurface-mesh oracle has no sweep rows" : ""));
         out.push_back(m);
       }
       if (out.empty()) obj.fail("modes", "must name at least one mode");

@@ -32,7 +32,6 @@ Mode glslKernel(const RenderOptions& o) {
 }
 
 std::string_view glslFile(Mode m) {
-  if (!isDvrMode(m)) return {};
   return dispatchMode(m, [](auto tag) { return glslFileOf<decltype(tag)>(); });
 }
 
@@ -284,10 +283,9 @@ namespace {
 /// segment count or lattice index its arithmetic cannot hold.
 Status checkGlslScene(const Scene& scene, const std::string& where, Mode kernel) {
   const RenderOptions& opt = scene.render;
-  if (!isDvrMode(opt.mode))
-    return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
-                            ": not a DVR mode: the isosurface-mesh oracle runs on the CPU only (GLSL modes: " +
-                            gpuModeList() + ")");
+  if (opt.isosurfaceMesh)
+    return Status::badInput(where + ": render.mode = isosurface-mesh: not a DVR mode: the isosurface-mesh oracle runs "
+                            "on the CPU only (GLSL modes: " + gpuModeList() + ")");
   if (glslFile(kernel).empty())
     return Status::badInput(where + ": render.mode = " + std::string(modeName(opt.mode)) +
                             ": not implemented on the GPU backend (GLSL modes: " + gpuModeList() +

@@ -209,6 +209,9 @@ struct SkipOptions {
 };
 
 struct RenderOptions {
+  /// render.mode "isosurface-mesh": the scene is rendered by the isosurface-mesh oracle
+  /// (src/oracle, the CLI routes it), not by a segment integrator; `mode` is then unused.
+  bool isosurfaceMesh = false;
   Mode mode = Mode::kPostclass;
   double dt = 1.0;                  ///< world-space step Δt, > 0
   std::optional<double> dtRef;      ///< reference step; default per C9
@@ -260,5 +263,10 @@ struct RenderOptions {
 /// Checks every numeric option (dt > 0 finite, ds > 0 finite, tf_res ≥ 1, ert ∈ [0,1),
 /// background ∈ [0,1]^3, threads ≥ 0, tile ≥ 1); `where` prefixes the message.
 Status validateOptions(const RenderOptions& options, const std::string& where);
+
+/// What render.mode names: the mode, or the isosurface-mesh oracle.
+inline std::string_view renderModeName(const RenderOptions& o) {
+  return o.isosurfaceMesh ? kIsosurfaceMeshName : modeName(o.mode);
+}
 
 }  // namespace peakcast

@@ -43,7 +43,9 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
   Json patch = Json::object();
   Json r = Json::object();
   if (o.mode) {
-    if (!parseMode(*o.mode)) return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + modeNameList() + ")");
+    if (!parseMode(*o.mode) && *o.mode != kIsosurfaceMeshName)
+      return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + modeNameList() +
+                              ", and " + std::string(kIsosurfaceMeshName) + ", the oracle)");
     r["mode"] = *o.mode;
   }
   if (o.dt) {
@@ -182,7 +184,7 @@ int runRender(const RenderArgs& args) {
   if (Status s = checkOracleArgs(args, scene); !s) return fail(s);
 
   // Mode isosurface-mesh is the oracle, not a DVR mode: it has its own renderer.
-  const bool oracleMode = scene.render.mode == Mode::kIsosurfaceMesh;
+  const bool oracleMode = scene.render.isosurfaceMesh;
   RenderStats stats;
   oracle::OracleStats oracleStats;
   std::optional<Film> oracleFilm;  // --compare-oracle: first, so that a bad target costs no render
@@ -246,7 +248,7 @@ int runRender(const RenderArgs& args) {
   std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
                                           {"scene_hash", loaded->hash},
                                           {"version", PEAKCAST_VERSION},
-                                          {"mode", std::string(modeName(scene.render.mode))},
+                                          {"mode", std::string(renderModeName(scene.render))},
                                           {"stats", record["stats"].dump()},
                                           {"timings", record["timings"].dump()},
                                           {"backend", record["backend"].get<std::string>()}};
@@ -257,7 +259,7 @@ int runRender(const RenderArgs& args) {
     if (Status s = io::writePng(*film, outputs.add(png)); !s) return fail(s);
   if (oracleFilm) {
     std::map<std::string, std::string> oracleMeta = meta;
-    oracleMeta["mode"] = std::string(modeName(Mode::kIsosurfaceMesh));
+    oracleMeta["mode"] = std::string(kIsosurfaceMeshName);
     oracleMeta["stats"] = record["oracle"].dump();
     oracleMeta["compared_mode"] = std::string(modeName(scene.render.mode));
     if (Status s = io::writeExr(*oracleFilm, outputs.add(oracleImagePath(out)), oracleMeta); !s) return fail(s);

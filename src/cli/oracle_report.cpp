@@ -20,7 +20,7 @@ Status addOracleOverrides(const RenderArgs& args, Json& patch) {
 }
 
 Status checkOracleArgs(const RenderArgs& args, const Scene& scene) {
-  const bool oracleMode = scene.render.mode == Mode::kIsosurfaceMesh;
+  const bool oracleMode = scene.render.isosurfaceMesh;
   if (args.compareOracle && oracleMode)
     return Status::badInput(scene.sourcePath + ": render.mode: --compare-oracle compares a DVR mode against the "
                             "isosurface-mesh oracle, but the mode is isosurface-mesh itself (choose one with --mode, e.g. "

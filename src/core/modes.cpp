@@ -18,8 +18,6 @@ std::optional<Mode> parseMode(std::string_view name) {
   return std::nullopt;
 }
 
-bool isDvrMode(Mode mode) { return modeInfo(mode).dvr; }
-
 const ModeInfo& modeInfo(Mode mode) {
   for (const auto& m : kModes)
     if (m.mode == mode) return m;

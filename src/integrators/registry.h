@@ -58,10 +58,8 @@ decltype(auto) dispatchMode(Mode mode, F&& f) {
       return std::forward<F>(f)(PeakWu{});
     case Mode::kPeakSlab:
       return std::forward<F>(f)(PeakSlab{});
-    case Mode::kIsosurfaceMesh:
-      break;  // the oracle, not a segment integrator: callers check isDvrMode() first
   }
-  PEAKCAST_UNREACHABLE("dispatchMode: mode " << int(mode) << " is not a segment integrator (callers check isDvrMode())");
+  PEAKCAST_UNREACHABLE("dispatchMode: " << int(mode) << " is not a Mode");
 }
 
 }  // namespace peakcast

@@ -129,9 +129,12 @@ void SceneParser::isosurface(JsonObject& render, IsosurfaceOptions& iso) {
 RenderOptions SceneParser::render(JsonObject o) {
   RenderOptions r;
   const std::string mode = o.string("mode", std::string("postclass"));
+  r.isosurfaceMesh = mode == kIsosurfaceMeshName;
   const auto m = parseMode(mode);
-  if (!m) o.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + modeNameList() + ")");
-  r.mode = *m;
+  if (!m && !r.isosurfaceMesh)
+    o.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + modeNameList() + ", and " +
+                       std::string(kIsosurfaceMeshName) + ", the oracle)");
+  if (m) r.mode = *m;
   r.dt = o.number("dt", 1.0);
   r.dtRef = o.optionalNumber("dt_ref");
   r.ds = o.number("ds", 2.0);
@@ -159,7 +162,7 @@ RenderOptions SceneParser::render(JsonObject o) {
   }
   if (o.has("preint") || r.mode == Mode::kPreint) preint(o, r.preint);
   if (o.has("peak1d") || r.mode == Mode::kPeak1d) peak1d(o, r.peak1d);
-  if (o.has("isosurface") || r.mode == Mode::kIsosurfaceMesh) isosurface(o, r.isosurface);
+  if (o.has("isosurface") || r.isosurfaceMesh) isosurface(o, r.isosurface);
   // Peak-mode options (docs/algorithms.md §8): recorded for the peak modes, or wherever given.
   const ModeInfo& info = modeInfo(r.mode);
   const bool peakMode = info.has(kChordStepping);

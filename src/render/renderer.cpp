@@ -206,10 +206,10 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
   const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
   if (Status st = validateScene(scene, where); !st) return st;
   const RenderOptions& opt = scene.render;
-  if (!isDvrMode(opt.mode))
-    return Status::badInput(where + ": render.mode: '" + std::string(modeName(opt.mode)) +
-                            "' is not a DVR mode: it is rendered by the isosurface-mesh oracle "
-                            "(oracle::renderIsosurface in src/oracle; `peakcast render` routes it there)");
+  if (opt.isosurfaceMesh)
+    return Status::badInput(where + ": render.mode: 'isosurface-mesh' is not a DVR mode: it is rendered by the "
+                            "isosurface-mesh oracle (oracle::renderIsosurface in src/oracle; `peakcast render` routes "
+                            "it there)");
 
   const Volume& vol = *scene.volume;
   // The box rays are clipped to: the node hull, or §1.2's half-texel box (render.volume_box).

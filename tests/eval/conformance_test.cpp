@@ -66,10 +66,7 @@ TEST(Conformance, SuiteCoversEveryDvrModeAndTfDimension) {
     EXPECT_FALSE(c.covers.empty()) << c.name;
     EXPECT_LE(l->scene.camera.width * l->scene.camera.height, 128 * 128) << c.name << ": conformance images stay small";
   }
-  for (const ModeInfo& m : kModes)
-    if (m.dvr) {
-      EXPECT_TRUE(modes.count(std::string(m.name))) << "no conformance scene for mode " << m.name;
-    }
+  for (const ModeInfo& m : kModes) EXPECT_TRUE(modes.count(std::string(m.name))) << "no conformance scene for mode " << m.name;
   for (int m : {1, 2, 3}) EXPECT_TRUE(dims.count(m)) << "no conformance scene with an " << m << "-D TF";
   for (const char* k : {"texture", "analytic", "product", "sup-gaussian"}) EXPECT_TRUE(kinds.count(k)) << "no " << k << " TF";
 }

@@ -604,11 +604,10 @@ TEST(GpuContext, EglSurfacelessRendersTheSameAsOsmesa) {
 // Every DVR mode has a GLSL integrator; what is not a DVR mode (the isosurface-mesh oracle) is
 // bad input naming the GPU's modes.
 TEST(GpuRenderer, EveryDvrModeIsOnTheGpuAndTheOracleIsRefused) {
-  for (const ModeInfo& m : kModes)
-    EXPECT_EQ(gpu::gpuSupportsMode(m.mode), m.dvr) << m.name;
+  for (const ModeInfo& m : kModes) EXPECT_TRUE(gpu::gpuSupportsMode(m.mode)) << m.name;
   REQUIRE_GL(gpu);
   Scene scene = loadFile(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/peak_dda_2d_nearest.json");
-  scene.render.mode = Mode::kIsosurfaceMesh;
+  scene.render.isosurfaceMesh = true;
   Expected<Film> f = gpu->render(scene);
   ASSERT_FALSE(f);
   EXPECT_EQ(f.status().code(), ErrorCode::kBadInput);
@@ -713,7 +712,6 @@ TEST(GpuShaders, IncludesExpandAndLogsNameFileAndLine) {
   all["generated_scene.glsl"] = "";
   int modes = 0;
   for (const ModeInfo& m : kModes) {
-    if (!m.dvr) continue;
     const std::string file(dispatchMode(m.mode, [](auto tag) { return glslFileOf<decltype(tag)>(); }));
     ASSERT_TRUE(all.count(file)) << m.name << ": " << file << " is not embedded";
     all["mode.glsl"] = "#include \"" + file + "\"\n";
@@ -723,7 +721,7 @@ TEST(GpuShaders, IncludesExpandAndLogsNameFileAndLine) {
     EXPECT_NE(caster->text.find("SegmentResult pcIntegrate(Segment s)"), std::string::npos) << m.name;
     ++modes;
   }
-  EXPECT_EQ(modes, int(std::size(kModes)) - 1);
+  EXPECT_EQ(modes, int(std::size(kModes)));
 }
 
 // A GLSL error surfaces as kFailure with the mapped log (compiled on the real context).

@@ -32,7 +32,7 @@ TEST(ShippedScenes, EveryExampleRendersSomething) {
     auto loaded = io::loadScene(e.path().string(), overrides);
     ASSERT_TRUE(loaded) << loaded.status().message();
     // The isosurface-mesh oracle is not a DVR mode: it has its own renderer.
-    const bool oracleMode = !isDvrMode(loaded->scene.render.mode);
+    const bool oracleMode = loaded->scene.render.isosurfaceMesh;
     RenderStats stats;
     oracle::OracleStats oracleStats;
     auto film = oracleMode ? oracle::renderIsosurface(loaded->scene, &oracleStats) : render(loaded->scene, &stats);

@@ -181,7 +181,7 @@ TEST(IsosurfaceOracle, I4SphereDepthPeak1dVsAnalyticAndOracle) {
 
     // Against the oracle (same camera, the Dirac's value derived by the oracle itself).
     Scene o = analytic;
-    o.render.mode = Mode::kIsosurfaceMesh;
+    o.render.isosurfaceMesh = true;
     const Film mesh = oracleOrDie(o);
     const double oracleBound = r >= 24.0 ? kOracleSphereDepth : kOracleSphereDepth * 24.0 / 20.0;
     double worst = 0.0;
@@ -206,7 +206,7 @@ TEST(IsosurfaceOracle, I4SphereDepthPeak1dVsAnalyticAndOracle) {
     const Scene sampled = sceneFromJson(sphereScene(c, render, true));
     const Film peakS = renderOrDie(sampled);
     Scene oS = sampled;
-    oS.render.mode = Mode::kIsosurfaceMesh;
+    oS.render.isosurfaceMesh = true;
     const Film meshS = oracleOrDie(oS);
     const SphereErrors es = sphereErrors(peakS, sampled.camera, c);
     double worstS = 0.0;
@@ -344,7 +344,7 @@ TEST(IsosurfaceOracle, I4RampDepthPeakModesVsAnalyticAndOracle) {
   // peak1d: the Dirac's value (u = v on the axis range [0, 1]) is what the oracle extracts.
   const Scene p1 = sceneFromJson(rampScene(c, kClearTf, diracRender("peak1d", v)));
   Scene o1 = p1;
-  o1.render.mode = Mode::kIsosurfaceMesh;
+  o1.render.isosurfaceMesh = true;
   const Film peak = renderOrDie(p1), mesh = oracleOrDie(o1);
   double worstPeak = 0.0, worstVsOracle = 0.0;
   int hits = 0;
@@ -374,7 +374,7 @@ TEST(IsosurfaceOracle, I4RampDepthPeakModesVsAnalyticAndOracle) {
     const Scene s = sceneFromJson(rampScene(c, R"({"type": "sup-gaussian", "effective_resolution": 1024})",
                                             std::string(R"({"mode": ")") + mode + R"(", "dt": 1000, "ds": )" + num(ds) + "}"));
     Scene so = s;
-    so.render.mode = Mode::kIsosurfaceMesh;
+    so.render.isosurfaceMesh = true;
     oracle::OracleStats st;
     const Film f = renderOrDie(s), m = oracleOrDie(so, &st);
     EXPECT_EQ(st.target.value, vs);
@@ -485,11 +485,10 @@ TEST(IsosurfaceOracle, RendererRefusesTheModeAndEmptySurfacesAreBadInput) {
   ASSERT_FALSE(f);
   EXPECT_EQ(f.status().code(), ErrorCode::kBadInput);
   EXPECT_NE(f.status().message().find("oracle"), std::string::npos) << f.status().message();
-  EXPECT_FALSE(isDvrMode(Mode::kIsosurfaceMesh));
-  EXPECT_TRUE(isDvrMode(Mode::kPeakChord));
-  int dvr = 0;
-  for (const ModeInfo& m : kModes) dvr += m.dvr;
-  EXPECT_EQ(dvr, int(std::size(kModes)) - 1);
+  // The oracle is not a Mode: the parser marks the scene, and no mode has its name.
+  EXPECT_TRUE(s.render.isosurfaceMesh);
+  EXPECT_FALSE(parseMode(kIsosurfaceMeshName));
+  EXPECT_FALSE(sceneFromJson(sphereScene(c, R"({"mode": "peak-chord"})")).render.isosurfaceMesh);
 
   // The centre is off the nodes: the nearest node has f = 0.54/R_max ≈ 0.0099, so v = 0.001
   // lies inside the channel's range [0, 1] but below every node value.
