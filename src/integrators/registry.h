@@ -6,9 +6,10 @@
 //   struct Tables;                                     // what it precomputes (NoTables: none)
 //   template <class Tf> static Expected<Tables> buildTables(const Scene&, const Tf&);
 //   template <class L, class Tf> static SegmentResult<L> integrate(Segment<L, Tf>&, const Tables&);
-// buildTables runs once per render, before any ray, and only for the mode in use, so a scene
-// never pays for a table it does not need. Adding a mode: its file, one line here, one entry
-// in modes.h, its tests.
+// and the facts of integrators/mode_facts.h. buildTables runs once per render, before any ray,
+// and only for the mode in use, so a scene never pays for a table it does not need. Adding a
+// mode: its file, its GLSL file, one case here, one line in modes.h, its tests
+// (docs/modes.md).
 #pragma once
 
 #include <utility>
