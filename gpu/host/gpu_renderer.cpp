@@ -479,11 +479,11 @@ Expected<GlslParams> fillGlslParams(const Scene& scene, const GlslTables& tables
     }
     const AnalyticField f(vol, ch);
     pc.lo = f4(f.lo);
-    pc.invExtent = f4(f.invExtent);
+    pc.extent = f4(f.extent);
     pc.ramp = vec4(float(f.rampGradient.x), float(f.rampGradient.y), float(f.rampGradient.z), float(f.rampMin));
-    pc.sphere = vec4(float(f.centre.x), float(f.centre.y), float(f.centre.z), float(f.invRmax));
+    pc.sphere = vec4(float(f.centre.x), float(f.centre.y), float(f.centre.z), float(f.rmax));
     pc.ml = vec4(float(2 * kPi * f.fM), float(kPi / 2), float(f.alpha), float(2 * (1 + f.alpha)));
-    pc.misc = vec4(float(f.rampInvRange), 0.0f, 0.0f, 0.0f);
+    pc.misc = vec4(float(f.rampRange), 0.0f, 0.0f, 0.0f);
     const int kind = f.kind == FieldKind::kMarschnerLobb ? PC_FIELD_MARSCHNER_LOBB
                      : f.kind == FieldKind::kRamp        ? PC_FIELD_RAMP
                                                          : PC_FIELD_SPHERE;

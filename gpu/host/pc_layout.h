@@ -23,7 +23,7 @@ static_assert(offsetof(PcCamera, pad0) == 176);
 static_assert(sizeof(PcCamera) == 192);  // a multiple of 32, its std430 alignment
 
 static_assert(offsetof(PcChannel, lo) == 0);
-static_assert(offsetof(PcChannel, invExtent) == 16);
+static_assert(offsetof(PcChannel, extent) == 16);
 static_assert(offsetof(PcChannel, ramp) == 32);
 static_assert(offsetof(PcChannel, sphere) == 48);
 static_assert(offsetof(PcChannel, ml) == 64);

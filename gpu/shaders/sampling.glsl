@@ -49,10 +49,10 @@ float pcTrilinear(sampler3D tex, vec3 x) {
 // calls the slot's kind with a constant slot, so only the fields a scene has are compiled).
 float pcMarschnerLobb(int slot, vec3 p) {
   vec3 lo = P.channels[slot].lo.xyz;
-  vec3 ie = P.channels[slot].invExtent.xyz;
-  precise float x = 2.0f * (p.x - lo.x) * ie.x - 1.0f;
-  precise float y = 2.0f * (p.y - lo.y) * ie.y - 1.0f;
-  precise float z = 2.0f * (p.z - lo.z) * ie.z - 1.0f;
+  vec3 e = P.channels[slot].extent.xyz;
+  precise float x = 2.0f * (p.x - lo.x) / e.x - 1.0f;
+  precise float y = 2.0f * (p.y - lo.y) / e.y - 1.0f;
+  precise float z = 2.0f * (p.z - lo.z) / e.z - 1.0f;
   if (P.channels[slot].info.z != 0) {  // ρ_ML(y, z, x)
     float t = x;
     x = y;
@@ -69,14 +69,19 @@ float pcMarschnerLobb(int slot, vec3 p) {
 float pcRamp(int slot, vec3 p) {
   vec4 a = P.channels[slot].ramp;
   precise float v = a.x * p.x + a.y * p.y + a.z * p.z;
-  precise float w = (v - a.w) * P.channels[slot].misc.x;
+  float range = P.channels[slot].misc.x;
+  if (!(range > 0.0f)) return 0.0f;
+  precise float w = (v - a.w) / range;
   return w;
 }
 
 float pcSphere(int slot, vec3 p) {
   vec3 d = p - P.channels[slot].sphere.xyz;
   precise float len = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-  return len * P.channels[slot].sphere.w;
+  float rmax = P.channels[slot].sphere.w;
+  if (!(rmax > 0.0f)) return 0.0f;
+  precise float r = len / rmax;
+  return r;
 }
 
 // Where an analytic field is read (GridView::analyticPoint): p itself, or under

@@ -100,7 +100,7 @@ struct PcCamera {
 /// CPU float lane rounds its doubles.
 struct PcChannel {
   vec4 lo;         ///< xyz: box lo (analytic fields)
-  vec4 invExtent;  ///< xyz: 1/(hi − lo) of the box (Marschner–Lobb)
+  vec4 extent;     ///< xyz: hi − lo of the box (Marschner–Lobb; C6 divides by it)
   vec4 ramp;       ///< xyz: gradient A, w: ramp minimum over the box corners
   vec4 sphere;     ///< xyz: centre, w: 1/R_max
   vec4 ml;         ///< x: 2π f_M, y: π/2, z: α, w: 2(1 + α)

@@ -86,7 +86,7 @@ struct Peak1d {
         if (reference && kept == -1) glo = glo * L(0.5);
         kept = -1;
       }
-      if (reference && it > 0 && abs(c - cOld) <= tol) break;
+      if (reference && abs(c - cOld) <= tol) break;  // from the first iteration (c starts at t1)
     }
     return c;
   }

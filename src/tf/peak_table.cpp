@@ -97,7 +97,7 @@ Expected<PeakTable> buildPeakTable(const TransferFunction& tf, const Peak1dOptio
     Expected<std::vector<Peak>> found = findTfPeaks(tf, where + ".mode = peak1d");
     if (!found) return found.status();
     for (const Peak& p : *found)
-      if (p.alpha >= o.minOpacity && p.alpha > 0.0) t.peaks.push_back(p);
+      if (p.alpha >= o.minOpacity) t.peaks.push_back(p);  // §6.1: a ≥ a_min; a zero peak keeps its slot (§6.4)
   }
   for (std::size_t i = 0; i < o.diracs.size(); ++i) {
     const DiracPeak& d = o.diracs[i];
@@ -111,7 +111,7 @@ Expected<PeakTable> buildPeakTable(const TransferFunction& tf, const Peak1dOptio
     p.dirac = true;
     p.alpha = d.alpha;
     p.color = d.color;
-    if (p.alpha > 0.0) t.peaks.push_back(p);
+    t.peaks.push_back(p);  // a zero Dirac keeps its slot among the first P_max (§6.2, §6.4): a no-op composite
   }
   std::stable_sort(t.peaks.begin(), t.peaks.end(), [](const Peak& a, const Peak& b) { return a.value < b.value; });
   if (o.detection != PeakDetection::kTable) return t;

@@ -13,11 +13,13 @@ inline constexpr double kPi = 3.14159265358979323846;
 /// Precomputed constants of one analytic channel over a box.
 struct AnalyticField {
   FieldKind kind = FieldKind::kMarschnerLobb;
-  glm::dvec3 lo{0.0}, invExtent{1.0};  // box → [0,1]^3
+  // C6 as written: each field divides by its extent (no reciprocal is formed, so r/R_max
+  // rounds once: a ray tangent to an isosurface on a breakpoint sees the value the spec says).
+  glm::dvec3 lo{0.0}, extent{1.0};  // box → [0,1]^3 (hi − lo)
   glm::dvec3 rampGradient{1.0, 0.0, 0.0};
-  double rampMin = 0.0, rampInvRange = 0.0;  // C6: normalised over the box corners
+  double rampMin = 0.0, rampRange = 0.0;  // normalised over the box corners (0: a constant ramp, value 0)
   glm::dvec3 centre{0.0};
-  double invRmax = 1.0;
+  double rmax = 1.0;  // the largest centre-to-corner distance (0: value 0)
   bool permute = false;
   double fM = 6.0, alpha = 0.25;
 
@@ -33,9 +35,9 @@ struct AnalyticField {
     switch (kind) {
       case FieldKind::kMarschnerLobb: {
         // Box mapped linearly onto [-1,1]^3 (C6), optionally permuted to (y, z, x).
-        L x = L(2) * (p.x - L(lo.x)) * L(invExtent.x) - L(1);
-        L y = L(2) * (p.y - L(lo.y)) * L(invExtent.y) - L(1);
-        L z = L(2) * (p.z - L(lo.z)) * L(invExtent.z) - L(1);
+        L x = L(2) * (p.x - L(lo.x)) / L(extent.x) - L(1);
+        L y = L(2) * (p.y - L(lo.y)) / L(extent.y) - L(1);
+        L z = L(2) * (p.z - L(lo.z)) / L(extent.z) - L(1);
         if (permute) {
           const L t = x;
           x = y;
@@ -48,11 +50,11 @@ struct AnalyticField {
       }
       case FieldKind::kRamp: {
         const L v = L(rampGradient.x) * p.x + L(rampGradient.y) * p.y + L(rampGradient.z) * p.z;
-        return (v - L(rampMin)) * L(rampInvRange);
+        return rampRange > 0.0 ? (v - L(rampMin)) / L(rampRange) : L(0);
       }
       case FieldKind::kSphere: {
         const Vec3<L> d = p - Vec3<L>::from(centre);
-        return length(d) * L(invRmax);
+        return rmax > 0.0 ? length(d) / L(rmax) : L(0);
       }
       case FieldKind::kGrid:
         break;

@@ -191,7 +191,7 @@ AnalyticField::AnalyticField(const Volume& volume, const Channel& channel) {
   kind = channel.kind;
   lo = volume.boxLo();
   const glm::dvec3 hi = volume.boxHi();
-  invExtent = 1.0 / (hi - lo);
+  extent = hi - lo;
   const AnalyticParams& p = channel.analytic;
   permute = p.permuteYZX;
   fM = p.mlFrequency;
@@ -208,8 +208,8 @@ AnalyticField::AnalyticField(const Volume& volume, const Channel& channel) {
     rmax = std::max(rmax, std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z));
   }
   rampMin = vmin;
-  rampInvRange = vmax > vmin ? 1.0 / (vmax - vmin) : 0.0;
-  invRmax = rmax > 0.0 ? 1.0 / rmax : 0.0;
+  rampRange = vmax > vmin ? vmax - vmin : 0.0;
+  this->rmax = rmax;
 }
 
 Channel sampleToGrid(const Volume& volume, const Channel& analytic) {

@@ -229,6 +229,34 @@ TEST(Peak1d, MaxPeaksAndReplacesRegular) {
   EXPECT_NEAR(two.depth[0], 10.0 + 63.0 * 0.3, 1e-9);
 }
 
+// §6.2, §6.4: a zero-opacity Dirac keeps its slot among the first P_max peaks of a segment and
+// composites as a no-op. With P_max = 1 a zero Dirac at 0.3 ahead of a visible one at 0.6 (one
+// segment over the ramp) takes the slot: only the regular sample is composited; with
+// peak_replaces_regular the segment has a peak (the zero one), so it drops its regular sample.
+TEST(Peak1d, ZeroOpacityPeaksKeepTheirSlot) {
+  const std::string tf = R"({"type": "piecewise-linear", "resolution": 16, "points": [[0.0, 0.1, [0, 0, 1]]]})";
+  auto render = [&](int P, bool replaces) {
+    const std::string r = R"({"mode": "peak1d", "dt": 1000, "peak1d": {"max_peaks": )" + std::to_string(P) +
+                          R"(, "peak_replaces_regular": )" + (replaces ? "true" : "false") +
+                          R"(, "diracs": [[0.3, 0.0, [1, 0, 0]], [0.6, 0.5, [0, 1, 0]]]}})";
+    return renderOrDie(sceneFromJson(zRamp(r, false, 1, tf)));
+  };
+  const double ar = 1.0 - std::pow(1.0 - double(0.1f), 63.0);  // the regular sample over ℓ = 63
+  const Film one = render(1, false), two = render(2, false), rep = render(1, true);
+  EXPECT_NEAR(one.rgba[3], ar, 1e-14);  // the zero Dirac took the one slot
+  EXPECT_EQ(one.rgba[1], 0.0);
+  EXPECT_NEAR(two.rgba[3], 1.0 - 0.5 * (1.0 - ar), 1e-14);  // both slots: the visible one composites
+  EXPECT_NEAR(two.rgba[1], 0.5, 1e-14);
+  EXPECT_EQ(rep.rgba[3], 0.0);  // a peak segment without its regular sample, and the peak is zero
+  Peak1dOptions o;
+  o.tfPeaks = false;
+  o.diracs = {{0.3, 0.0, glm::dvec3(1.0)}};
+  Expected<PeakTable> built = buildPeakTable(TransferFunction(TextureTf{}), o, "t");
+  ASSERT_TRUE(built) << built.status().message();
+  ASSERT_EQ(built->peaks.size(), 1u);  // kept, not dropped
+  EXPECT_EQ(built->peaks[0].alpha, 0.0);
+}
+
 // Float lanes: same depths and opacities to float precision, table detection included.
 TEST(Peak1d, FloatLanesMatchDouble) {
   for (const char* det : {"exact", "table"}) {

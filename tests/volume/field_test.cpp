@@ -90,6 +90,43 @@ TEST(AnalyticFields, RampAndSphereAreNormalised) {
   EXPECT_NEAR(evalChannel(v, sphere, v.boxHi()), 1.0, 1e-15);
 }
 
+// C6 as written: the sphere is r / R_max and the ramp (v − min) / (max − min), each one
+// correctly rounded division, not a product with a rounded reciprocal (which differs by an
+// ulp on a share of the points: enough to move a tangent ray's crossing across a breakpoint).
+TEST(AnalyticFields, C6DividesAsWritten) {
+  Volume v;
+  v.dims = {11, 21, 31};
+  v.origin = {1, 2, 3};
+  AnalyticParams p;
+  p.sphereCentre = {3.1, 4.3, 5.7};
+  p.rampGradient = {1, -2, 0.5};
+  const Channel sphere = makeAnalyticChannel("s", FieldKind::kSphere, p);
+  const Channel ramp = makeAnalyticChannel("r", FieldKind::kRamp, p);
+  double rmax = 0.0, vmin = 1e300, vmax = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 w((c & 1) ? v.boxHi().x : v.boxLo().x, (c & 2) ? v.boxHi().y : v.boxLo().y,
+                       (c & 4) ? v.boxHi().z : v.boxLo().z);
+    const glm::dvec3 d = w - p.sphereCentre;
+    rmax = std::max(rmax, std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z));
+    const double r = p.rampGradient.x * w.x + p.rampGradient.y * w.y + p.rampGradient.z * w.z;
+    vmin = std::min(vmin, r);
+    vmax = std::max(vmax, r);
+  }
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int differsFromReciprocal = 0;
+  for (int n = 0; n < 4000; ++n) {
+    const glm::dvec3 w = v.boxLo() + glm::dvec3(U(rng), U(rng), U(rng)) * (v.boxHi() - v.boxLo());
+    const glm::dvec3 d = w - p.sphereCentre;
+    const double r = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+    EXPECT_EQ(evalChannel(v, sphere, w), r / rmax);
+    differsFromReciprocal += r / rmax != r * (1.0 / rmax);
+    const double g = p.rampGradient.x * w.x + p.rampGradient.y * w.y + p.rampGradient.z * w.z;
+    EXPECT_EQ(evalChannel(v, ramp, w), (g - vmin) / (vmax - vmin));
+  }
+  EXPECT_GT(differsFromReciprocal, 0);  // the two roundings do differ on this box
+}
+
 TEST(Sanitize, ReplacesNonFiniteAndCounts) {
   Channel c;
   c.data = {1.0f, std::nanf(""), -std::numeric_limits<float>::infinity(), 5.0f,

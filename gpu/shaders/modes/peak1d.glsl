@@ -87,7 +87,7 @@ float pcSolvePeak(float v, float t0, float g0, float t1, float g1, float ell) {
       if (reference && kept == -1) glo = glo * 0.5f;
       kept = -1;
     }
-    if (reference && it > 0 && abs(c - cOld) <= tol) break;
+    if (reference && abs(c - cOld) <= tol) break;  // from the first iteration (c starts at t1)
   }
   return c;
 }
