@@ -380,6 +380,19 @@ Status exportConformance(const ConformanceSuite& suite, const std::string& outDi
     }
     doc["volume"] = {{"file", volumeName}};
     if (Status s = io::writeFileAtomic((fs::path(outDir) / (c->name + ".json")).string(), doc.dump(2) + "\n"); !s) return s;
+    // The same scene with the camera as the basis peakcast computes from eye/target/up (C1),
+    // in shortest round-trip doubles: a renderer that takes a basis uses these exact vectors,
+    // and peakcast renders this file bit for bit as the look-at one.
+    const Camera& cam = loaded->scene.camera;
+    const Camera::Basis b = cam.basis();
+    auto vec = [](const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); };
+    Json basisDoc = doc;
+    for (const char* key : {"eye", "target", "up"}) basisDoc["camera"].erase(key);
+    basisDoc["camera"]["basis"] = {{"origin", vec(cam.eye)}, {"right", vec(b.right)}, {"up", vec(b.up)},
+                                   {"forward", vec(b.forward)}};
+    if (Status s = io::writeFileAtomic((fs::path(outDir) / (c->name + ".basis.json")).string(), basisDoc.dump(2) + "\n");
+        !s)
+      return s;
   }
   return Status::ok();
 }

@@ -243,8 +243,14 @@ void VtkPeer::Impl::openWindow(int threads) {
   renderer->AddVolume(volume);
   vtkCamera* vc = renderer->GetActiveCamera();
   vc->SetPosition(cam.eye.x, cam.eye.y, cam.eye.z);
-  vc->SetFocalPoint(cam.target.x, cam.target.y, cam.target.z);
-  vc->SetViewUp(cam.up.x, cam.up.y, cam.up.z);
+  if (cam.givenBasis) {  // camera.basis: VTK takes a focal point along forward and a view up
+    const glm::dvec3 f = cam.eye + cam.givenBasis->forward;
+    vc->SetFocalPoint(f.x, f.y, f.z);
+    vc->SetViewUp(cam.givenBasis->up.x, cam.givenBasis->up.y, cam.givenBasis->up.z);
+  } else {
+    vc->SetFocalPoint(cam.target.x, cam.target.y, cam.target.z);
+    vc->SetViewUp(cam.up.x, cam.up.y, cam.up.z);
+  }
   if (cam.projection == Projection::kOrthographic) {
     vc->ParallelProjectionOn();
     vc->SetParallelScale(cam.orthoHalfHeight);  // half the viewport height, world units

@@ -1,6 +1,9 @@
 // peakcast — pinhole and orthographic cameras (docs/algorithms.md §1.4, C1).
 #pragma once
 
+#include <optional>
+#include <string>
+
 #include <glm/vec3.hpp>
 
 #include "peakcast/enum_names.h"
@@ -19,6 +22,10 @@ constexpr std::span<const EnumName<Projection>> enumNames(Projection) { return k
 /// d = normalize(e_f + x e_r + y e_u), origin = eye) or s = half-height (orthographic,
 /// origin = eye + x e_r + y e_u, d = e_f). The ray parameter t is world distance from the
 /// origin; the sample lattice is anchored at t = 0.
+///
+/// `camera.basis` {origin, right, up, forward} replaces eye/target/up with another renderer's
+/// basis, used as given (not normalised, not orthogonalised: the same formulas with e_r, e_u,
+/// e_f read from the file), so its rays are that renderer's bit for bit; eye holds the origin.
 struct Camera {
   Projection projection = Projection::kPerspective;
   glm::dvec3 eye{0.0, 0.0, -10.0};
@@ -34,6 +41,8 @@ struct Camera {
   struct Basis {
     glm::dvec3 right, up, forward;
   };
+  /// camera.basis's vectors, used as given; absent: C1's basis from eye/target/up.
+  std::optional<Basis> givenBasis;
   Basis basis() const;
 
   /// Origin and unit direction of the ray through pixel (p, q).

@@ -146,7 +146,8 @@ int runConformanceExport(const ConformanceArgs& args) {
   Expected<eval::ConformanceSuite> suite = suiteOf(args);
   if (!suite) return fail(suite.status());
   if (Status s = eval::exportConformance(*suite, args.dir, args.only); !s) return fail(s);
-  if (!args.quiet) std::cout << "wrote " << args.dir << "/NAME.json, NAME.volume.json and NAME.volume.raw per scene\n";
+  if (!args.quiet) std::cout << "wrote " << args.dir << "/NAME.json (look-at camera), NAME.basis.json (the same camera as its basis), "
+                                "NAME.volume.json and NAME.volume.raw per scene\n";
   return 0;
 }
 

@@ -14,9 +14,22 @@ Camera SceneParser::camera(JsonObject o, const Volume& v) {
   Camera c;
   c.projection = o.enumChoice("projection", Projection::kPerspective);
   const glm::dvec3 centre = 0.5 * (v.boxLo() + v.boxHi());
-  c.eye = o.vec3("eye");
-  c.target = o.vec3("target", centre);
-  c.up = o.vec3("up", glm::dvec3(0.0, 0.0, 1.0));
+  if (o.has("basis")) {  // another renderer's basis, used as given (peakcast/camera.h)
+    for (const char* key : {"eye", "target", "up"})
+      if (o.has(key)) o.fail(key, "is given with camera.basis: give the basis or eye/target/up, not both");
+    JsonObject b = o.object("basis");
+    Camera::Basis basis;
+    c.eye = b.vec3("origin");
+    basis.right = b.vec3("right");
+    basis.up = b.vec3("up");
+    basis.forward = b.vec3("forward");
+    b.finish();
+    c.givenBasis = basis;
+  } else {
+    c.eye = o.vec3("eye");
+    c.target = o.vec3("target", centre);
+    c.up = o.vec3("up", glm::dvec3(0.0, 0.0, 1.0));
+  }
   if (c.projection == Projection::kPerspective) {
     c.fovDeg = o.number("fov_deg", 30.0);
   } else {

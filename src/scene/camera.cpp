@@ -17,13 +17,26 @@ bool finite3(const glm::dvec3& v) {
 
 Status Camera::validate(const std::string& where) const {
   std::ostringstream s;
-  if (!finite3(eye)) return Status::badInput(where + ".eye: must be finite");
-  if (!finite3(target)) return Status::badInput(where + ".target: must be finite");
-  if (!finite3(up)) return Status::badInput(where + ".up: must be finite");
-  const glm::dvec3 f = target - eye;
-  if (glm::length(f) == 0.0) return Status::badInput(where + ".target: must differ from eye");
-  if (glm::length(glm::cross(glm::normalize(f), up)) < 1e-12)
-    return Status::badInput(where + ".up: must not be parallel to the view direction (target − eye)");
+  if (givenBasis) {
+    const Basis& b = *givenBasis;
+    if (!finite3(eye)) return Status::badInput(where + ".basis.origin: must be finite");
+    for (const auto& [v, name] : {std::pair(b.right, "right"), std::pair(b.up, "up"), std::pair(b.forward, "forward")})
+      if (!finite3(v) || glm::length(v) == 0.0)
+        return Status::badInput(where + ".basis." + name + ": must be finite and non-zero");
+    // Independent vectors (a pixel's direction never vanishes): |det| against the product of
+    // the lengths, so the test does not depend on their scale.
+    const double det = glm::dot(glm::cross(b.right, b.up), b.forward);
+    if (!(std::abs(det) > 1e-12 * glm::length(b.right) * glm::length(b.up) * glm::length(b.forward)))
+      return Status::badInput(where + ".basis: right, up and forward must be linearly independent");
+  } else {
+    if (!finite3(eye)) return Status::badInput(where + ".eye: must be finite");
+    if (!finite3(target)) return Status::badInput(where + ".target: must be finite");
+    if (!finite3(up)) return Status::badInput(where + ".up: must be finite");
+    const glm::dvec3 f = target - eye;
+    if (glm::length(f) == 0.0) return Status::badInput(where + ".target: must differ from eye");
+    if (glm::length(glm::cross(glm::normalize(f), up)) < 1e-12)
+      return Status::badInput(where + ".up: must not be parallel to the view direction (target − eye)");
+  }
   if (projection == Projection::kPerspective && !(fovDeg > 0.0 && fovDeg < 180.0)) {
     s << where << ".fov_deg = " << fovDeg << ": must lie in (0, 180) degrees";
     return Status::badInput(s.str());
@@ -44,6 +57,7 @@ Status Camera::validate(const std::string& where) const {
 }
 
 Camera::Basis Camera::basis() const {
+  if (givenBasis) return *givenBasis;
   // C1: e_f = normalize(target − eye), e_r = normalize(e_f × up), e_u = e_r × e_f.
   Basis b;
   b.forward = glm::normalize(target - eye);

@@ -188,6 +188,14 @@ TEST(Conformance, ExportedScenesRenderTheReferences) {
     Film rounded = *film;
     for (double& v : rounded.rgba) v = double(float(v));
     EXPECT_EQ(rounded.rgba, ref->rgba) << c.name;
+    // NAME.basis.json: the same camera as its basis, bit for bit the same image (doubles).
+    Expected<io::LoadedScene> b = io::loadScene(tmp.file(c.name + ".basis.json"), Json{{"render", {{"precision", "double"}}}});
+    ASSERT_TRUE(b) << b.status().message();
+    ASSERT_TRUE(b->scene.camera.givenBasis.has_value());
+    Expected<Film> viaBasis = render(b->scene);
+    ASSERT_TRUE(viaBasis) << viaBasis.status().message();
+    EXPECT_EQ(viaBasis->rgba, film->rgba) << c.name;
+    EXPECT_EQ(viaBasis->depth, film->depth) << c.name;
   }
 }
 

@@ -244,6 +244,24 @@ TEST(SceneIo, BadValuesNameTheField) {
   expectBad(with([](Json& j) { j.erase("peakcast"); }), {"scene.json: peakcast", "missing"});
   expectBad(with([](Json& j) { j.erase("camera"); }), {"scene.json: camera", "missing"});
   expectBad(with([](Json& j) { j["camera"].erase("eye"); }), {"scene.json: camera.eye", "missing"});
+  // camera.basis replaces eye/target/up: not both; every vector given; independent vectors.
+  const Json basis{{"origin", {20, 3, 3}}, {"right", {0, 1, 0}}, {"up", {0, 0, 1}}, {"forward", {-1, 0, 0}}};
+  expectBad(with([&](Json& j) { j["camera"]["basis"] = basis; }), {"scene.json: camera.eye", "not both"});
+  expectBad(with([&](Json& j) {
+              j["camera"] = {{"basis", basis}, {"size", {16, 16}}};
+              j["camera"]["basis"].erase("up");
+            }),
+            {"scene.json: camera.basis.up", "missing"});
+  expectBad(with([&](Json& j) {
+              j["camera"] = {{"basis", basis}, {"size", {16, 16}}};
+              j["camera"]["basis"]["forward"] = {0, 1, 1};
+            }),
+            {"scene.json: camera.basis", "independent"});
+  Expected<LoadedScene> ok = with([&](Json& j) { j["camera"] = {{"basis", basis}, {"size", {16, 16}}}; });
+  ASSERT_TRUE(ok) << ok.status().message();
+  ASSERT_TRUE(ok->scene.camera.givenBasis.has_value());
+  EXPECT_EQ(ok->scene.camera.eye, glm::dvec3(20, 3, 3));
+  EXPECT_EQ(ok->scene.camera.basis().forward, glm::dvec3(-1, 0, 0));
 }
 
 TEST(SceneIo, MalformedJsonHasLineAndColumn) {

@@ -77,6 +77,49 @@ TEST(Camera, ValidationNamesTheField) {
   EXPECT_NE(c.validate("x.json: camera").message().find("camera.up"), std::string::npos);
 }
 
+// camera.basis: the look-at camera's own basis given explicitly traces the same rays bit for
+// bit (pinhole and orthographic); a basis is used as given — a right vector twice as long
+// doubles x in d = normalize(e_f + x e_r + y e_u); a degenerate basis is refused naming it.
+TEST(Camera, GivenBasisTracesTheSameRays) {
+  for (Projection proj : {Projection::kPerspective, Projection::kOrthographic}) {
+    Camera c;
+    c.projection = proj;
+    c.eye = {3, -2, 5};
+    c.target = {1, 4, -1};
+    c.up = {0.2, 0.1, 1};
+    c.orthoHalfHeight = 3.0;
+    c.width = 7;
+    c.height = 5;
+    Camera b = c;
+    b.givenBasis = c.basis();
+    b.target = b.up = glm::dvec3(std::nan(""));  // unused with a basis
+    ASSERT_TRUE(b.validate("t"));
+    for (int q = 0; q < c.height; ++q)
+      for (int p = 0; p < c.width; ++p) {
+        glm::dvec3 o0, d0, o1, d1;
+        c.ray(p, q, o0, d0);
+        b.ray(p, q, o1, d1);
+        EXPECT_EQ(o0, o1);
+        EXPECT_EQ(d0, d1);
+      }
+  }
+  Camera g;
+  g.eye = {0, 0, 0};
+  g.fovDeg = 90.0;  // tan(45°) = 1
+  g.width = 4;
+  g.height = 2;
+  g.givenBasis = Camera::Basis{{2, 0, 0}, {0, 1, 0}, {0, 0, -1}};  // right twice as long
+  glm::dvec3 o, d;
+  g.ray(0, 0, o, d);  // x = −1.5, y = 0.5: e_f + x·(2, 0, 0) + y·(0, 1, 0)
+  EXPECT_NEAR(glm::length(d - glm::normalize(glm::dvec3(-3.0, 0.5, -1.0))), 0.0, 1e-15);
+  g.givenBasis = Camera::Basis{{1, 0, 0}, {0, 1, 0}, {1, 1, 0}};  // forward in the right-up plane
+  const Status bad = g.validate("x.json: camera");
+  EXPECT_EQ(bad.code(), ErrorCode::kBadInput);
+  EXPECT_NE(bad.message().find("camera.basis"), std::string::npos) << bad.message();
+  g.givenBasis = Camera::Basis{{1, 0, 0}, {0, 0, 0}, {0, 0, -1}};
+  EXPECT_NE(g.validate("x.json: camera").message().find("camera.basis.up"), std::string::npos);
+}
+
 TEST(ClipRay, SlabTestCases) {
   const glm::dvec3 lo(0, 0, 0), hi(10, 20, 30);
   double a, b;
