@@ -330,7 +330,17 @@ Expected<GlslTables> buildGlslTables(const Scene& scene, Mode kernel) {
   // ---- tables the mode needs, built by the CPU modes' own code --------------------------
   const auto tTables = Clock::now();
   GlslTables out;
-  auto& [preclassNodes, preintEntries, boxData, boxW0, boxW1, peakTable, separablePeaks, preintW, preintDt, seconds] = out;
+  // Named references, not a structured binding: lambdas capture these (clang 14 refuses bindings).
+  std::vector<float>& preclassNodes = out.preclassNodes;
+  std::vector<float>& preintEntries = out.preintEntries;
+  std::vector<double>& boxData = out.boxData;
+  int& boxW0 = out.boxW0;
+  int& boxW1 = out.boxW1;
+  PeakTable& peakTable = out.peakTable;
+  std::vector<PeakTable>& separablePeaks = out.separablePeaks;
+  int& preintW = out.preintW;
+  double& preintDt = out.preintDt;
+  double& seconds = out.seconds;
   Status tableStatus;
   // Every mode's own buildTables (src/integrators): the same validation as the CPU renderer
   // (M = 1 for preint, a texture TF for the scanline modes, …) and the same tables.
