@@ -96,6 +96,9 @@ struct Volume {
   glm::dvec3 origin{0.0, 0.0, 0.0};
   std::vector<Channel> channels;
   std::string source;  ///< file path or generator name, for reports
+  /// What the reader did with the file's axis directions (e.g. an axis flipped so the box is
+  /// the scanner's); empty when the format has none. `peakcast info` prints it.
+  std::string orientation;
   /// The order of every grid channel's values; readers fill linear volumes, and
   /// setChannelLayout() reorders them.
   ChannelLayout layout = ChannelLayout::kLinear;

@@ -336,6 +336,7 @@ int runInfo(const InfoArgs& args) {
             << "origin: " << v.origin.x << " " << v.origin.y << " " << v.origin.z << "\n"
             << "box: [" << v.boxLo().x << ", " << v.boxHi().x << "] x [" << v.boxLo().y << ", " << v.boxHi().y
             << "] x [" << v.boxLo().z << ", " << v.boxHi().z << "]\n";
+  if (!v.orientation.empty()) std::cout << "orientation: " << v.orientation << "\n";
   for (const Channel& c : v.channels) {
     std::cout << "channel '" << c.name << "': " << fieldKindName(c.kind) << ", range [" << c.lo << ", " << c.hi << "]";
     if (c.sanitized.total())

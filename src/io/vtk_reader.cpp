@@ -397,6 +397,100 @@ NrrdAxes readNrrdAxes(const std::string& path) {
   return axes;
 }
 
+/// A header's axis directions (NRRD `space directions` + `space origin`; MetaImage
+/// `TransformMatrix` × `ElementSpacing` + `Offset`/`Origin`/`Position`): column m is axis m's
+/// world step. vtkNrrdReader and vtkMetaImageReader (VTK 9.1) keep only the step lengths, so a
+/// mirrored axis would load mirrored and misplaced; the reader applies the signs itself.
+struct HeaderOrientation {
+  bool present = false;
+  double step[3][3] = {{0}};  ///< step[m] = axis m's world step vector
+  bool hasOrigin = false;
+  double origin[3] = {0, 0, 0};
+};
+
+std::vector<double> numbersIn(std::string s) {
+  for (char& c : s)
+    if (c == '(' || c == ')' || c == ',') c = ' ';
+  std::vector<double> out;
+  for (const std::string& w : splitWords(s)) out.push_back(std::stod(w));
+  return out;
+}
+
+HeaderOrientation readHeaderOrientation(const std::string& path, bool nrrd) {
+  HeaderOrientation o;
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t bytes = 0;
+  std::vector<double> matrix, spacing;
+  while (std::getline(in, line) && bytes < (1u << 20)) {
+    bytes += line.size() + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (nrrd && line.empty()) break;  // the NRRD header ends at its blank line
+    const std::string sep = nrrd ? ": " : " = ";
+    const auto at = line.find(sep);
+    if (line.empty() || line[0] == '#' || at == std::string::npos) continue;
+    std::string key = line.substr(0, at);
+    while (!key.empty() && key.back() == ' ') key.pop_back();
+    const std::string value = line.substr(at + sep.size());
+    try {
+      if (nrrd && key == "space directions") {
+        const std::vector<double> v = numbersIn(value);
+        if (v.size() == 9) {  // three spatial axes (no "none" axis)
+          o.present = true;
+          for (int m = 0; m < 3; ++m)
+            for (int k = 0; k < 3; ++k) o.step[m][k] = v[std::size_t(3 * m + k)];
+        }
+      } else if (nrrd && key == "space origin") {
+        const std::vector<double> v = numbersIn(value);
+        if (v.size() == 3) {
+          o.hasOrigin = true;
+          for (int k = 0; k < 3; ++k) o.origin[k] = v[std::size_t(k)];
+        }
+      } else if (!nrrd && (key == "TransformMatrix" || key == "Rotation" || key == "Orientation")) {
+        matrix = numbersIn(value);
+      } else if (!nrrd && key == "ElementSpacing") {
+        spacing = numbersIn(value);
+      } else if (!nrrd && (key == "Offset" || key == "Origin" || key == "Position")) {
+        const std::vector<double> v = numbersIn(value);
+        if (v.size() == 3) {
+          o.hasOrigin = true;
+          for (int k = 0; k < 3; ++k) o.origin[k] = v[std::size_t(k)];
+        }
+      } else if (!nrrd && key == "ElementDataFile") {
+        break;  // the data follows
+      }
+    } catch (const std::exception&) {
+      // A malformed field: leave it unset; the VTK reader reports what it makes of it.
+    }
+  }
+  if (!nrrd && matrix.size() == 9) {
+    if (spacing.size() != 3) spacing = {1.0, 1.0, 1.0};
+    // MetaIO writes the direction matrix row by row with axis m's direction in column m
+    // (ITK's convention); a diagonal or signed-permutation matrix reads alike either way.
+    o.present = true;
+    for (int m = 0; m < 3; ++m)
+      for (int k = 0; k < 3; ++k) o.step[m][k] = matrix[std::size_t(3 * k + m)] * spacing[std::size_t(m)];
+  }
+  return o;
+}
+
+/// Reverses a linear x-fastest channel along `axis`.
+void flipAxis(std::vector<float>& data, const glm::ivec3& dims, int axis) {
+  const std::size_t nx = std::size_t(dims.x), ny = std::size_t(dims.y), nz = std::size_t(dims.z);
+  const std::size_t n[3] = {nx, ny, nz};
+  const std::size_t stride[3] = {1, nx, nx * ny};
+  const std::size_t len = n[axis], s = stride[axis];
+  for (std::size_t z = 0; z < nz; ++z)
+    for (std::size_t y = 0; y < ny; ++y)
+      for (std::size_t x = 0; x < nx; ++x) {
+        const std::size_t idx[3] = {x, y, z};
+        if (idx[axis] >= len / 2) continue;
+        const std::size_t a = x + nx * (y + ny * z);
+        const std::size_t b = a + (len - 1 - 2 * idx[axis]) * s;
+        std::swap(data[a], data[b]);
+      }
+}
+
 /// vtkErrorCode::GetStringFromErrorCode lives in VTK::CommonMisc, which peakcast does not link.
 std::string errorCodeText(unsigned long code) {
   switch (code) {
@@ -574,7 +668,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
   // direction matrix (vtkImageData::GetDirectionMatrix) is ignored: peakcast volumes are
   // axis-aligned.
   glm::dvec3 spacing(sp[0], sp[1], sp[2]);
-  const glm::dvec3 origin(org[0] + extent[0] * sp[0], org[1] + extent[2] * sp[1],
+  glm::dvec3 origin(org[0] + extent[0] * sp[0], org[1] + extent[2] * sp[1],
                           org[2] + extent[4] * sp[2]);
 
   vtkPointData* pd = image->GetPointData();
@@ -600,6 +694,41 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     }
   }
 
+  // The header's axis directions (NRRD, MetaImage): an axis-aligned grid whose steps point
+  // down an axis is flipped so the box is the scanner's; a rotated or permuted one is refused.
+  glm::dvec3 worldOrigin = origin;
+  bool flip[3] = {false, false, false};
+  std::string orientation;
+  if (format == Format::kNrrd || format == Format::kMeta) {
+    const HeaderOrientation h = readHeaderOrientation(path, format == Format::kNrrd);
+    if (h.present) {
+      const char* axisName = "xyz";
+      for (int m = 0; m < 3; ++m) {
+        const double len = std::sqrt(h.step[m][0] * h.step[m][0] + h.step[m][1] * h.step[m][1] +
+                                     h.step[m][2] * h.step[m][2]);
+        for (int k = 0; k < 3; ++k)
+          if (k != m && std::abs(h.step[m][k]) > 1e-9 * len)
+            return Status::badInput(prefixed(
+                where, path + ": axis " + std::to_string(m) + "'s direction (" + std::to_string(h.step[m][0]) + ", " +
+                           std::to_string(h.step[m][1]) + ", " + std::to_string(h.step[m][2]) +
+                           ") is not along world " + axisName[m] +
+                           ": peakcast volumes are axis-aligned; resample the image onto an axis-aligned grid "
+                           "(a rotated or permuted direction matrix is not applied)"));
+        const double d = h.step[m][m];
+        const double o = h.hasOrigin ? h.origin[m] : origin[m];
+        if (!(std::isfinite(d) && d != 0.0)) continue;  // validateGeometry names it below
+        spacing[m] = std::abs(d);
+        flip[m] = d < 0.0;
+        worldOrigin[m] = flip[m] ? o + double((m == 0 ? dims.x : m == 1 ? dims.y : dims.z) - 1) * d : o;
+        if (flip[m]) orientation += std::string(orientation.empty() ? "" : ", ") + axisName[m];
+      }
+      orientation = orientation.empty()
+                        ? std::string("the header's axis directions are +x, +y, +z")
+                        : "axis " + orientation + " points down its world axis in the header: flipped on reading, so "
+                                                  "the box is the scanner's";
+    }
+  }
+  origin = worldOrigin;
   if (Status st = validateGeometry(dims, spacing, origin, prefixed(where, path)); !st) return st;
 
   // Array names: the file's, or "value", "value1", ... for unnamed arrays (avoiding the names
@@ -665,6 +794,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
   volume.spacing = spacing;
   volume.origin = origin;
   volume.source = path;
+  volume.orientation = orientation;
   const std::uint64_t n = volume.nodeCount();
   for (const ChannelSource* s : selected) {
     const std::uint64_t have =
@@ -682,6 +812,8 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     ch.kind = FieldKind::kGrid;
     ch.data.resize(static_cast<std::size_t>(n));
     convertChannel(*s, static_cast<std::size_t>(n), ch.data.data());
+    for (int m = 0; m < 3; ++m)
+      if (flip[m]) flipAxis(ch.data, dims, m);
     sanitizeChannel(ch);
     volume.channels.push_back(std::move(ch));
   }

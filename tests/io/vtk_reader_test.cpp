@@ -32,6 +32,7 @@
 #include "io/volume_io.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
+#include "render/scene_builders.h"
 #include "test_util.h"
 
 namespace peakcast::io {
@@ -405,6 +406,68 @@ TEST(VtkReader, MetaImageWithSeparateRawFile) {
   ASSERT_EQ(v->channels.size(), 1u);
   expectValues(v->channels[0], v->dims, [](int i, int j, int k) { return pattern(i, j, k); },
                0.0, 234.0);
+}
+
+// Axis directions (NRRD `space directions`, MetaImage `TransformMatrix`): a file whose y axis
+// steps down world y (stored top to bottom, origin at the top node) loads as its unmirrored
+// twin — the same box, the same node values — and renders the same image; `orientation` says
+// what was done. A rotated direction is refused naming the file.
+TEST(VtkReader, MirroredAxesLoadAsTheScannerPlacedThem) {
+  TempDir dir;
+  std::vector<float> plain, mirrored;
+  for (int k = 0; k < kNz; ++k)
+    for (int j = 0; j < kNy; ++j)
+      for (int i = 0; i < kNx; ++i) {
+        plain.push_back(float(pattern(i, j, k)));
+        mirrored.push_back(float(pattern(i, kNy - 1 - j, k)));
+      }
+  // Plain: origin (−1, 2, 3.5), steps (0.5, 1.25, 2); the mirrored file's first stored row is
+  // the plain file's last, at y = 2 + 3·1.25 = 5.75, and its y step is −1.25.
+  const std::string nrrdHead = "NRRD0004\ntype: float\ndimension: 3\nspace dimension: 3\nsizes: 5 4 3\n";
+  writeBytes(dir.file("plain.nrrd"), nrrdHead + "space directions: (0.5,0,0) (0,1.25,0) (0,0,2)\n"
+                                     "space origin: (-1,2,3.5)\nencoding: raw\nendian: little\n\n" + rawBytes(plain));
+  writeBytes(dir.file("mirror.nrrd"), nrrdHead + "space directions: (0.5,0,0) (0,-1.25,0) (0,0,2)\n"
+                                      "space origin: (-1,5.75,3.5)\nencoding: raw\nendian: little\n\n" + rawBytes(mirrored));
+  peakcast::test::writeText(dir.file("mirror.mhd"),
+                            "ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nTransformMatrix = 1 0 0 0 -1 0 0 0 1\n"
+                            "ElementSpacing = 0.5 1.25 2\nOffset = -1 5.75 3.5\nElementType = MET_FLOAT\n"
+                            "ElementDataFile = mirror.raw\n");
+  writeBytes(dir.file("mirror.raw"), rawBytes(mirrored));
+  auto ref = readVtkVolume(dir.file("plain.nrrd"), {}, "vol");
+  ASSERT_TRUE(ref) << ref.status().message();
+  EXPECT_EQ(ref->orientation, "the header's axis directions are +x, +y, +z");
+  for (const char* name : {"mirror.nrrd", "mirror.mhd"}) {
+    SCOPED_TRACE(name);
+    auto v = readVtkVolume(dir.file(name), {}, "vol");
+    ASSERT_TRUE(v) << v.status().message();
+    expectGeometry(*v, {kNx, kNy, kNz}, kSpacing, kOrigin);
+    EXPECT_EQ(v->boxLo(), ref->boxLo());
+    EXPECT_EQ(v->boxHi(), ref->boxHi());
+    ASSERT_EQ(v->channels.size(), 1u);
+    EXPECT_EQ(v->channels[0].data, ref->channels[0].data);  // node (i, j, k) holds the same value
+    EXPECT_NE(v->orientation.find("axis y"), std::string::npos) << v->orientation;
+  }
+  // The same image: a scene over each file.
+  auto scene = [&](const std::string& file) {
+    return peakcast::test::sceneFromJson(R"({"peakcast": 1, "volume": {"file": ")" + dir.file(file) + R"("},
+      "tf_space": [{"channel": "value", "range": [0, 234]}],
+      "transfer_function": {"type": "gaussian", "lobes": [{"mean": [0.3], "sigma": [0.1], "height": 2, "color": [1, 0.5, 0.2]}]},
+      "camera": {"eye": [8, -9, 12], "target": [0, 3.875, 5.5], "up": [0, 0, 1], "size": [12, 10]},
+      "render": {"mode": "postclass", "dt": 0.25}})");
+  };
+  const Film a = peakcast::test::renderOrDie(scene("plain.nrrd")), b = peakcast::test::renderOrDie(scene("mirror.nrrd"));
+  EXPECT_EQ(a.rgba, b.rgba);
+  double alpha = 0.0;
+  for (std::size_t p = 0; p < a.pixelCount(); ++p) alpha += a.rgba[4 * p + 3];
+  EXPECT_GT(alpha, 0.5);  // the image shows the volume
+  // A rotated axis is not applied: refused, naming the file.
+  writeBytes(dir.file("rotated.nrrd"), nrrdHead + "space directions: (0.5,0.5,0) (0,1.25,0) (0,0,2)\n"
+                                       "encoding: raw\nendian: little\n\n" + rawBytes(plain));
+  auto bad = readVtkVolume(dir.file("rotated.nrrd"), {}, "vol");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(bad.status().message().find("rotated.nrrd"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("axis-aligned"), std::string::npos) << bad.status().message();
 }
 
 TEST(VtkReader, LegacyVectorsAndUnnamedScalars) {
