@@ -1,6 +1,7 @@
 // NIfTI-1 (.nii, .nii.gz) → peakcast volume (convert.h), read through VTK's
 // vtkNIFTIImageReader (gzip included). One scalar channel "value" in the file's voxel order
-// (VTK's, which reverses the slice order only when the header's qfac is −1; recorded), spacing
+// (VTK's, which reverses the slice order only when the header's qfac is −1; recorded, and the
+// provenance's `axes` says which order the nodes hold), spacing
 // |pixdim|, origin 0: the q-/s-form matrices are recorded in the provenance, not applied (the
 // renderer's grids are axis-aligned). scl_slope / scl_inter are applied when they are not the
 // identity (slope 0 means "unscaled", as NIfTI says). A truncated file, a bad header, a 4-D
@@ -151,7 +152,11 @@ Expected<Converted> convertNifti(const std::string& path, const ConvertOptions& 
                                   {"bitpix", header->GetBitPix()}, {"missing", nonFinite},
                                   {"finite_range", {value.lo, value.hi}},
                                   {"scl_slope", slope}, {"scl_inter", inter}, {"scaling_applied", scaled}}});
-  p["axes"] = "x, y, z = NIfTI i, j, k (the file's voxel order); spacing |pixdim[1..3]|, origin 0";
+  // vtkNIFTIImageReader reverses the slice order when qfac is −1: say what the nodes hold.
+  p["axes"] = reader->GetQFac() < 0.0
+                  ? "x, y, z = NIfTI i, j, N_k − 1 − k (qfac −1: VTK reverses the slice order); spacing "
+                    "|pixdim[1..3]|, origin 0"
+                  : "x, y, z = NIfTI i, j, k (the file's voxel order); spacing |pixdim[1..3]|, origin 0";
   p["pixdim"] = {header->GetPixDim(1), header->GetPixDim(2), header->GetPixDim(3)};
   p["xyzt_units"] = header->GetXYZTUnits();
   p["qform_code"] = header->GetQFormCode();

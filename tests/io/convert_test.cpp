@@ -225,6 +225,34 @@ TEST(ConvertNifti, ValuesSpacingScalingAndNan) {
   EXPECT_EQ(g->volume.channels[0].hi, 59.0);
 }
 
+// qfac = −1 (pixdim[0]): VTK's reader reverses the slice order, so node z holds the file's
+// slice N_k − 1 − z, and the provenance says so (it used to claim z = NIfTI k).
+TEST(ConvertNifti, QfacMinusOneIsStatedInTheProvenance) {
+  TempDir dir;
+  const glm::ivec3 d(3, 4, 5);
+  std::vector<unsigned char> f(60 * 4);
+  for (int n = 0; n < 60; ++n) put<float>(f, std::size_t(4 * n), float(n));
+  std::vector<unsigned char> bytes = nifti(d, 1, 16, 32, f);
+  put<float>(bytes, 76, -1.0f);  // pixdim[0] = qfac
+  put<short>(bytes, 252, 1);     // qform_code: scanner
+  writeBytes(dir.file("q.nii"), bytes);
+  Expected<Converted> c = convertSource(dir.file("q.nii"), {});
+  ASSERT_TRUE(c) << c.status().message();
+  EXPECT_EQ(c->provenance["qfac"], -1.0);
+  const std::vector<float>& v = c->volume.channels[0].data;
+  const bool reversed = v[0] == float(4 * 12);  // node (0, 0, 0) holds file slice k = 4
+  EXPECT_TRUE(reversed) << "node (0,0,0) = " << v[0];
+  const std::string axes = c->provenance["axes"].get<std::string>();
+  EXPECT_NE(axes.find(reversed ? "N_k − 1 − k" : "NIfTI i, j, k"), std::string::npos) << axes;
+  // qfac = 1: the file's order, said as such.
+  put<float>(bytes, 76, 1.0f);
+  writeBytes(dir.file("p.nii"), bytes);
+  Expected<Converted> p = convertSource(dir.file("p.nii"), {});
+  ASSERT_TRUE(p) << p.status().message();
+  EXPECT_EQ(p->volume.channels[0].data[0], 0.0f);
+  EXPECT_NE(p->provenance["axes"].get<std::string>().find("NIfTI i, j, k"), std::string::npos);
+}
+
 TEST(ConvertNifti, MalformedFilesAreBadInput) {
   TempDir dir;
   const glm::ivec3 d(3, 4, 5);
