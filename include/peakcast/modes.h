@@ -85,5 +85,7 @@ const ModeInfo& modeInfo(Mode mode);
 /// Comma-separated list of the implemented mode names, for error messages and --help (the
 /// oracle's name is not among them: messages that accept it add it).
 std::string modeNameList();
+/// What render.mode and --mode accept, for their messages: modeNameList() and the oracle.
+std::string renderModeNameList();
 
 }  // namespace peakcast

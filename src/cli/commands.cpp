@@ -44,8 +44,7 @@ Expected<Json> overridesToPatch(const RenderOverrides& o) {
   Json r = Json::object();
   if (o.mode) {
     if (!parseMode(*o.mode) && *o.mode != kIsosurfaceMeshName)
-      return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + modeNameList() +
-                              ", and " + std::string(kIsosurfaceMeshName) + ", the oracle)");
+      return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + renderModeNameList() + ")");
     r["mode"] = *o.mode;
   }
   if (o.dt) {

@@ -25,7 +25,7 @@ namespace {
 
 void addOverrides(CLI::App* cmd, RenderOverrides& o) {
   cmd->add_option("--mode", o.mode, "Integration mode (default: the scene's; implemented: " +
-                                        peakcast::modeNameList() + ", and " + std::string(peakcast::kIsosurfaceMeshName) + ", the oracle)");
+                                        peakcast::renderModeNameList() + ")");
   cmd->add_option("--dt", o.dt, "World-space step Δt in world units (default: the scene's, else 1)");
   cmd->add_option("--ds", o.ds, "TF-space step Δs in texels (default: the scene's, else 2)");
   cmd->add_option("--tf-res", o.tfRes, "TF resolution W (default: the scene's, else 1024)");

@@ -24,6 +24,8 @@ const ModeInfo& modeInfo(Mode mode) {
   PEAKCAST_UNREACHABLE("modeInfo: mode " << int(mode) << " has no entry in kModes");
 }
 
+std::string renderModeNameList() { return modeNameList() + ", and " + std::string(kIsosurfaceMeshName) + ", the oracle"; }
+
 std::string modeNameList() {
   std::string s;
   for (const auto& m : kModes) {

@@ -145,8 +145,7 @@ RenderOptions SceneParser::render(JsonObject o) {
   r.isosurfaceMesh = mode == kIsosurfaceMeshName;
   const auto m = parseMode(mode);
   if (!m && !r.isosurfaceMesh)
-    o.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + modeNameList() + ", and " +
-                       std::string(kIsosurfaceMeshName) + ", the oracle)");
+    o.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + renderModeNameList() + ")");
   if (m) r.mode = *m;
   r.dt = o.number("dt", 1.0);
   r.dtRef = o.optionalNumber("dt_ref");

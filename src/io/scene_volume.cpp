@@ -174,8 +174,7 @@ void SceneParser::figure(JsonObject o) {
     if (!labels.insert(label).second) f.fail("label", "'" + label + "' is used twice");
     const std::string mode = f.string("mode");
     if (!parseMode(mode) && mode != kIsosurfaceMeshName)
-      f.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + modeNameList() + ", and " +
-                         std::string(kIsosurfaceMeshName) + ", the oracle)");
+      f.fail("mode", "'" + mode + "' is not an implemented mode (implemented: " + renderModeNameList() + ")");
     for (const char* key : {"dt", "ds", "paper_fps"})
       if (auto x = f.optionalNumber(key); x && !(*x > 0.0)) f.fail(key, "must be > 0");
     f.optionalInteger("tf_res", 1, 1 << 26);

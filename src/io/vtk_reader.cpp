@@ -719,7 +719,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
         if (!(std::isfinite(d) && d != 0.0)) continue;  // validateGeometry names it below
         spacing[m] = std::abs(d);
         flip[m] = d < 0.0;
-        worldOrigin[m] = flip[m] ? o + double((m == 0 ? dims.x : m == 1 ? dims.y : dims.z) - 1) * d : o;
+        worldOrigin[m] = flip[m] ? o + double(dims[m] - 1) * d : o;
         if (flip[m]) orientation += std::string(orientation.empty() ? "" : ", ") + axisName[m];
       }
       orientation = orientation.empty()
