@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -74,26 +75,63 @@ constexpr std::span<const EnumName<TfFilter>> enumNames(TfFilter) { return kTfFi
 inline const char* alphaMeaningName(AlphaMeaning a) { return enumName(a).data(); }
 inline const char* tfFilterName(TfFilter f) { return enumName(f).data(); }
 
+/// How the double lane evaluates a piecewise-linear TF (docs/algorithms.md §1.3, C7) [S].
+enum class PwlEvaluation {
+  kExact,    ///< C7 at the point itself: x and colour interpolated between control points
+  kTexture,  ///< the W-texel raster through the texture's filter, as the float lanes do
+};
+inline constexpr EnumName<PwlEvaluation> kPwlEvaluationNames[] = {{PwlEvaluation::kExact, "exact"},
+                                                                  {PwlEvaluation::kTexture, "texture"}};
+constexpr std::span<const EnumName<PwlEvaluation>> enumNames(PwlEvaluation) { return kPwlEvaluationNames; }
+inline const char* pwlEvaluationName(PwlEvaluation e) { return enumName(e).data(); }
+
 /// A control point (u, x, rgb) of a piecewise-linear 1D TF (C7).
 struct ControlPoint {
   double u = 0.0, x = 0.0;
   glm::dvec3 color{0.0};
 };
 
+/// C7 at u: with j the last point whose u_j ≤ u, x and the non-premultiplied colour
+/// interpolated linearly between points j and j + 1; constant before the first and from the
+/// last point on (so at a repeated u the later point wins). `points` sorted stably by u.
+void evalPiecewiseLinear(const std::vector<ControlPoint>& points, double u, double& x, glm::dvec3& color);
+/// The largest x of C7 over [lo, hi]: the ends and the control points strictly inside.
+double piecewiseLinearMax(const std::vector<ControlPoint>& points, double lo, double hi);
+
 /// An M-D texture (M ≤ 3) of res[0]×…×res[M−1] texels, axis 0 fastest. Texel i of an axis
 /// covers [i/W, (i+1)/W) (§1.3). Texels are stored premultiplied (x·r, x·g, x·b, x) so that
 /// multilinear lookup interpolates premultiplied values, as §1.3 requires.
+///
+/// Two stores of the same texels: `texels` in float32 (the float and packet lanes, GLSL) and
+/// `texelsD` premultiplied in double (the double lane: a texture given in double is not
+/// rounded to float on the reference path). A texture assembled from float texels alone leaves
+/// `texelsD` empty, and the double lane then reads the float texels, exactly.
 struct TextureTf {
   int dims = 1;
   std::array<int, 3> res{1, 1, 1};
-  std::vector<float> texels;  ///< 4 floats per texel
+  std::vector<float> texels;    ///< 4 floats per texel
+  std::vector<double> texelsD;  ///< 4 doubles per texel, or empty (then `texels` is the texture)
   TfFilter filter = TfFilter::kLinear;
   AlphaMeaning alpha = AlphaMeaning::kOpacity;
   /// The C7 control points a piecewise-linear texture was rasterised from, sorted stably by u
   /// (empty for other textures); `peak1d` finds C7 peaks on them (docs/algorithms.md §6.1).
   std::vector<ControlPoint> controlPoints;
+  /// With control points: how the double lane evaluates the TF (scene default `exact` for a
+  /// linear filter, `texture` for `nearest`, which asks for the piecewise-constant raster).
+  PwlEvaluation evaluation = PwlEvaluation::kTexture;
   std::uint64_t texelCount() const;
+  /// True when the double lane evaluates C7 at the point instead of the raster.
+  bool exactInDouble() const { return evaluation == PwlEvaluation::kExact && !controlPoints.empty(); }
+  /// Component i of the texel store in double: texelsD[i], or texels[i] when there is none.
+  double texelDouble(std::size_t i) const { return texelsD.empty() ? double(texels[i]) : texelsD[i]; }
 };
+
+/// The largest |x_raster(u) − x_C7(u)| over u ∈ [0, 1] of a piecewise-linear texture: its
+/// double texels through its own filter against C7 (both are linear between the texel centres
+/// or boundaries and the control points, so the maximum is found exactly at those points, one-
+/// sided at steps). This is what the float lanes' texture departs from the exact double lane
+/// by, before float rounding; 0 for a texture without control points.
+double piecewiseLinearRasterError(const TextureTf& tf);
 
 /// x = h·exp(−½ Σ_m ((u_m − μ_m)/σ_m)²) with colour c (C8).
 struct GaussianLobe {
@@ -185,11 +223,15 @@ bool tfIsEmpty(const TransferFunction& tf);
 /// allocation.
 inline constexpr std::uint64_t kDefaultTfMemoryBudget = std::uint64_t(1) << 30;
 
-/// Rasterises a piecewise-linear TF (C7: sorted by u, stable; a repeated u is a step where
-/// the later point wins; constant beyond the ends) at the W texel centres (i + ½)/W.
+/// A piecewise-linear TF (C7: sorted by u, stable; a repeated u is a step where the later
+/// point wins; constant beyond the ends), rasterised at the W texel centres (i + ½)/W for the
+/// float lanes; the double lane evaluates C7 itself when `evaluation` is `exact` (the default
+/// for a linear filter; `texture` for `nearest`, as in a scene file). W is the
+/// TF's stated resolution: the W_m of n = ⌈‖W ⊙ Δf‖/Δs⌉ (§1.3) in every lane.
 Expected<TextureTf> makePiecewiseLinearTexture(std::vector<ControlPoint> points, int resolution,
                                                TfFilter filter, AlphaMeaning alpha,
-                                               const std::string& where);
+                                               const std::string& where,
+                                               std::optional<PwlEvaluation> evaluation = std::nullopt);
 
 /// Rasterises analytic lobes into a texture of `resolution` per axis (dims ≤ 3), at texel
 /// centres; refuses textures above `budgetBytes`.
@@ -197,7 +239,13 @@ Expected<TextureTf> rasterizeLobes(const LobesTf& lobes, int resolution, TfFilte
                                    std::uint64_t budgetBytes, const std::string& where);
 
 /// Builds a texture from non-premultiplied RGBA texels (axis 0 fastest); rejects non-finite
-/// or out-of-range values, naming `where`.
+/// or out-of-range values, naming `where`. The float texels are the float32 values multiplied
+/// in float; the double texels are the given values multiplied in double.
+Expected<TextureTf> makeTextureFromRgba(int dims, std::array<int, 3> res,
+                                        const std::vector<double>& rgba, TfFilter filter,
+                                        AlphaMeaning alpha, std::uint64_t budgetBytes,
+                                        const std::string& where);
+/// The same from float32 texels (TF images, tests): each widened to double exactly.
 Expected<TextureTf> makeTextureFromRgba(int dims, std::array<int, 3> res,
                                         const std::vector<float>& rgba, TfFilter filter,
                                         AlphaMeaning alpha, std::uint64_t budgetBytes,

@@ -323,6 +323,11 @@ int runInfo(const InfoArgs& args) {
     if (!s) return fail(s.status());
     volume = s->scene.volume;
     std::cout << "scene: " << args.path << " (hash " << s->hash << "; only the channels it uses are loaded)\n";
+    if (const auto* t = std::get_if<TextureTf>(&s->scene.tf); t && !t->controlPoints.empty())
+      std::cout << "transfer function: piecewise-linear, " << t->controlPoints.size() << " points, W = " << t->res[0]
+                << "; double lane: " << (t->exactInDouble() ? "exact (C7 at the point)" : "the raster (evaluation: texture)")
+                << "; float lanes and GLSL: the " << tfFilterName(t->filter) << " raster, |x - x_C7| <= "
+                << std::setprecision(3) << piecewiseLinearRasterError(*t) << std::setprecision(6) << "\n";
   } else {
     Expected<Volume> v = io::readVolume(args.path, {}, args.path);
     if (!v) return fail(v.status());

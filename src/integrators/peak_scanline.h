@@ -80,7 +80,7 @@ ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool close
   }
   const std::int64_t N = r.n;
   const std::int64_t jmax = closed ? N : std::max<std::int64_t>(N - 1, 0);
-  const float* t = tf.texels.data();
+  auto t = [&tf](std::int64_t i) { return texelValue<L>(tf, std::size_t(i)); };  // double texels in the double lane
   for (std::int64_t j = 0; j <= jmax; ++j) {
     std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     for (int m = 0; m < M; ++m) {
@@ -95,13 +95,13 @@ ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool close
         idx += q[m] * stride[m];
       }
       ++r.visited;
-      const L x = L(t[4 * idx + 3]);
+      const L x = t(4 * idx + 3);
       const L kappa = kappaFromAlpha(x, tf.alpha);
       const L a = -expm1(-kappa);  // as peakSearch: a = 1 − e^{−κ} (κ = ∞ → 1)
       if (a > r.best) {
         r.best = a;
         r.kappa = kappa;
-        r.color = x > L(0) ? Vec3<L>(L(t[4 * idx]) / x, L(t[4 * idx + 1]) / x, L(t[4 * idx + 2]) / x)
+        r.color = x > L(0) ? Vec3<L>(t(4 * idx) / x, t(4 * idx + 1) / x, t(4 * idx + 2) / x)
                            : Vec3<L>(L(0));
         r.jBest = j;
         for (int m = 0; m < 3; ++m) r.texel[m] = q[m];
@@ -169,8 +169,8 @@ struct PeakScanline {
       idx += q[m] * stride[m];
     }
     const double bound = ctx.peakBound->maxOpacity(lo, hi, ctx.peakFootprint);
-    const float* t = tf.texels.data();
-    const L x = L(t[4 * idx + 3]);
+    auto t = [&tf](std::int64_t i) { return texelValue<L>(tf, std::size_t(i)); };  // double texels in the double lane
+    const L x = t(4 * idx + 3);
     const L kappa = kappaFromAlpha(x, tf.alpha);
     const L a = -expm1(-kappa);
     if (bound != 0.0 && !(double(a) >= bound)) return false;
@@ -178,7 +178,7 @@ struct PeakScanline {
     out = ScanPeak<L>{};
     out.best = a;
     out.kappa = kappa;
-    out.color = x > L(0) ? Vec3<L>(L(t[4 * idx]) / x, L(t[4 * idx + 1]) / x, L(t[4 * idx + 2]) / x) : Vec3<L>(L(0));
+    out.color = x > L(0) ? Vec3<L>(t(4 * idx) / x, t(4 * idx + 1) / x, t(4 * idx + 2) / x) : Vec3<L>(L(0));
     out.jBest = 0;
     out.n = 1;  // s = j̄/N = 0 for any N
     for (int m = 0; m < 3; ++m) out.texel[m] = q[m];

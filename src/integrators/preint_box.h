@@ -71,12 +71,12 @@ struct PreintBox {
       const std::size_t n = std::size_t(t.w0) * t.w1;
       for (int c = 0; c < 4; ++c) t.texel[c].resize(n);
       for (std::size_t i = 0; i < n; ++i) {
-        const double x = tf.texels[4 * i + 3];
+        const double x = tf.texelDouble(4 * i + 3);
         double kappa;
         if (tf.alpha == AlphaMeaning::kOpacity) kappa = -std::log1p(-std::min(x, kMaxOpacity));
         else kappa = std::min(x, -std::log1p(-kMaxOpacity));
         t.texel[0][i] = kappa;
-        for (int c = 0; c < 3; ++c) t.texel[1 + c][i] = x > 0.0 ? kappa * (tf.texels[4 * i + c] / x) : 0.0;
+        for (int c = 0; c < 3; ++c) t.texel[1 + c][i] = x > 0.0 ? kappa * (tf.texelDouble(4 * i + std::size_t(c)) / x) : 0.0;
       }
       const double inv = 1.0 / (double(t.w0) * t.w1);
       for (int c = 0; c < 4; ++c) {

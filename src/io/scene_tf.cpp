@@ -213,6 +213,10 @@ TransferFunction SceneParser::transferFunction(JsonObject o, int M, const std::o
     o.resolve("resolution", res);
     const TfFilter f = filter(o);
     const AlphaMeaning a = alpha(o, AlphaMeaning::kOpacity);
+    // How the double lane evaluates it (§1.3, C7): exact by default, the raster for `nearest`
+    // (which asks for the piecewise-constant texture itself).
+    const PwlEvaluation e =
+        o.enumChoice("evaluation", f == TfFilter::kNearest ? PwlEvaluation::kTexture : PwlEvaluation::kExact);
     const Json& pts = o.raw("points");
     o.resolve("points", pts);
     if (!pts.is_array() || pts.empty()) o.fail("points", "must be a non-empty array of [u, x, [r, g, b]]");
@@ -226,7 +230,7 @@ TransferFunction SceneParser::transferFunction(JsonObject o, int M, const std::o
     }
     o.finish();
     if (M != 1) o.fail("type", "a piecewise-linear TF is 1-D, but tf_space has " + std::to_string(M) + " axes");
-    return check(makePiecewiseLinearTexture(points, res, f, a, o.where()));
+    return check(makePiecewiseLinearTexture(points, res, f, a, o.where(), e));
   }
   if (type == "gaussian") {
     LobesTf l;
@@ -299,8 +303,7 @@ TransferFunction SceneParser::transferFunction(JsonObject o, int M, const std::o
     if (res[m] != std::floor(res[m]) || res[m] < 1 || res[m] > (1 << 26)) o.fail("resolution", "entries must be integers ≥ 1");
     r[m] = int(res[m]);
   }
-  std::vector<float> values(rgba.begin(), rgba.end());
-  return check(makeTextureFromRgba(M, r, values, f, a, kDefaultTfMemoryBudget, o.where("rgba")));
+  return check(makeTextureFromRgba(M, r, rgba, f, a, kDefaultTfMemoryBudget, o.where("rgba")));
 }
 
 }  // namespace peakcast::io::detail

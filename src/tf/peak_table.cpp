@@ -35,7 +35,7 @@ void controlPointPeaks(const std::vector<ControlPoint>& pts, std::vector<Peak>& 
 /// §6.1 texel rule on a 1-D texture's stored alpha.
 void texelPeaks(const TextureTf& tf, std::vector<Peak>& out) {
   const int W = tf.res[0];
-  auto a = [&](int i) { return tf.texels[4 * std::size_t(std::clamp(i, 0, W - 1)) + 3]; };
+  auto a = [&](int i) { return tf.texelDouble(4 * std::size_t(std::clamp(i, 0, W - 1)) + 3); };
   for (int p = 0; p < W;) {
     int q = p;
     while (q + 1 < W && a(q + 1) == a(p)) ++q;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace peakcast {
 
@@ -36,7 +37,14 @@ TfBound::Mip::Mip(const TextureTf& tf) : dims(tf.dims) {
   std::array<int, 3> r = tf.res;
   for (int m = tf.dims; m < 3; ++m) r[m] = 1;
   std::vector<float> base(std::size_t(r[0]) * r[1] * r[2]);
-  for (std::size_t i = 0; i < base.size(); ++i) base[i] = tf.texels[4 * i + 3];
+  // Both lanes' alpha: the float texel, and the double texel rounded up to float (a double
+  // alpha of 1e-50 is a float 0, but the double lane must not skip it).
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    const double d = tf.texelDouble(4 * i + 3);
+    float up = float(d);
+    if (double(up) < d) up = std::nextafter(up, std::numeric_limits<float>::infinity());
+    base[i] = std::max(tf.texels[4 * i + 3], up);
+  }
   if (tf.dims == 1) {  // sparse table: sparse[k][i] = max over [i, i + 2^k)
     sparse.push_back(base);
     for (int k = 1; (1 << k) <= r[0]; ++k) {
@@ -150,7 +158,13 @@ double TfBound::factorBound(const Part& p, const double* lo, const double* hi, T
               }
             }
           }
-          return opacityOf(double(f.mip.maxOver(a, b)), tf.alpha);
+          double x = double(f.mip.maxOver(a, b));
+          // The double lane evaluates an exact piecewise-linear TF at the point (C7): its
+          // maximum over the box is at an end or a control point inside, which may lie between
+          // texel centres above both neighbouring texels.
+          if (footprint == TfFootprint::kFilter && tf.exactInDouble())
+            x = std::max(x, piecewiseLinearMax(tf.controlPoints, l[0] - kBoxWiden, h[0] + kBoxWiden));
+          return opacityOf(x, tf.alpha);
         } else if constexpr (std::is_same_v<T, const LobesTf*>) {
           double x = 0.0;
           for (const GaussianLobe& lobe : f->lobes) {

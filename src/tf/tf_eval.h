@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <variant>
 
 #include "core/vec.h"
@@ -29,14 +30,33 @@ inline L kappaFromAlpha(L x, AlphaMeaning meaning) {
   return -log1p(-x);
 }
 
+/// Component i of a texture's texel store as lane L reads it: the double lane reads the
+/// double texels (TextureTf::texelDouble), the float lanes the float32 ones.
+template <class L>
+inline L texelValue(const TextureTf& tf, std::size_t i) {
+  if constexpr (std::is_same_v<L, double>) return tf.texelDouble(i);
+  else return L(tf.texels[i]);
+}
+
 /// Texture lookup: nearest i = min(⌊uW⌋, W−1); multilinear on premultiplied texels with
-/// g = uW − ½, corners clamped to [0, W−1] (§1.3).
+/// g = uW − ½, corners clamped to [0, W−1] (§1.3). In the double lane a piecewise-linear TF
+/// whose evaluation is `exact` is C7 at u itself (no raster), its colour not premultiplied.
 template <class L>
 TfSample<L> evalTf(const TextureTf& tf, const L* u) {
   using std::floor;
+  if constexpr (std::is_same_v<L, double>) {
+    if (tf.exactInDouble()) {
+      double x;
+      glm::dvec3 c;
+      evalPiecewiseLinear(tf.controlPoints, u[0], x, c);
+      TfSample<L> s;
+      s.kappa = kappaFromAlpha(x, tf.alpha);
+      s.color = x > 0.0 ? Vec3<L>(c.x, c.y, c.z) : Vec3<L>(L(0));
+      return s;
+    }
+  }
   L acc[4] = {L(0), L(0), L(0), L(0)};
   const int M = tf.dims;
-  const float* t = tf.texels.data();
   const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
   if (tf.filter == TfFilter::kNearest) {
     std::int64_t idx = 0;
@@ -45,7 +65,7 @@ TfSample<L> evalTf(const TextureTf& tf, const L* u) {
       const std::int64_t i = std::min<std::int64_t>(std::int64_t(floor(u[m] * L(W))), W - 1);
       idx += std::max<std::int64_t>(i, 0) * stride[m];
     }
-    for (int c = 0; c < 4; ++c) acc[c] = L(t[4 * idx + c]);
+    for (int c = 0; c < 4; ++c) acc[c] = texelValue<L>(tf, std::size_t(4 * idx + c));
   } else {
     std::int64_t i0[3] = {0, 0, 0}, i1[3] = {0, 0, 0};
     L w[3] = {L(0), L(0), L(0)};
@@ -67,7 +87,7 @@ TfSample<L> evalTf(const TextureTf& tf, const L* u) {
         weight = weight * (hi ? w[m] : L(1) - w[m]);
         idx += (hi ? i1[m] : i0[m]) * stride[m];
       }
-      for (int c = 0; c < 4; ++c) acc[c] = acc[c] + weight * L(t[4 * idx + c]);
+      for (int c = 0; c < 4; ++c) acc[c] = acc[c] + weight * texelValue<L>(tf, std::size_t(4 * idx + c));
     }
   }
   TfSample<L> s;

@@ -30,9 +30,13 @@ int axisResolution(const SupGaussianTf& t, int) { return t.effectiveRes; }
 int axisResolution(const BoxTf& t, int) { return t.effectiveRes; }
 int axisResolution(const ProductTf& t, int m) { return productAxisResolution(t, m); }
 
+// Empty only when every lane reads alpha 0: the float texels, the double texels, and C7
+// where the double lane evaluates it (a spike between texel centres rasterises to zeros).
 bool isEmpty(const TextureTf& t) {
   for (std::size_t i = 3; i < t.texels.size(); i += 4)
-    if (t.texels[i] != 0.0f) return false;
+    if (t.texels[i] != 0.0f || t.texelDouble(i) != 0.0) return false;
+  if (t.exactInDouble())
+    return std::all_of(t.controlPoints.begin(), t.controlPoints.end(), [](const ControlPoint& p) { return p.x == 0.0; });
   return true;
 }
 bool isEmpty(const LobesTf& l) {
@@ -122,9 +126,12 @@ Expected<ProductTf> makeProductTf(int dims, std::vector<ProductFactor> factors, 
 
 namespace {
 
+/// Bytes per texel: RGBA in float32 and in double (TextureTf::texels, texelsD).
+constexpr std::uint64_t kTexelBytes = 4 * (sizeof(float) + sizeof(double));
+
 Status checkBudget(int dims, const std::array<int, 3>& res, std::uint64_t budget,
                    const std::string& where) {
-  std::uint64_t bytes = 16;  // 4 floats per texel
+  std::uint64_t bytes = kTexelBytes;
   for (int m = 0; m < dims; ++m) {
     if (res[m] < 1) {
       std::ostringstream s;
@@ -138,7 +145,7 @@ Status checkBudget(int dims, const std::array<int, 3>& res, std::uint64_t budget
     std::ostringstream s;
     s << where << ": a " << dims << "-D texture of ";
     for (int m = 0; m < dims; ++m) s << (m ? "×" : "") << res[m];
-    s << " RGBA float texels exceeds the TF memory budget of " << (budget >> 20)
+    s << " RGBA texels (float and double, " << kTexelBytes << " bytes each) exceeds the TF memory budget of " << (budget >> 20)
       << " MiB (docs/algorithms.md §14.2); use an analytic TF or a smaller resolution";
     return Status::badInput(s.str());
   }
@@ -146,15 +153,47 @@ Status checkBudget(int dims, const std::array<int, 3>& res, std::uint64_t budget
   std::ostringstream s;
   s << where << ": a " << dims << "-D TF texture of ";
   for (int m = 0; m < dims; ++m) s << (m ? "×" : "") << res[m];
-  s << " RGBA float texels";
+  s << " RGBA texels (float and double)";
   return memory::check(bytes, s.str());
 }
 
 }  // namespace
 
+void evalPiecewiseLinear(const std::vector<ControlPoint>& points, double u, double& x, glm::dvec3& color) {
+  // j: the last point with u_j ≤ u (so a repeated u resolves to its later point).
+  const std::size_t ub = std::size_t(
+      std::upper_bound(points.begin(), points.end(), u, [](double v, const ControlPoint& p) { return v < p.u; }) -
+      points.begin());
+  if (ub == 0) {  // before the first point: constant
+    x = points.front().x;
+    color = points.front().color;
+  } else if (ub == points.size()) {  // at or beyond the last point: constant
+    x = points.back().x;
+    color = points.back().color;
+  } else {
+    const ControlPoint& a = points[ub - 1];
+    const ControlPoint& b = points[ub];
+    const double w = (u - a.u) / (b.u - a.u);
+    x = a.x + w * (b.x - a.x);
+    color = a.color + w * (b.color - a.color);
+  }
+}
+
+double piecewiseLinearMax(const std::vector<ControlPoint>& points, double lo, double hi) {
+  double x0, x1;
+  glm::dvec3 c;
+  evalPiecewiseLinear(points, lo, x0, c);
+  evalPiecewiseLinear(points, hi, x1, c);
+  double best = std::max(x0, x1);
+  // x is linear between points, so its maximum over [lo, hi] is at an end or a point inside.
+  auto it = std::upper_bound(points.begin(), points.end(), lo, [](double v, const ControlPoint& p) { return v < p.u; });
+  for (; it != points.end() && it->u < hi; ++it) best = std::max(best, it->x);
+  return best;
+}
+
 Expected<TextureTf> makePiecewiseLinearTexture(std::vector<ControlPoint> points, int resolution,
                                                TfFilter filter, AlphaMeaning alpha,
-                                               const std::string& where) {
+                                               const std::string& where, std::optional<PwlEvaluation> evaluation) {
   if (points.empty()) return Status::badInput(where + ".points: at least one control point is needed");
   if (Status s = checkBudget(1, {resolution, 1, 1}, kDefaultTfMemoryBudget, where + ".resolution"); !s)
     return s;
@@ -180,35 +219,69 @@ Expected<TextureTf> makePiecewiseLinearTexture(std::vector<ControlPoint> points,
   tf.filter = filter;
   tf.alpha = alpha;
   tf.controlPoints = points;
+  tf.evaluation = evaluation.value_or(filter == TfFilter::kNearest ? PwlEvaluation::kTexture : PwlEvaluation::kExact);
   tf.texels.resize(std::size_t(resolution) * 4);
+  tf.texelsD.resize(std::size_t(resolution) * 4);
   for (int i = 0; i < resolution; ++i) {
-    const double u = (i + 0.5) / resolution;
     double x;
     glm::dvec3 c;
-    // j: the last point with p_j.u ≤ u (so a repeated u resolves to its later point).
-    const std::size_t ub = std::size_t(
-        std::upper_bound(points.begin(), points.end(), u,
-                         [](double v, const ControlPoint& p) { return v < p.u; }) -
-        points.begin());
-    if (ub == 0) {  // before the first point: constant
-      x = points.front().x;
-      c = points.front().color;
-    } else if (ub == points.size()) {  // at or beyond the last point: constant
-      x = points.back().x;
-      c = points.back().color;
-    } else {
-      const ControlPoint& a = points[ub - 1];
-      const ControlPoint& b = points[ub];
-      const double w = (u - a.u) / (b.u - a.u);
-      x = a.x + w * (b.x - a.x);
-      c = a.color + w * (b.color - a.color);
+    evalPiecewiseLinear(points, (i + 0.5) / resolution, x, c);
+    const double premul[4] = {x * c.x, x * c.y, x * c.z, x};
+    for (int k = 0; k < 4; ++k) {
+      tf.texelsD[4 * std::size_t(i) + k] = premul[k];
+      tf.texels[4 * std::size_t(i) + k] = float(premul[k]);
     }
-    tf.texels[4 * i + 0] = float(x * c.x);
-    tf.texels[4 * i + 1] = float(x * c.y);
-    tf.texels[4 * i + 2] = float(x * c.z);
-    tf.texels[4 * i + 3] = float(x);
   }
   return tf;
+}
+
+namespace {
+
+/// The 1-D raster's alpha at u in double, through the texture's filter (tf_eval.h's lookup).
+double rasterAlpha(const TextureTf& tf, double u) {
+  const int W = tf.res[0];
+  if (tf.filter == TfFilter::kNearest) {
+    const int i = std::clamp(int(std::floor(u * W)), 0, W - 1);
+    return tf.texelDouble(4 * std::size_t(i) + 3);
+  }
+  const double g = u * W - 0.5, gf = std::floor(g), w = g - gf;
+  const int i0 = std::clamp(int(gf), 0, W - 1), i1 = std::clamp(int(gf) + 1, 0, W - 1);
+  return (1.0 - w) * tf.texelDouble(4 * std::size_t(i0) + 3) + w * tf.texelDouble(4 * std::size_t(i1) + 3);
+}
+
+}  // namespace
+
+double piecewiseLinearRasterError(const TextureTf& tf) {
+  if (tf.controlPoints.empty() || tf.dims != 1) return 0.0;
+  const std::vector<ControlPoint>& pts = tf.controlPoints;
+  const int W = tf.res[0];
+  double worst = 0.0;
+  auto exact = [&](double u) {
+    double x;
+    glm::dvec3 c;
+    evalPiecewiseLinear(pts, u, x, c);
+    return x;
+  };
+  auto against = [&](double xExact, double xRaster) { worst = std::max(worst, std::abs(xExact - xRaster)); };
+  // The control points (and the left side of a step: the earlier point's x at the same u).
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const double r = rasterAlpha(tf, pts[k].u);
+    against(exact(pts[k].u), r);
+    against(pts[k].x, r);  // the value reached from the left (C7 is continuous except at steps)
+  }
+  against(exact(0.0), rasterAlpha(tf, 0.0));
+  against(exact(1.0), rasterAlpha(tf, 1.0));
+  for (int i = 0; i < W; ++i) {
+    const double xi = tf.texelDouble(4 * std::size_t(i) + 3);
+    if (tf.filter == TfFilter::kLinear) {
+      const double c = (i + 0.5) / W;
+      against(exact(c), rasterAlpha(tf, c));
+    } else {  // texel i is constant over [i/W, (i+1)/W): both ends against it
+      against(exact(double(i) / W), xi);
+      against(exact(double(i + 1) / W), xi);
+    }
+  }
+  return worst;
 }
 
 Expected<TextureTf> rasterizeLobes(const LobesTf& lobes, int resolution, TfFilter filter,
@@ -224,6 +297,7 @@ Expected<TextureTf> rasterizeLobes(const LobesTf& lobes, int resolution, TfFilte
   tf.filter = filter;
   tf.alpha = lobes.alpha;
   tf.texels.resize(tf.texelCount() * 4);
+  tf.texelsD.resize(tf.texelCount() * 4);
   std::size_t idx = 0;
   for (int k = 0; k < res[2]; ++k)
     for (int j = 0; j < res[1]; ++j)
@@ -232,16 +306,17 @@ Expected<TextureTf> rasterizeLobes(const LobesTf& lobes, int resolution, TfFilte
         const TfSample<double> s = evalTf(lobes, u);
         // Store the alpha x itself (not κ): x = κ for extinction, x = 1 − e^{−κ} for opacity.
         const double x = lobes.alpha == AlphaMeaning::kExtinction ? s.kappa : -std::expm1(-s.kappa);
-        tf.texels[4 * idx + 0] = float(x * s.color.x);
-        tf.texels[4 * idx + 1] = float(x * s.color.y);
-        tf.texels[4 * idx + 2] = float(x * s.color.z);
-        tf.texels[4 * idx + 3] = float(x);
+        const double premul[4] = {x * s.color.x, x * s.color.y, x * s.color.z, x};
+        for (int k = 0; k < 4; ++k) {
+          tf.texelsD[4 * idx + k] = premul[k];
+          tf.texels[4 * idx + k] = float(premul[k]);
+        }
       }
   return tf;
 }
 
 Expected<TextureTf> makeTextureFromRgba(int dims, std::array<int, 3> res,
-                                        const std::vector<float>& rgba, TfFilter filter,
+                                        const std::vector<double>& rgba, TfFilter filter,
                                         AlphaMeaning alpha, std::uint64_t budgetBytes,
                                         const std::string& where) {
   if (dims < 1 || dims > 3) return Status::badInput(where + ": textures have 1 to 3 dimensions");
@@ -258,25 +333,39 @@ Expected<TextureTf> makeTextureFromRgba(int dims, std::array<int, 3> res,
     return Status::badInput(s.str());
   }
   tf.texels.resize(rgba.size());
+  tf.texelsD.resize(rgba.size());
   for (std::size_t i = 0; i < tf.texelCount(); ++i) {
-    const float* t = &rgba[4 * i];
+    const double* t = &rgba[4 * i];
     for (int c = 0; c < 4; ++c) {
-      if (!std::isfinite(t[c])) {
+      if (!std::isfinite(t[c]) || !std::isfinite(float(t[c]))) {
         std::ostringstream s;
         s << where << ": texel " << i << " has a non-finite value (§14.3)";
         return Status::badInput(s.str());
       }
     }
-    if (t[3] < 0.0f || (alpha == AlphaMeaning::kOpacity && t[3] > 1.0f)) {
+    if (t[3] < 0.0 || (alpha == AlphaMeaning::kOpacity && t[3] > 1.0)) {
       std::ostringstream s;
       s << where << ": texel " << i << " alpha " << t[3] << " is outside "
         << (alpha == AlphaMeaning::kOpacity ? "[0, 1] (opacity)" : "[0, ∞) (extinction)");
       return Status::badInput(s.str());
     }
-    for (int c = 0; c < 3; ++c) tf.texels[4 * i + c] = t[c] * t[3];
-    tf.texels[4 * i + 3] = t[3];
+    // Float texels as float32 arithmetic gives them; double texels premultiplied in double.
+    const float af = float(t[3]);
+    for (int c = 0; c < 3; ++c) {
+      tf.texels[4 * i + c] = float(t[c]) * af;
+      tf.texelsD[4 * i + c] = t[c] * t[3];
+    }
+    tf.texels[4 * i + 3] = af;
+    tf.texelsD[4 * i + 3] = t[3];
   }
   return tf;
+}
+
+Expected<TextureTf> makeTextureFromRgba(int dims, std::array<int, 3> res, const std::vector<float>& rgba,
+                                        TfFilter filter, AlphaMeaning alpha, std::uint64_t budgetBytes,
+                                        const std::string& where) {
+  return makeTextureFromRgba(dims, res, std::vector<double>(rgba.begin(), rgba.end()), filter, alpha, budgetBytes,
+                             where);
 }
 
 TfValue evalTf(const TransferFunction& tf, const double* u) {

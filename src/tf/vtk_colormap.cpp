@@ -137,14 +137,14 @@ Expected<TextureTf> makeVtkColormapTexture(std::vector<ColorNode> color, std::ve
   std::stable_sort(color.begin(), color.end(), [](const ColorNode& a, const ColorNode& b) { return a.x < b.x; });
   std::stable_sort(opacity.begin(), opacity.end(),
                    [](const PiecewiseNode& a, const PiecewiseNode& b) { return a.x < b.x; });
-  std::vector<float> rgba(std::size_t(resolution) * 4);
+  std::vector<double> rgba(std::size_t(resolution) * 4);
   for (int i = 0; i < resolution; ++i) {
     const double u = (i + 0.5) / resolution;
     const glm::dvec3 c = vtkColorValue(color, u);
-    rgba[4 * i + 0] = float(c.x);
-    rgba[4 * i + 1] = float(c.y);
-    rgba[4 * i + 2] = float(c.z);
-    rgba[4 * i + 3] = float(vtkPiecewiseValue(opacity, u));
+    rgba[4 * i + 0] = c.x;
+    rgba[4 * i + 1] = c.y;
+    rgba[4 * i + 2] = c.z;
+    rgba[4 * i + 3] = vtkPiecewiseValue(opacity, u);
   }
   return makeTextureFromRgba(1, {resolution, 1, 1}, rgba, filter, AlphaMeaning::kOpacity,
                              kDefaultTfMemoryBudget, where);

@@ -217,7 +217,7 @@ TEST(Peak1d, MaxPeaksAndReplacesRegular) {
                           R"(, "diracs": [[0.3, 0.5, [1, 0, 0]], [0.6, 0.5, [0, 1, 0]]]}})";
     return renderOrDie(sceneFromJson(zRamp(r, false, 1, tf)));
   };
-  const double ar = 1.0 - std::pow(1.0 - double(0.1f), 63.0);  // one regular sample over ℓ = 63 (float texel)
+  const double ar = 1.0 - std::pow(1.0 - 0.1, 63.0);  // one regular sample over ℓ = 63 (C7, exact)
   const Film one = render(1, false), two = render(2, false), rep = render(2, true);
   EXPECT_NEAR(one.rgba[3], 1.0 - 0.5 * (1.0 - ar), 1e-14);
   EXPECT_NEAR(two.rgba[3], 1.0 - 0.25 * (1.0 - ar), 1e-14);
@@ -241,7 +241,7 @@ TEST(Peak1d, ZeroOpacityPeaksKeepTheirSlot) {
                           R"(, "diracs": [[0.3, 0.0, [1, 0, 0]], [0.6, 0.5, [0, 1, 0]]]}})";
     return renderOrDie(sceneFromJson(zRamp(r, false, 1, tf)));
   };
-  const double ar = 1.0 - std::pow(1.0 - double(0.1f), 63.0);  // the regular sample over ℓ = 63
+  const double ar = 1.0 - std::pow(1.0 - 0.1, 63.0);  // the regular sample over ℓ = 63 (C7, exact)
   const Film one = render(1, false), two = render(2, false), rep = render(1, true);
   EXPECT_NEAR(one.rgba[3], ar, 1e-14);  // the zero Dirac took the one slot
   EXPECT_EQ(one.rgba[1], 0.0);

@@ -131,7 +131,7 @@ std::string thick(double dt, const std::string& rule) {
 // I21 sign: with `constant` every segment adds a fixed opacity, so alpha grows as Δt shrinks
 // in a thick region; with `corrected` the homogeneous medium is exact (I1) at every Δt.
 TEST(PeakChord, I21ConstantRuleAlphaGrowsAsDtShrinks) {
-  const double a = double(0.05f), T = std::pow(1.0 - a, 63.0);  // texels are float
+  const double a = 0.05, T = std::pow(1.0 - a, 63.0);  // C7 at the point, exact in the double lane
   double previous = 0.0;
   for (double dt : {16.0, 8.0, 4.0, 2.0, 1.0, 0.5, 0.25}) {
     const Film c = renderOrDie(sceneFromJson(thick(dt, "constant")));

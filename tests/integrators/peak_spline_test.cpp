@@ -129,7 +129,9 @@ namespace {
 // more than 10⁻³ (a near-tie may flip j̄), for both peak modes.
 TEST(PeakSpline, FloatLanesMatchDoubleMostly) {
   for (const char* mode : {"peak-chord", "peak-spline"}) {
-    Scene d = test::smallDemo(32, 32, io::Json{{"render", {{"mode", mode}, {"dt", 0.8}}}});
+    // The double lane on the same raster (`evaluation: texture`): the lanes differ by rounding.
+    Scene d = test::smallDemo(32, 32, io::Json{{"render", {{"mode", mode}, {"dt", 0.8}}},
+                                               {"transfer_function", {{"evaluation", "texture"}}}});
     Scene f = d;
     f.render.precision = Precision::kFloat;
     const Film a = test::renderOrDie(d), b = test::renderOrDie(f);

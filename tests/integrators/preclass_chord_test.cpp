@@ -150,9 +150,9 @@ TEST(OpacityLaws, ReferenceStepReproducesTheTfOpacity) {
 }
 
 TEST(OpacityLaws, RenderUnderTheVtkLaw) {
-  // Homogeneous slab, L = 63: under vtk with unit distance 2, T = (1 − a)^{63/2}, a as stored
-  // in the (float) texture.
-  const double a = double(0.1f);
+  // Homogeneous slab, L = 63: under vtk with unit distance 2, T = (1 − a)^{63/2}, a the C7
+  // value (exact in the double lane).
+  const double a = 0.1;
   const Film f = renderOrDie(sceneFromJson(homogeneous("postclass", a, 0.9,
                                                        R"(, "opacity_law": "vtk", "vtk_unit_distance": 2.0)")));
   EXPECT_NEAR(f.rgba[3], 1.0 - std::pow(1.0 - a, 31.5), 1e-12);

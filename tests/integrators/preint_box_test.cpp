@@ -69,7 +69,7 @@ TEST(PreintBox, I1HomogeneousMedium) {
                "up": [0, 1, 0], "height": 20, "size": [3, 3]},
     "render": {"mode": "preint-box"}})");
   doc["transfer_function"] = texture4x4();
-  const double a = double(float(0.05)), T = std::pow(1.0 - a, 63.0);  // texel (0, 0)
+  const double a = 0.05, T = std::pow(1.0 - a, 63.0);  // texel (0, 0), a double texel
   for (double dt : {0.3, 1.0, 7.0, 100.0}) {
     doc["render"]["dt"] = dt;
     const Film f = renderOrDie(sceneFromJson(doc.dump()));
@@ -83,8 +83,8 @@ TEST(PreintBox, BoxMeansAreExactForPiecewiseConstantTextures) {
   const auto& tf = std::get<TextureTf>(s.tf);
   auto tables = PreintBox::buildTables(s, tf);
   ASSERT_TRUE(tables) << tables.status().message();
-  // Texels are stored as float: the expected values use the stored opacity.
-  auto kappa = [&](int i, int j) { return -std::log1p(-double(float(0.05 + 0.01 * (i + 4 * j)))); };
+  // The tables integrate the double texels: the given opacities, not their float32 rounding.
+  auto kappa = [&](int i, int j) { return -std::log1p(-(0.05 + 0.01 * (i + 4 * j))); };
   double m[4];
   // Texel-aligned box [0.25, 0.75] × [0, 0.5]: the mean of texels i ∈ {1, 2}, j ∈ {0, 1}.
   PreintBox::boxMean(*tables, 0.25, 0.75, 0.0, 0.5, m);

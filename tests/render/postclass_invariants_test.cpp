@@ -8,6 +8,7 @@
 
 #include "core/opacity.h"
 #include "peakcast/metrics.h"
+#include "render/render_helpers.h"
 #include "render/scene_builders.h"
 
 namespace peakcast {
@@ -224,14 +225,33 @@ TEST(PostclassInvariants, I19ConvergenceSlopes) {
 // into positions and field values; the demo TF's slope is at most 0.9/0.02 = 45 opacity per
 // unit of u, so a 1e-6 shift in u moves one sample's opacity by ≤ 5e-5; over a few hundred
 // composited samples (and float compositing's own rounding) 2e-3 max and 1e-4 RMSE hold with
-// margin. Shading adds float gradients of the same order.
+// margin. Shading adds float gradients of the same order. The double lane here evaluates the
+// same raster (`evaluation: texture`), so only rounding separates the lanes.
 TEST(PostclassInvariants, FloatLaneMatchesDoubleReference) {
-  const Film d = renderOrDie(test::smallDemo(64, 64, Json{{"render", {{"precision", "double"}}}}));
+  const Json raster{{"transfer_function", {{"evaluation", "texture"}}}};
+  const Film d = renderOrDie(test::smallDemo(64, 64, test::merged(raster, Json{{"render", {{"precision", "double"}}}})));
   const Film f = renderOrDie(test::smallDemo(64, 64, Json{{"render", {{"precision", "float"}}}}));
   const ImageDiff diff = compareRgba(d, f);
   EXPECT_LE(diff.maxAbs, 2e-3) << "worst pixel " << diff.worstPixel;
   EXPECT_LE(diff.rmse, 1e-4);
   EXPECT_GT(diff.differingValues, 0u);  // the lanes really differ: the float path ran in float
+}
+
+// Against the exact double lane (C7 at the point, the default) the float lane also carries the
+// raster's error E = piecewiseLinearRasterError (0.022 for the demo TF: its peak at u = 0.5
+// sits on a texel boundary, where the raster reads 0.878 for 0.9). Stated bound: a pixel
+// differs by at most E plus the rounding bound above, and the RMSE stays below 2e-3. The
+// difference is real: the double lane does not read the raster.
+TEST(PostclassInvariants, FloatLaneRasterAgainstExactDoubleLane) {
+  const Scene ds = test::smallDemo(64, 64, Json{{"render", {{"precision", "double"}}}});
+  const Film d = renderOrDie(ds);
+  const Film f = renderOrDie(test::smallDemo(64, 64, Json{{"render", {{"precision", "float"}}}}));
+  const double E = piecewiseLinearRasterError(std::get<TextureTf>(ds.tf));
+  EXPECT_NEAR(E, 0.9 * 0.5 / 1024 / 0.02, 1e-9);  // half a texel down the peak's slope of 45
+  const ImageDiff diff = compareRgba(d, f);
+  EXPECT_LE(diff.maxAbs, E + 2e-3) << "worst pixel " << diff.worstPixel;
+  EXPECT_LE(diff.rmse, 2e-3);
+  EXPECT_GT(diff.maxAbs, 1e-3);
 }
 
 // §14.3: a TF with a = 1e-39 (subnormal in float) gives a tiny non-zero result in the double

@@ -224,7 +224,7 @@ TEST(TfTypesProduct, ColourFormulaAndVanishingFactors) {
   // Two constant factors: a_ν = 0.5 red, a_μ = 0.25 blue → a = 0.125,
   // c = (0.5 red + 0.25 blue)/0.75 = (2/3, 0, 1/3).
   auto constant = [](float a, glm::vec3 c) {
-    auto t = makeTextureFromRgba(1, {1, 1, 1}, {c.x, c.y, c.z, a}, TfFilter::kNearest, AlphaMeaning::kOpacity,
+    auto t = makeTextureFromRgba(1, {1, 1, 1}, std::vector<float>{c.x, c.y, c.z, a}, TfFilter::kNearest, AlphaMeaning::kOpacity,
                                  1 << 20, "tf");
     return t.value();
   };
@@ -249,7 +249,7 @@ TEST(TfTypesProduct, ColourFormulaAndVanishingFactors) {
 
 TEST(TfTypesProduct, MakeProductRejectsBadPartitions) {
   auto tex = [] {
-    return makeTextureFromRgba(1, {2, 1, 1}, {1, 1, 1, 0.5f, 1, 1, 1, 0.5f}, TfFilter::kLinear,
+    return makeTextureFromRgba(1, {2, 1, 1}, std::vector<float>{1, 1, 1, 0.5f, 1, 1, 1, 0.5f}, TfFilter::kLinear,
                                AlphaMeaning::kOpacity, 1 << 20, "tf")
         .value();
   };

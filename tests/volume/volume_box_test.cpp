@@ -188,7 +188,7 @@ TEST(VolumeBox, RenderedPathLengthGrowsByOneVoxel) {
     const Film gl = renderText(slabScene("opengl-half-texel"), precision);
     // Pixel (p, q) centre at x = −1 + (p + ½)/2, y = 9 − (q + ½)/2: p = 10, q = 10 is (4.25, 3.75).
     auto alpha = [](const Film& f, int p, int q) { return f.rgba[4 * (std::size_t(q) * f.width + p) + 3]; };
-    const double keep = 1.0 - double(0.1f);  // the TF texels hold a = 0.1 in float
+    const double keep = 1.0 - 0.1;  // a = 0.1: exact C7 in double, a float texel (within tol) in float
     EXPECT_NEAR(alpha(node, 10, 10), 1.0 - std::pow(keep, 8), tol);
     EXPECT_NEAR(alpha(gl, 10, 10), 1.0 - std::pow(keep, 9), tol);
     // x = −0.25: in the shell only.
