@@ -48,15 +48,29 @@ Json GroundTruth::record() const {
     levelsJson.push_back({{"dt", l.dt},
                           {"max_abs_diff_to_previous", io::finiteOrNull(l.diffToPrevious)},
                           {"seconds", l.seconds}});
-  return Json{{"key", key},
-              {"method", "postclass, tag_rule mid, double, ert 0, dt halved until two consecutive max-abs "
-                         "RGBA differences are <= tolerance (docs/algorithms.md §13 gt; no grid-plane splitting)"},
-              {"converged", converged},
-              {"final_dt", finalDt},
-              {"last_max_abs_diff", lastDiff},
-              {"richardson_max_abs", richardsonMaxAbs},
-              {"non_converged_pixels", nonConvergedPixels},
-              {"levels", levelsJson}};
+  const bool adaptive = method == GtMethod::kAdaptive;
+  Json r{{"key", key},
+         {"method", enumName(method)},
+         {"method_text",
+          adaptive ? "postclass, double, ert 0, the lattice at dt, every segment split at the grid planes it crosses "
+                     "and each piece refined by halving until |halves - whole| <= bound * length / D (D the box "
+                     "diagonal plus a voxel); the per-pixel estimate sums the pieces' |halves - whole| "
+                     "(docs/algorithms.md §13 gt, render.postclass)"
+                   : "postclass, tag_rule mid, double, ert 0, dt halved until two consecutive max-abs RGBA "
+                     "differences are <= tolerance (docs/algorithms.md §13 gt; no grid-plane splitting)"},
+         {"converged", converged},
+         {"final_dt", finalDt},
+         {"last_max_abs_diff", lastDiff},
+         {"richardson_max_abs", richardsonMaxAbs},
+         {"non_converged_pixels", nonConvergedPixels},
+         {"levels", levelsJson}};
+  if (adaptive) {
+    r["bound"] = bound;
+    r["achieved_bound"] = achievedBound;
+    r["pieces_at_min_piece"] = piecesAtMinimum;
+    r["samples"] = samples;
+  }
+  return r;
 }
 
 Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patch, double smallestDt,
@@ -83,8 +97,10 @@ Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patc
   // every option that changes the truth.
   {
     std::uint64_t h = 1469598103934665603ull;
-    const std::string text = first->hash + "|" + exactNumber(options.tolerance) + "|" + exactNumber(minDt) + "|" +
-                             std::to_string(options.maxLevels) + "|" + exactNumber(dt0);
+    std::string text = first->hash + "|" + exactNumber(options.tolerance) + "|" + exactNumber(minDt) + "|" +
+                       std::to_string(options.maxLevels) + "|" + exactNumber(dt0);
+    if (options.method == GtMethod::kAdaptive) text = first->hash + "|adaptive|" + exactNumber(options.bound) + "|" +
+                                                      exactNumber(minDt) + "|" + exactNumber(dt0);
     for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
     std::ostringstream s;
     s << std::hex << h;
@@ -105,6 +121,11 @@ Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patc
         gt.lastDiff = r.at("last_max_abs_diff").get<double>();
         gt.richardsonMaxAbs = r.at("richardson_max_abs").get<double>();
         gt.nonConvergedPixels = r.at("non_converged_pixels").get<std::size_t>();
+        gt.method = parseEnumName<GtMethod>(r.value("method", std::string("halving"))).value_or(GtMethod::kHalving);
+        gt.bound = r.value("bound", 0.0);
+        gt.achievedBound = r.value("achieved_bound", 0.0);
+        gt.piecesAtMinimum = r.value("pieces_at_min_piece", std::uint64_t(0));
+        gt.samples = r.value("samples", std::uint64_t(0));
         for (const Json& l : r.at("levels"))
           gt.levels.push_back({l.at("dt").get<double>(),
                                l.at("max_abs_diff_to_previous").is_null() ? std::numeric_limits<double>::quiet_NaN()
@@ -122,42 +143,72 @@ Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patc
 
   Scene scene = first->scene;
   scene.render.threads = threads;
-  Film previous;
-  bool havePrevious = false;
-  int below = 0;
-  double dt = dt0;
-  std::vector<double> perPixel;
-  for (int level = 0; level <= options.maxLevels; ++level) {
-    scene.render.dt = dt;
+  gt.method = options.method;
+  if (options.method == GtMethod::kAdaptive) {
+    // One render: the δ0 lattice (adaptivity never replaces it, §13), split and refined per ray.
+    if (scene.render.opacityLaw != OpacityLawKind::kNative || scene.render.correction != OpacityCorrection::kExact)
+      return Status::badInput(sceneFile + ": render.opacity_law / opacity_correction: the adaptive ground truth "
+                              "integrates the native emission–absorption law; use ground_truth.method \"halving\" "
+                              "for this scene's law");
+    scene.render.postclass.adaptiveTolerance = options.bound;
+    // Pieces may shrink far below the halving's δ_min: refinement concentrates on the TF's
+    // kinks, where each level adds two samples, and only there.
+    scene.render.postclass.minPiece = options.minDt ? *options.minDt : dtRef * 0x1p-30;
+    RenderStats stats;
     const auto t0 = std::chrono::steady_clock::now();
-    Expected<Film> f = render(scene);
+    Expected<Film> f = render(scene, &stats);
     if (!f) return f.status();
     GtLevel l;
-    l.dt = dt;
+    l.dt = dt0;
     l.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     l.diffToPrevious = std::numeric_limits<double>::quiet_NaN();
-    if (havePrevious) {
-      l.diffToPrevious = maxAbsDiff(*f, previous, &perPixel);
-      below = l.diffToPrevious <= options.tolerance ? below + 1 : 0;
-      // Richardson (midpoint rule, second order): (4 I_{δ/2} − I_δ)/3 − I_{δ/2} = (I_{δ/2} − I_δ)/3.
-      gt.richardsonMaxAbs = l.diffToPrevious / 3.0;
-      gt.lastDiff = l.diffToPrevious;
-    }
     gt.levels.push_back(l);
-    previous = std::move(*f);
-    havePrevious = true;
-    gt.finalDt = dt;
-    if (below >= 2) {
-      gt.converged = true;
-      break;
+    gt.bound = options.bound;
+    gt.achievedBound = stats.maxErrorEstimate;
+    gt.piecesAtMinimum = stats.piecesAtMinimum;
+    gt.samples = stats.samples;
+    gt.converged = stats.maxErrorEstimate <= options.bound;
+    gt.finalDt = dt0;
+    gt.lastDiff = stats.maxErrorEstimate;
+    gt.image = std::move(*f);
+  } else {
+    Film previous;
+    bool havePrevious = false;
+    int below = 0;
+    double dt = dt0;
+    std::vector<double> perPixel;
+    for (int level = 0; level <= options.maxLevels; ++level) {
+      scene.render.dt = dt;
+      const auto t0 = std::chrono::steady_clock::now();
+      Expected<Film> f = render(scene);
+      if (!f) return f.status();
+      GtLevel l;
+      l.dt = dt;
+      l.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      l.diffToPrevious = std::numeric_limits<double>::quiet_NaN();
+      if (havePrevious) {
+        l.diffToPrevious = maxAbsDiff(*f, previous, &perPixel);
+        below = l.diffToPrevious <= options.tolerance ? below + 1 : 0;
+        // Richardson (midpoint rule, second order): (4 I_{δ/2} − I_δ)/3 − I_{δ/2} = (I_{δ/2} − I_δ)/3.
+        gt.richardsonMaxAbs = l.diffToPrevious / 3.0;
+        gt.lastDiff = l.diffToPrevious;
+      }
+      gt.levels.push_back(l);
+      previous = std::move(*f);
+      havePrevious = true;
+      gt.finalDt = dt;
+      if (below >= 2) {
+        gt.converged = true;
+        break;
+      }
+      if (dt / 2.0 < minDt) break;
+      dt /= 2.0;
     }
-    if (dt / 2.0 < minDt) break;
-    dt /= 2.0;
+    gt.nonConvergedPixels = 0;
+    for (double d : perPixel)
+      if (d > options.tolerance) ++gt.nonConvergedPixels;
+    gt.image = std::move(previous);
   }
-  gt.nonConvergedPixels = 0;
-  for (double d : perPixel)
-    if (d > options.tolerance) ++gt.nonConvergedPixels;
-  gt.image = std::move(previous);
   roundToFloat(gt.image);
 
   std::error_code ec;

@@ -23,7 +23,14 @@ struct GtLevel {
 struct GroundTruth {
   Film image;                 ///< the finest level rendered
   std::string key;            ///< cache key: scene hash (at δ0) + the gt options
-  bool converged = false;     ///< two consecutive differences ≤ tolerance
+  GtMethod method = GtMethod::kAdaptive;
+  /// adaptive: the per-pixel bound asked for, and the largest per-pixel error estimate reached
+  /// (its certificate); pieces that stopped at min_piece unrefined (counted in the estimate).
+  double bound = 0.0;
+  double achievedBound = 0.0;
+  std::uint64_t piecesAtMinimum = 0;
+  std::uint64_t samples = 0;
+  bool converged = false;     ///< adaptive: achieved ≤ bound; halving: two differences ≤ tolerance
   bool cached = false;        ///< read from the cache rather than rendered
   double finalDt = 0.0;
   double lastDiff = 0.0;

@@ -250,21 +250,32 @@ std::string renderReport(const SweepSpec& spec, const std::vector<ResultRow>& ro
     }
     md << "\n";
   }
-  md << "## Ground truth\n\n| key | converged | final Δt | last max-abs diff | Richardson estimate (order 2) | "
-        "measured order p per level | remaining error at the measured order | non-converged pixels | levels |\n"
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  md << "## Ground truth\n\n| key | method | per-pixel error bound reached | asked | final Δt | samples | pieces at "
+        "min_piece | last max-abs diff | measured order p per level | non-converged pixels | levels |\n"
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const io::Json& g : groundTruths) {
     const TruthConvergence cv = truthConvergence(g);
     std::string orders;
     for (double p : cv.orders) orders += (orders.empty() ? "" : ", ") + fmt(p, "%.2f");
-    md << "| " << g.value("key", "") << " | " << (g.value("converged", false) ? "yes" : "**no**") << " | "
-       << fmt(g.value("final_dt", 0.0)) << " | " << fmt(g.value("last_max_abs_diff", 0.0)) << " | "
-       << fmt(g.value("richardson_max_abs", 0.0)) << " | " << (orders.empty() ? "–" : orders) << " | "
-       << fmt(cv.remaining) << " | " << g.value("non_converged_pixels", 0) << " | " << g["levels"].size() << " |\n";
+    const bool adaptive = g.value("method", std::string("halving")) == "adaptive";
+    // adaptive: the estimate the refinement certified; halving: the remaining error at the
+    // measured order (an estimate from the last two levels, not a certificate).
+    const double reached = adaptive ? g.value("achieved_bound", 0.0) : cv.remaining;
+    md << "| " << g.value("key", "") << " | " << g.value("method", std::string("halving")) << " | " << fmt(reached)
+       << (adaptive || g.value("converged", false) ? "" : " (not converged)") << " | "
+       << (adaptive ? fmt(g.value("bound", 0.0)) : std::string("–")) << " | " << fmt(g.value("final_dt", 0.0)) << " | "
+       << (adaptive ? std::to_string(g.value("samples", std::uint64_t(0))) : std::string("–")) << " | "
+       << (adaptive ? std::to_string(g.value("pieces_at_min_piece", std::uint64_t(0))) : std::string("–")) << " | "
+       << (adaptive ? std::string("–") : fmt(g.value("last_max_abs_diff", 0.0))) << " | "
+       << (orders.empty() ? "–" : orders) << " | " << g.value("non_converged_pixels", 0) << " | " << g["levels"].size()
+       << " |\n";
   }
-  md << "\nThe measured order p = log2(d_{k−1} / d_k) of consecutive max-abs differences d_k; the remaining error of "
-        "the finest level at order p is d_last / (2^p − 1) with the last level's p (at p = 2 the stored Richardson "
-        "estimate d_last / 3; at p = 1 it is d_last itself, three times more).\n";
+  md << "\nadaptive: one render of adaptive postclass (render.postclass) on the δ0 lattice, every segment split at "
+        "the grid planes and refined per ray; the bound reached is the largest per-pixel sum of the pieces' "
+        "|halves − whole| (max over RGBA), a certificate wherever refinement converges at order ≥ 1. halving: the "
+        "measured order p = log2(d_{k−1} / d_k) of consecutive max-abs differences d_k; the bound reached is the "
+        "remaining error of the finest level at the last p, d_last / (2^p − 1) (at p = 2 the Richardson estimate "
+        "d_last / 3; at p = 1 d_last itself).\n";
   // The Δt-independent cost per frame: t(Δt) = a + b/Δt fitted per mode and setting.
   const std::vector<FixedCost> fixed = fixedFrameCosts(rows);
   if (!fixed.empty()) {

@@ -191,13 +191,23 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
     if (!(spec.threshold > 0.0 && spec.threshold < 1.0)) o.fail("threshold", "must lie in (0, 1)");
     if (o.has("ground_truth")) {
       JsonObject g = o.object("ground_truth");
-      spec.groundTruth.dt0 = g.optionalNumber("dt0");
-      if (spec.groundTruth.dt0 && !(*spec.groundTruth.dt0 > 0.0)) g.fail("dt0", "must be > 0");
-      spec.groundTruth.tolerance = g.number("tolerance", 1.0 / 4096.0);
-      if (!(spec.groundTruth.tolerance > 0.0)) g.fail("tolerance", "must be > 0");
-      spec.groundTruth.minDt = g.optionalNumber("min_dt");
-      if (spec.groundTruth.minDt && !(*spec.groundTruth.minDt > 0.0)) g.fail("min_dt", "must be > 0");
-      spec.groundTruth.maxLevels = int(g.integer("max_levels", 16, 1, 40));
+      GroundTruthOptions& gt = spec.groundTruth;
+      gt.method = g.enumChoice("method", GtMethod::kAdaptive);
+      gt.dt0 = g.optionalNumber("dt0");
+      if (gt.dt0 && !(*gt.dt0 > 0.0)) g.fail("dt0", "must be > 0");
+      gt.minDt = g.optionalNumber("min_dt");
+      if (gt.minDt && !(*gt.minDt > 0.0)) g.fail("min_dt", "must be > 0");
+      if (gt.method == GtMethod::kAdaptive) {
+        for (const char* k : {"tolerance", "max_levels"})
+          if (g.has(k)) g.fail(k, "belongs to method \"halving\"; the adaptive truth takes \"bound\" (per pixel, default 1e-6)");
+        gt.bound = g.number("bound", 1e-6);
+        if (!(std::isfinite(gt.bound) && gt.bound > 0.0)) g.fail("bound", "must be finite and > 0");
+      } else {
+        if (g.has("bound")) g.fail("bound", "belongs to method \"adaptive\"; halving takes \"tolerance\"");
+        gt.tolerance = g.number("tolerance", 1.0 / 4096.0);
+        if (!(gt.tolerance > 0.0)) g.fail("tolerance", "must be > 0");
+        gt.maxLevels = int(g.integer("max_levels", 16, 1, 40));
+      }
       if (g.has("cache")) {
         const fs::path c = g.string("cache");
         spec.groundTruth.cacheDir = (c.is_absolute() ? c : base / c).lexically_normal().string();

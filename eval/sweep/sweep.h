@@ -12,20 +12,33 @@
 #include <vector>
 
 #include "core/json_reader.h"
+#include "peakcast/enum_names.h"
 #include "oracle/feature_oracle.h"
 #include "peakcast/renderer.h"
 #include "peakcast/status.h"
 
 namespace peakcast::eval {
 
-/// Ground-truth options (§13 `gt`): postclass, rule `mid`, double, ε_ert = 0, Δt halved from
-/// δ0 until two consecutive images differ by ≤ `tolerance` (max-abs over RGBA) twice in a row,
-/// or δ < `minDt`.
+/// How the ground truth converges (§13 `gt`, [S]; spec key ground_truth.method).
+enum class GtMethod {
+  kAdaptive,  ///< one render of adaptive postclass (render.postclass) to a per-pixel bound
+  kHalving,   ///< Δt halved until consecutive images agree (the earlier rule, no plane splits)
+};
+inline constexpr EnumName<GtMethod> kGtMethodNames[] = {{GtMethod::kAdaptive, "adaptive"}, {GtMethod::kHalving, "halving"}};
+constexpr std::span<const EnumName<GtMethod>> enumNames(GtMethod) { return kGtMethodNames; }
+
+/// Ground-truth options (§13 `gt`): postclass, rule `mid`, double, ε_ert = 0. `adaptive`
+/// (default): the lattice at δ0, every segment split at the grid planes and refined per ray
+/// until the per-pixel error estimate is ≤ `bound`; pieces stop at `minDt`. `halving`: Δt
+/// halved from δ0 until two consecutive images differ by ≤ `tolerance` (max-abs over RGBA)
+/// twice in a row, or δ < `minDt`.
 struct GroundTruthOptions {
+  GtMethod method = GtMethod::kAdaptive;
+  double bound = 1e-6;                ///< adaptive: the per-pixel bound (max over RGBA)
   std::optional<double> dt0;          ///< δ0; default min(dt_ref/2, smallest swept Δt / 2)
-  double tolerance = 1.0 / 4096.0;    ///< ε_gt = 2^−12 (§13)
-  std::optional<double> minDt;        ///< δ_min; default dt_ref·2^−12 (§13)
-  int maxLevels = 16;                 ///< at most this many halvings (a bound on time)
+  double tolerance = 1.0 / 4096.0;    ///< halving: ε_gt = 2^−12 (§13)
+  std::optional<double> minDt;        ///< δ_min (halving, default dt_ref·2^−12) / min_piece (adaptive, dt_ref·2^−30)
+  int maxLevels = 16;                 ///< halving: at most this many halvings (a bound on time)
   std::string cacheDir;               ///< where converged images are kept by key (default DIR/gt_cache)
 };
 

@@ -108,6 +108,19 @@ struct PreintOptions {
   std::optional<int> substeps;
 };
 
+/// `render.postclass` (§13 `gt`, [S]): adaptive postclass, the converged truth's integrator.
+/// With a tolerance ε > 0 every lattice segment is split at the grid planes it crosses (on
+/// each piece the trilinear field is a cubic in t) and each piece is refined by halving: the
+/// piece's one-sample composite (rule `mid`) against the composite of its halves, until
+/// |Δ| ≤ ε·ℓ/D (D the box diagonal, so a ray's pieces sum to at most ε); the halves are kept
+/// and |Δ| is their error estimate (exact for first-order convergence and above). Pieces at
+/// `min_piece` stop unrefined and count in the estimate too. Double lane only.
+struct PostclassOptions {
+  double adaptiveTolerance = 0.0;  ///< ε per pixel (max over RGBA); 0 = off (plain postclass)
+  std::optional<double> minPiece;  ///< shortest piece, world units; default dt_ref / 2^30
+  bool adaptive() const { return adaptiveTolerance > 0.0; }
+};
+
 /// TF-space stepping of `peak-chord` / `peak-spline` (`render.chord_stepping`, §8 S10, §17
 /// item 6): `corrected` (default) s_j = j/n, j = 0..n−1 (and n on the ray's last segment);
 /// `literal` the paper's printed stepping with the corrected increment d_s = Δs/‖W ⊙ (f1 − f0)‖,
@@ -227,6 +240,7 @@ struct RenderOptions {
   VolumeBox volumeBox = VolumeBox::kNode;
   ShadingOptions shading;
   PreintOptions preint;             ///< `preint` only (§3)
+  PostclassOptions postclass;       ///< `postclass` only: the adaptive truth integrator (§13)
   Peak1dOptions peak1d;             ///< `peak1d` only (§6)
   IsosurfaceOptions isosurface;     ///< `isosurface-mesh` and --compare-oracle only
   /// `render.peak_opacity` of every peak mode (peak1d §6.4, peak-separable §7, peak-chord /

@@ -36,6 +36,10 @@ struct RenderStats {
   bool simdClassify = false;
   /// The storage order of the volume's grid channels (render.channel_layout; work only).
   ChannelLayout channelLayout = ChannelLayout::kLinear;
+  /// Adaptive postclass (render.postclass): the largest per-pixel error estimate (Σ over the
+  /// ray's pieces, max over RGBA), and the pieces that stopped at min_piece unrefined.
+  double maxErrorEstimate = 0.0;
+  std::uint64_t piecesAtMinimum = 0;
   double wallSeconds = 0.0;       ///< rays only (no loading, no tables, no writing)
   double tableSeconds = 0.0;      ///< building the mode's tables
   double samplesPerSecond = 0.0;

@@ -108,7 +108,7 @@ std::string withExtension(const std::string& path, const std::string& ext) {
 }
 
 Json statsJson(const RenderStats& s) {
-  return Json{{"rays", s.rays},
+  Json j{{"rays", s.rays},
               {"rays_hit", s.raysHit},
               {"segments", s.segments},
               {"samples", s.samples},
@@ -127,6 +127,11 @@ Json statsJson(const RenderStats& s) {
               {"wall_seconds", s.wallSeconds},
               {"samples_per_second", s.samplesPerSecond},
               {"threads", s.threads}};
+  if (s.maxErrorEstimate > 0.0 || s.piecesAtMinimum > 0) {  // adaptive postclass (render.postclass)
+    j["max_error_estimate"] = s.maxErrorEstimate;
+    j["pieces_at_min_piece"] = s.piecesAtMinimum;
+  }
+  return j;
 }
 
 Json sanitizeJson(const Volume& v) {

@@ -44,6 +44,13 @@ struct RayContext {
   std::uint64_t samples = 0;  ///< TF classifications on this ray
   std::uint64_t capHits = 0;  ///< segments whose TF-space sample count hit max_tf_samples
   std::uint64_t solverIterations = 0;  ///< root-solver iterations (peak1d secant, bisection)
+  /// Adaptive postclass (render.postclass): the ray's summed error estimate, and its pieces
+  /// that stopped at min_piece; both stay 0 in every other mode.
+  double errorEstimate = 0.0;
+  std::uint64_t piecesAtMinimum = 0;
+  /// The ray's transmittance before the current segment (set by marchRay): a segment's error
+  /// reaches the pixel scaled by it, so adaptive postclass weighs tolerance and estimate by it.
+  double transmittance = 1.0;
   /// Set only by probePixel: where the current segment's composited peaks are recorded.
   std::vector<ProbePeak>* probePeaks = nullptr;
   /// Monotonic-segment skipping (§14.4, render/skipping.h): the TF's bound and the mode's

@@ -192,6 +192,24 @@ RenderOptions SceneParser::render(JsonObject o) {
   }
   r.ert = o.number("ert", 0.0);
   r.precision = o.enumChoice("precision", Precision::kDouble);
+  if (o.has("postclass")) {  // adaptive postclass, the converged truth's integrator (§13 gt)
+    JsonObject p = o.object("postclass");
+    r.postclass.adaptiveTolerance = p.number("adaptive_tolerance", 0.0);
+    if (!(std::isfinite(r.postclass.adaptiveTolerance) && r.postclass.adaptiveTolerance >= 0.0))
+      p.fail("adaptive_tolerance", "must be finite and ≥ 0 (0: off), a per-pixel error bound such as 1e-6");
+    if (auto m = p.optionalNumber("min_piece")) {
+      if (!(std::isfinite(*m) && *m > 0.0)) p.fail("min_piece", "must be finite and > 0 (world units)");
+      r.postclass.minPiece = *m;
+    }
+    p.finish();
+    if (r.postclass.adaptive() && r.mode != Mode::kPostclass)
+      p.fail("adaptive_tolerance", "adapts postclass only, but render.mode is " + std::string(modeName(r.mode)));
+    if (r.postclass.adaptive() && (r.opacityLaw != OpacityLawKind::kNative || r.correction != OpacityCorrection::kExact))
+      p.fail("adaptive_tolerance", "integrates the native emission–absorption law (opacity_law \"native\", "
+                                   "opacity_correction \"exact\")");
+    if (r.postclass.adaptive() && r.precision != Precision::kDouble)
+      p.fail("adaptive_tolerance", "runs in the double lane only (render.precision \"double\")");
+  }
   // Work only (the packet lane's SIMD width; never a pixel): read when given.
   if (o.has("packet_width")) r.packetWidth = int(o.integer("packet_width", 8, 1, 8));
   // Pixels (within a tolerance of float under `simd`), so recorded for every packet scene.

@@ -89,6 +89,8 @@ struct PixelResult {
   std::uint64_t solverIterations = 0;
   std::uint64_t skippedEmpty = 0;      ///< segments skipped as empty space (§14.4)
   std::uint64_t skippedMonotonic = 0;  ///< peak searches replaced by their first sample
+  double errorEstimate = 0.0;          ///< adaptive postclass: Σ of its pieces' error estimates
+  std::uint64_t piecesAtMinimum = 0;   ///< adaptive postclass: pieces stopped at min_piece
   bool hit = false;
   bool terminatedEarly = false;
 };
@@ -143,6 +145,7 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
       ps = &probe->segments.emplace_back();
       ctx.probePeaks = &ps->peaks;
     }
+    ctx.transmittance = double(T);  // adaptive postclass weighs its tolerance and estimate by it
     const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, tables);
     ++px.segments;
     if (r.alpha != L(0)) {  // α_seg = 0 is an exact no-op (§1.5)
@@ -168,6 +171,8 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   px.capHits = ctx.capHits;
   px.solverIterations = ctx.solverIterations;
   px.skippedMonotonic = ctx.monotonicSkips;
+  px.errorEstimate = ctx.errorEstimate;
+  px.piecesAtMinimum = ctx.piecesAtMinimum;
   if (skip != nullptr) px.skippedEmpty = skip->skippedEmpty;
   return px;
 }

@@ -35,7 +35,8 @@ constexpr double kMaxSegmentsPerRay = 2147483648.0;
 
 struct TileCounters {
   std::uint64_t rays = 0, raysHit = 0, segments = 0, samples = 0, terminated = 0, capHits = 0,
-                raysCapped = 0, solverIterations = 0, skippedEmpty = 0, skippedMonotonic = 0;
+                raysCapped = 0, solverIterations = 0, skippedEmpty = 0, skippedMonotonic = 0, piecesAtMinimum = 0;
+  double maxErrorEstimate = 0.0;  ///< adaptive postclass: a max, independent of order
   std::uint64_t firstCapped = ~std::uint64_t(0);  ///< lowest pixel index with a capped segment
 };
 
@@ -132,6 +133,8 @@ void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables
         counters.solverIterations += px.solverIterations;
         counters.skippedEmpty += px.skippedEmpty;
         counters.skippedMonotonic += px.skippedMonotonic;
+        counters.piecesAtMinimum += px.piecesAtMinimum;
+        counters.maxErrorEstimate = std::max(counters.maxErrorEstimate, px.errorEstimate);
         if (px.capHits) counters.firstCapped = std::min<std::uint64_t>(counters.firstCapped, idx);
       }
       out[0] = double(px.rgb.x);
@@ -338,6 +341,8 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
       st.solverIterations += t.solverIterations;
       st.segmentsSkippedEmpty += t.skippedEmpty;
       st.segmentsSkippedMonotonic += t.skippedMonotonic;
+      st.piecesAtMinimum += t.piecesAtMinimum;
+      st.maxErrorEstimate = std::max(st.maxErrorEstimate, t.maxErrorEstimate);
       firstCapped = std::min(firstCapped, t.firstCapped);
     }
     if (st.raysCapped > 0) {

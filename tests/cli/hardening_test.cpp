@@ -240,7 +240,7 @@ std::string writeSweepSpec(const test::TempDir& dir) {
   test::writeText(dir.file("scene.json"), kSweepScene);
   test::writeText(dir.file("spec.json"), R"({"peakcast_sweep": 1, "name": "kill", "scenes": ["scene.json"],
     "modes": ["postclass", "peak-chord", "chord-integrate"], "dt": [0.25, 0.375, 0.5, 0.75, 1.0, 2.0], "repeats": 2, "warmup": 0,
-    "threads": 2, "ground_truth": {"tolerance": 1e-3, "max_levels": 8}})");
+    "threads": 2, "ground_truth": {"method": "halving", "tolerance": 1e-3, "max_levels": 8}})");
   return dir.file("spec.json");
 }
 

@@ -26,7 +26,7 @@ TEST(PlotSweep, WritesEveryPlotAndTheParetoFront) {
     "camera": {"eye": [40, 30, 25], "target": [8, 8, 8], "up": [0, 0, 1], "size": [8, 8]}})");
   test::writeText(dir.file("spec.json"), R"({"peakcast_sweep": 1, "scenes": ["scene.json"],
     "modes": ["postclass", "peak-chord"], "dt": [1, 2], "ds": [1, 4], "repeats": 1, "warmup": 0,
-    "ground_truth": {"tolerance": 0.002}})");
+    "ground_truth": {"method": "halving", "tolerance": 0.002}})");
   const test::CliResult s = test::runCli("sweep " + dir.file("spec.json") + " -o " + dir.file("out") + " -q");
   ASSERT_EQ(s.exitCode, 0) << s.output;
   const std::string cmd = python() + " " + PEAKCAST_SOURCE_DIR + "/eval/plot_sweep.py " + dir.file("out") + " 2>&1";

@@ -37,7 +37,7 @@ std::string writeSpec(const test::TempDir& dir, const Json& extra = Json::object
   test::writeText(dir.file("scene.json"), kScene);
   Json spec{{"peakcast_sweep", 1}, {"name", "t"}, {"scenes", {"scene.json"}}, {"modes", {"postclass", "peak-chord"}},
             {"dt", {1.0, 2.0}}, {"repeats", 1}, {"warmup", 0},
-            {"ground_truth", {{"tolerance", 1e-3}, {"max_levels", 8}}}};
+            {"ground_truth", {{"bound", 1e-5}}}};
   spec.merge_patch(extra);
   test::writeText(dir.file("spec.json"), spec.dump());
   return dir.file("spec.json");
@@ -201,7 +201,10 @@ TEST(Sweep, BadSpecsNameTheField) {
       {Json{{"colour", 1}}, "colour"},
       {Json{{"dt_by_mode", {{"peak1d", {1.0}}}}}, "dt_by_mode"},
       {Json{{"dt_by_mode", {{"postclass", {0.0}}}}}, "dt_by_mode"},
-      {Json{{"ground_truth", {{"tolerance", -1.0}}}}, "tolerance"},
+      {Json{{"ground_truth", {{"method", "halving"}, {"tolerance", -1.0}}}}, "tolerance"},
+      {Json{{"ground_truth", {{"tolerance", 1e-3}}}}, "tolerance"},  // a halving key under the adaptive default
+      {Json{{"ground_truth", {{"bound", 0.0}}}}, "bound"},
+      {Json{{"ground_truth", {{"method", "halving"}, {"bound", 1e-6}}}}, "bound"},
       {Json{{"figures", {{"repeats", 0}}}}, "repeats"},
       {Json{{"figures", {{"size", {4, 4}}}}}, "size"},  // the spec's size applies; no key of its own
       {Json{{"figures", 3}}, "figures"},
@@ -227,6 +230,7 @@ TEST(Sweep, GroundTruthConvergesAndIsCached) {
   test::TempDir dir;
   writeSpec(dir);
   GroundTruthOptions o;
+  o.method = GtMethod::kHalving;
   o.tolerance = 1e-3;
   o.cacheDir = dir.file("cache");
   auto a = groundTruth(dir.file("scene.json"), Json::object(), 1.0, o, 0, nullptr);
@@ -253,6 +257,44 @@ TEST(Sweep, GroundTruthConvergesAndIsCached) {
   ASSERT_TRUE(c.hasValue());
   EXPECT_NE(c->key, a->key);
   EXPECT_FALSE(c->cached);
+}
+
+// The adaptive truth (the default): one render on the δ0 lattice that certifies its per-pixel
+// bound, records it, keeps it through the cache, and agrees with a halving truth to within the
+// halving's own tolerance.
+TEST(Sweep, AdaptiveGroundTruthCertifiesItsBound) {
+  test::TempDir dir;
+  writeSpec(dir);
+  GroundTruthOptions o;
+  o.bound = 1e-6;
+  o.cacheDir = dir.file("cache");
+  auto a = groundTruth(dir.file("scene.json"), Json::object(), 1.0, o, 0, nullptr);
+  ASSERT_TRUE(a.hasValue()) << a.status().message();
+  EXPECT_EQ(a->method, GtMethod::kAdaptive);
+  EXPECT_TRUE(a->converged);
+  EXPECT_GT(a->achievedBound, 0.0);
+  EXPECT_LE(a->achievedBound, 1e-6);
+  ASSERT_EQ(a->levels.size(), 1u);
+  EXPECT_EQ(a->levels[0].dt, 0.5);
+  const Json rec = a->record();
+  EXPECT_EQ(rec.at("method"), "adaptive");
+  EXPECT_EQ(rec.at("bound").get<double>(), 1e-6);
+  EXPECT_EQ(rec.at("achieved_bound").get<double>(), a->achievedBound);
+  auto b = groundTruth(dir.file("scene.json"), Json::object(), 1.0, o, 0, nullptr);
+  ASSERT_TRUE(b.hasValue());
+  EXPECT_TRUE(b->cached);
+  EXPECT_EQ(b->achievedBound, a->achievedBound);
+  GroundTruthOptions h;
+  h.method = GtMethod::kHalving;
+  h.tolerance = 1e-4;
+  h.cacheDir = dir.file("cache");
+  auto c = groundTruth(dir.file("scene.json"), Json::object(), 1.0, h, 0, nullptr);
+  ASSERT_TRUE(c.hasValue());
+  EXPECT_NE(c->key, a->key);
+  ASSERT_TRUE(c->converged);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a->image.rgba.size(); ++i) worst = std::max(worst, std::abs(a->image.rgba[i] - c->image.rgba[i]));
+  EXPECT_LE(worst, 1e-4 + 1e-6 + 1e-6);  // halving's tolerance, the bound, float storage
 }
 
 std::vector<ResultRow> runAndRead(const std::string& spec, const std::string& out, long long stopAfter = -1) {

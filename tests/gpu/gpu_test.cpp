@@ -637,7 +637,7 @@ TEST(GpuCli, SweepGpuRowsBesideCpuRows) {
   const Json spec{{"peakcast_sweep", 1}, {"name", "gpu"}, {"scenes", {scenes + "peak_chord_1d_pwl.json"}},
                   {"size", {24, 24}}, {"modes", {"postclass", "peak-chord"}}, {"dt", {1.0, 2.0}}, {"ds", {2.0}},
                   {"precision", {"float"}}, {"backend", {"cpu", "gpu"}}, {"repeats", 1}, {"warmup", 0},
-                  {"ground_truth", {{"tolerance", 0.01}, {"max_levels", 4}}}};
+                  {"ground_truth", {{"method", "halving"}, {"tolerance", 0.01}, {"max_levels", 4}}}};
   test::writeText(dir.file("spec.json"), spec.dump());
   const test::CliResult r = test::runCli("sweep " + dir.file("spec.json") + " -o " + dir.file("out") + " -q");
   ASSERT_EQ(r.exitCode, 0) << r.output;
