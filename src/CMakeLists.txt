@@ -36,6 +36,7 @@ add_library(peakcast_io STATIC
   io/paraview_preset.cpp
   io/raw_reader.cpp
   io/vtk_reader.cpp
+  io/axis_alignment.cpp
   io/image_io.cpp
   io/atomic_file.cpp
   io/histogram.cpp

@@ -2,8 +2,8 @@
 // vtkNIFTIImageReader (gzip included). One scalar channel "value" in the file's voxel order
 // (VTK's, which reverses the slice order only when the header's qfac is −1; recorded, and the
 // provenance's `axes` says which order the nodes hold), spacing
-// |pixdim|, origin 0: the q-/s-form matrices are recorded in the provenance, not applied (the
-// renderer's grids are axis-aligned). scl_slope / scl_inter are applied when they are not the
+// |pixdim|; the sform (else the qform) places the grid in scanner mm, its axis flips and
+// permutations applied and an oblique matrix refused (io/axis_alignment.h). scl_slope / scl_inter are applied when they are not the
 // identity (slope 0 means "unscaled", as NIfTI says). A truncated file, a bad header, a 4-D
 // series or a multi-component image is kBadInput quoting VTK.
 #include <cmath>
@@ -23,6 +23,7 @@
 #include <vtkVersionMacros.h>
 
 #include "core/memory_budget.h"
+#include "io/axis_alignment.h"
 #include "io/convert.h"
 #include "io/vtk_capture.h"
 
@@ -138,6 +139,41 @@ Expected<Converted> convertNifti(const std::string& path, const ConvertOptions& 
       v = std::numeric_limits<float>::quiet_NaN();
       ++nonFinite;
     }
+  // The scanner's placement (#20 item 6): the sform when its code is set, else the qform
+  // (NIfTI's order of preference, as nibabel's affine), mapping VTK data coordinates
+  // (origin + index·spacing, after VTK's own slice reversal for qfac −1) to world mm. A
+  // signed-permutation matrix is applied (axes reordered and flipped so the box is the
+  // scanner's); an oblique one is refused; without either form the grid keeps origin 0.
+  std::string form;
+  vtkMatrix4x4* m = nullptr;
+  if (header->GetSFormCode() > 0 && reader->GetSFormMatrix() != nullptr) {
+    form = "sform";
+    m = reader->GetSFormMatrix();
+  } else if (header->GetQFormCode() > 0 && reader->GetQFormMatrix() != nullptr) {
+    form = "qform";
+    m = reader->GetQFormMatrix();
+  }
+  std::string orientation = "no qform or sform (both codes 0): origin 0, the file's axes as x, y, z";
+  if (m != nullptr) {
+    double org[3];
+    image->GetOrigin(org);
+    AxisFrame f;
+    for (int a = 0; a < 3; ++a) {
+      f.step[a] = glm::dvec3(m->GetElement(0, a), m->GetElement(1, a), m->GetElement(2, a)) * sp[a];
+      f.origin[a] = m->GetElement(a, 3);
+    }
+    for (int a = 0; a < 3; ++a) f.origin += org[a] / (sp[a] != 0.0 ? sp[a] : 1.0) * f.step[a];
+    Expected<AxisAlignment> al = alignAxes(f, vol.dims, path + ": " + form + " (" + form + "_code " +
+                                                            std::to_string(form == "sform" ? header->GetSFormCode()
+                                                                                           : header->GetQFormCode()) + ")");
+    if (!al) return al.status();
+    c.data = applyAlignment(c.data, vol.dims, *al);
+    vol.dims = al->dims;
+    vol.spacing = al->spacing;
+    vol.origin = al->origin;
+    orientation = al->describe(form) + " (world = the " + form + "'s scanner mm)";
+  }
+  vol.orientation = orientation;
   setFiniteRange(c);
   vol.channels.push_back(std::move(c));
   std::uint64_t masked = 0;
@@ -153,10 +189,13 @@ Expected<Converted> convertNifti(const std::string& path, const ConvertOptions& 
                                   {"finite_range", {value.lo, value.hi}},
                                   {"scl_slope", slope}, {"scl_inter", inter}, {"scaling_applied", scaled}}});
   // vtkNIFTIImageReader reverses the slice order when qfac is −1: say what the nodes hold.
-  p["axes"] = reader->GetQFac() < 0.0
-                  ? "x, y, z = NIfTI i, j, N_k − 1 − k (qfac −1: VTK reverses the slice order); spacing "
-                    "|pixdim[1..3]|, origin 0"
-                  : "x, y, z = NIfTI i, j, k (the file's voxel order); spacing |pixdim[1..3]|, origin 0";
+  const std::string order = reader->GetQFac() < 0.0 ? "NIfTI i, j, N_k − 1 − k (qfac −1: VTK reverses the slice order)"
+                                                    : "NIfTI i, j, k (the file's voxel order)";
+  p["axes"] = form.empty() ? "x, y, z = " + order + "; spacing |pixdim[1..3]|, origin 0"
+                           : "world x, y, z of the " + form + " (scanner mm); VTK's index order " + order +
+                                 ", then " + orientation;
+  p["orientation"] = orientation;
+  p["orientation_applied"] = form.empty() ? Json("none") : Json(form);
   p["pixdim"] = {header->GetPixDim(1), header->GetPixDim(2), header->GetPixDim(3)};
   p["xyzt_units"] = header->GetXYZTUnits();
   p["qform_code"] = header->GetQFormCode();
@@ -164,7 +203,6 @@ Expected<Converted> convertNifti(const std::string& path, const ConvertOptions& 
   p["qfac"] = reader->GetQFac();
   p["qform_matrix_vtk"] = matrixJson(reader->GetQFormMatrix());
   p["sform_matrix_vtk"] = matrixJson(reader->GetSFormMatrix());
-  p["orientation"] = "not applied: qform_matrix_vtk / sform_matrix_vtk map VTK voxel indices × spacing to scanner mm";
   p["descrip"] = std::string(header->GetDescrip() ? header->GetDescrip() : "");
   if (nonFinite > 0) p["mask"] = {{"channel", "mask"}, {"masked_nodes", masked}};
   return out;

@@ -38,6 +38,7 @@
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkLogger.h>
+#include <vtkMatrix3x3.h>
 #include <vtkMetaImageReader.h>
 #include <vtkNew.h>
 #include <vtkNrrdReader.h>
@@ -52,6 +53,7 @@
 #include <vtkXMLImageDataReader.h>
 
 #include "core/memory_budget.h"
+#include "io/axis_alignment.h"
 #include "io/vtk_capture.h"
 #include "io/volume_io.h"
 #include "peakcast/status.h"
@@ -474,23 +476,6 @@ HeaderOrientation readHeaderOrientation(const std::string& path, bool nrrd) {
   return o;
 }
 
-/// Reverses a linear x-fastest channel along `axis`.
-void flipAxis(std::vector<float>& data, const glm::ivec3& dims, int axis) {
-  const std::size_t nx = std::size_t(dims.x), ny = std::size_t(dims.y), nz = std::size_t(dims.z);
-  const std::size_t n[3] = {nx, ny, nz};
-  const std::size_t stride[3] = {1, nx, nx * ny};
-  const std::size_t len = n[axis], s = stride[axis];
-  for (std::size_t z = 0; z < nz; ++z)
-    for (std::size_t y = 0; y < ny; ++y)
-      for (std::size_t x = 0; x < nx; ++x) {
-        const std::size_t idx[3] = {x, y, z};
-        if (idx[axis] >= len / 2) continue;
-        const std::size_t a = x + nx * (y + ny * z);
-        const std::size_t b = a + (len - 1 - 2 * idx[axis]) * s;
-        std::swap(data[a], data[b]);
-      }
-}
-
 /// vtkErrorCode::GetStringFromErrorCode lives in VTK::CommonMisc, which peakcast does not link.
 std::string errorCodeText(unsigned long code) {
   switch (code) {
@@ -664,9 +649,8 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
   double sp[3], org[3];
   image->GetSpacing(sp);
   image->GetOrigin(org);
-  // The first node is at origin + extent_min·spacing (VTK extents need not start at 0). Any
-  // direction matrix (vtkImageData::GetDirectionMatrix) is ignored: peakcast volumes are
-  // axis-aligned.
+  // The first node is at origin + extent_min·spacing (VTK extents need not start at 0); a
+  // direction matrix is applied below.
   glm::dvec3 spacing(sp[0], sp[1], sp[2]);
   glm::dvec3 origin(org[0] + extent[0] * sp[0], org[1] + extent[2] * sp[1],
                           org[2] + extent[4] * sp[2]);
@@ -694,41 +678,42 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     }
   }
 
-  // The header's axis directions (NRRD, MetaImage): an axis-aligned grid whose steps point
-  // down an axis is flipped so the box is the scanner's; a rotated or permuted one is refused.
-  glm::dvec3 worldOrigin = origin;
-  bool flip[3] = {false, false, false};
+  // The grid's axis directions: NRRD / MetaImage headers (VTK 9.1's readers keep only the
+  // step lengths), or the image's Direction (.vti). Flips and permutations are applied so the
+  // box is the scanner's; an oblique grid is refused (io/axis_alignment.h).
+  std::optional<AxisAlignment> align;
   std::string orientation;
-  if (format == Format::kNrrd || format == Format::kMeta) {
-    const HeaderOrientation h = readHeaderOrientation(path, format == Format::kNrrd);
-    if (h.present) {
-      const char* axisName = "xyz";
-      for (int m = 0; m < 3; ++m) {
-        const double len = std::sqrt(h.step[m][0] * h.step[m][0] + h.step[m][1] * h.step[m][1] +
-                                     h.step[m][2] * h.step[m][2]);
-        for (int k = 0; k < 3; ++k)
-          if (k != m && std::abs(h.step[m][k]) > 1e-9 * len)
-            return Status::badInput(prefixed(
-                where, path + ": axis " + std::to_string(m) + "'s direction (" + std::to_string(h.step[m][0]) + ", " +
-                           std::to_string(h.step[m][1]) + ", " + std::to_string(h.step[m][2]) +
-                           ") is not along world " + axisName[m] +
-                           ": peakcast volumes are axis-aligned; resample the image onto an axis-aligned grid "
-                           "(a rotated or permuted direction matrix is not applied)"));
-        const double d = h.step[m][m];
-        const double o = h.hasOrigin ? h.origin[m] : origin[m];
-        if (!(std::isfinite(d) && d != 0.0)) continue;  // validateGeometry names it below
-        spacing[m] = std::abs(d);
-        flip[m] = d < 0.0;
-        worldOrigin[m] = flip[m] ? o + double(dims[m] - 1) * d : o;
-        if (flip[m]) orientation += std::string(orientation.empty() ? "" : ", ") + axisName[m];
+  const glm::ivec3 fileDims = dims;  // as stored; `dims` becomes the world-ordered grid's
+  {
+    std::optional<AxisFrame> frame;
+    std::string source = "header";
+    if (format == Format::kNrrd || format == Format::kMeta) {
+      const HeaderOrientation h = readHeaderOrientation(path, format == Format::kNrrd);
+      if (h.present) {
+        AxisFrame f;
+        for (int m = 0; m < 3; ++m) f.step[m] = glm::dvec3(h.step[m][0], h.step[m][1], h.step[m][2]);
+        f.origin = h.hasOrigin ? glm::dvec3(h.origin[0], h.origin[1], h.origin[2]) : origin;
+        frame = f;
       }
-      orientation = orientation.empty()
-                        ? std::string("the header's axis directions are +x, +y, +z")
-                        : "axis " + orientation + " points down its world axis in the header: flipped on reading, so "
-                                                  "the box is the scanner's";
+    } else if (vtkMatrix3x3* dm = image->GetDirectionMatrix(); dm != nullptr && !dm->IsIdentity()) {
+      AxisFrame f;  // column m of Direction is axis m's unit direction
+      for (int m = 0; m < 3; ++m)
+        f.step[m] = glm::dvec3(dm->GetElement(0, m), dm->GetElement(1, m), dm->GetElement(2, m)) * spacing[m];
+      f.origin = glm::dvec3(org[0], org[1], org[2]);
+      for (int m = 0; m < 3; ++m) f.origin += double(extent[2 * m]) * f.step[m];
+      frame = f;
+      source = "image's Direction";
+    }
+    if (frame) {
+      Expected<AxisAlignment> a = alignAxes(*frame, dims, prefixed(where, path));
+      if (!a) return a.status();
+      orientation = a->describe(source);
+      dims = a->dims;
+      spacing = a->spacing;
+      origin = a->origin;
+      if (!a->identity()) align = *a;
     }
   }
-  origin = worldOrigin;
   if (Status st = validateGeometry(dims, spacing, origin, prefixed(where, path)); !st) return st;
 
   // Array names: the file's, or "value", "value1", ... for unnamed arrays (avoiding the names
@@ -812,8 +797,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     ch.kind = FieldKind::kGrid;
     ch.data.resize(static_cast<std::size_t>(n));
     convertChannel(*s, static_cast<std::size_t>(n), ch.data.data());
-    for (int m = 0; m < 3; ++m)
-      if (flip[m]) flipAxis(ch.data, dims, m);
+    if (align) ch.data = applyAlignment(ch.data, fileDims, *align);
     sanitizeChannel(ch);
     volume.channels.push_back(std::move(ch));
   }

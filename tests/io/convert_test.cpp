@@ -253,6 +253,60 @@ TEST(ConvertNifti, QfacMinusOneIsStatedInTheProvenance) {
   EXPECT_NE(p->provenance["axes"].get<std::string>().find("NIfTI i, j, k"), std::string::npos);
 }
 
+// The sform (else the qform) places the grid in scanner mm (#20 item 6). qfac −1 with an
+// identity quaternion: NIfTI slice k sits at z = −k·dz, so the world box spans z ∈ [−4·1.5, 0]
+// and node z = 0 holds slice 4. An sform whose first axis steps down world y and whose second
+// steps along world x loads reordered and flipped: node (x, y, z) holds file voxel
+// (i = N_i − 1 − y, j = x, k = z), in the box the sform gives. An oblique sform is refused.
+TEST(ConvertNifti, SformAndQformPlaceTheGridWhereTheScannerPutIt) {
+  TempDir dir;
+  const glm::ivec3 d(3, 4, 5);
+  std::vector<unsigned char> f(60 * 4);
+  for (int n = 0; n < 60; ++n) put<float>(f, std::size_t(4 * n), float(n));  // voxel (i, j, k) = i + 3j + 12k
+  std::vector<unsigned char> q = nifti(d, 1, 16, 32, f);
+  put<float>(q, 76, -1.0f);  // qfac
+  put<short>(q, 252, 1);     // qform_code: scanner
+  writeBytes(dir.file("q.nii"), q);
+  Expected<Converted> c = convertSource(dir.file("q.nii"), {});
+  ASSERT_TRUE(c) << c.status().message();
+  EXPECT_EQ(c->provenance["orientation_applied"], "qform");
+  EXPECT_EQ(c->volume.dims, glm::ivec3(3, 4, 5));
+  EXPECT_NEAR(c->volume.boxLo().z, -6.0, 1e-12);
+  EXPECT_NEAR(c->volume.boxHi().z, 0.0, 1e-12);
+  EXPECT_EQ(c->volume.channels[0].data[0], float(4 * 12));
+
+  std::vector<unsigned char> s = nifti(d, 1, 16, 32, f);
+  put<short>(s, 254, 2);  // sform_code: aligned
+  const float srow[3][4] = {{0, 2.0f, 0, 10}, {-0.5f, 0, 0, 20}, {0, 0, 1.5f, 30}};
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 4; ++k) put<float>(s, std::size_t(280 + 16 * r + 4 * k), srow[r][k]);
+  writeBytes(dir.file("s.nii"), s);
+  Expected<Converted> p = convertSource(dir.file("s.nii"), {});
+  ASSERT_TRUE(p) << p.status().message();
+  const Volume& v = p->volume;
+  EXPECT_EQ(p->provenance["orientation_applied"], "sform");
+  EXPECT_EQ(v.dims, glm::ivec3(4, 3, 5));  // world x = file j (4), world y = file i (3)
+  EXPECT_EQ(v.spacing, glm::dvec3(2.0, 0.5, 1.5));
+  EXPECT_NEAR(v.boxLo().x, 10.0, 1e-12);
+  EXPECT_NEAR(v.boxLo().y, 20.0 - 0.5 * 2, 1e-12);  // i runs down y from 20
+  EXPECT_NEAR(v.boxLo().z, 30.0, 1e-12);
+  for (int z = 0; z < 5; ++z)
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 4; ++x) {
+        const int i = 2 - y, j = x, k = z;
+        ASSERT_EQ(v.channels[0].data[std::size_t(x + 4 * (y + 3 * z))], float(i + 3 * j + 12 * k)) << x << y << z;
+      }
+  EXPECT_NE(v.orientation.find("permute"), std::string::npos) << v.orientation;
+
+  put<float>(s, 280, 0.3f);  // srow_x[0]: file axis i now also steps along world x
+  writeBytes(dir.file("o.nii"), s);
+  Expected<Converted> o = convertSource(dir.file("o.nii"), {});
+  ASSERT_FALSE(o);
+  EXPECT_EQ(o.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(o.status().message().find("o.nii"), std::string::npos) << o.status().message();
+  EXPECT_NE(o.status().message().find("sform"), std::string::npos) << o.status().message();
+}
+
 TEST(ConvertNifti, MalformedFilesAreBadInput) {
   TempDir dir;
   const glm::ivec3 d(3, 4, 5);

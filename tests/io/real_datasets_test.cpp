@@ -256,9 +256,18 @@ TEST(RealDatasets, ShippedScenesRender) {
     RenderStats stats;
     auto film = render(loaded->scene, &stats);
     ASSERT_TRUE(film) << name << ": " << film.status().message();
-    double alpha = 0.0;
-    for (std::size_t i = 0; i < film->pixelCount(); ++i) alpha += film->rgba[4 * i + 3];
+    double alpha = 0.0, cx = 0.0, cy = 0.0;
+    for (std::size_t i = 0; i < film->pixelCount(); ++i) {
+      const double a = film->rgba[4 * i + 3];
+      alpha += a;
+      cx += a * (double(i % std::size_t(film->width)) + 0.5) / film->width;
+      cy += a * (double(i / std::size_t(film->width)) + 0.5) / film->height;
+    }
     EXPECT_GT(alpha, 0.5) << name;
+    // The camera looks at the data where the file places it: the image's alpha centroid lies
+    // in the middle of the frame (a volume moved by its scanner origin would leave it).
+    EXPECT_NEAR(cx / alpha, 0.5, 0.1) << name;
+    EXPECT_NEAR(cy / alpha, 0.5, 0.1) << name;  // ch2 before its sform was applied: 0.66
   }
   EXPECT_EQ(scenes, 4);
 }

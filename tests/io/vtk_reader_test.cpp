@@ -470,6 +470,62 @@ TEST(VtkReader, MirroredAxesLoadAsTheScannerPlacedThem) {
   EXPECT_NE(bad.status().message().find("axis-aligned"), std::string::npos) << bad.status().message();
 }
 
+// A permuted NRRD (file axis 0 steps along world y, axis 1 along world x) and a .vti whose
+// Direction mirrors y load as the plain twin node for node (#20 item 6): the axes are
+// reordered and flipped on reading and `orientation` says so. Two axes along one world axis
+// are refused.
+TEST(VtkReader, PermutedAndDirectionAxesLoadAsTheScannerPlacedThem) {
+  TempDir dir;
+  std::vector<float> plain, permuted, mirrored;
+  for (int k = 0; k < kNz; ++k)
+    for (int j = 0; j < kNy; ++j)
+      for (int i = 0; i < kNx; ++i) {
+        plain.push_back(float(pattern(i, j, k)));
+        mirrored.push_back(float(pattern(i, kNy - 1 - j, k)));
+      }
+  for (int k = 0; k < kNz; ++k)      // file axis 2: world z
+    for (int b = 0; b < kNx; ++b)    // file axis 1: world x
+      for (int a = 0; a < kNy; ++a)  // file axis 0 (fastest): world y
+        permuted.push_back(float(pattern(b, a, k)));
+  writeBytes(dir.file("plain.nrrd"), "NRRD0004\ntype: float\ndimension: 3\nspace dimension: 3\nsizes: 5 4 3\n"
+                                     "space directions: (0.5,0,0) (0,1.25,0) (0,0,2)\nspace origin: (-1,2,3.5)\n"
+                                     "encoding: raw\nendian: little\n\n" + rawBytes(plain));
+  writeBytes(dir.file("perm.nrrd"), "NRRD0004\ntype: float\ndimension: 3\nspace dimension: 3\nsizes: 4 5 3\n"
+                                    "space directions: (0,1.25,0) (0.5,0,0) (0,0,2)\nspace origin: (-1,2,3.5)\n"
+                                    "encoding: raw\nendian: little\n\n" + rawBytes(permuted));
+  std::string ascii;
+  for (float x : mirrored) ascii += std::to_string(x) + " ";
+  peakcast::test::writeText(dir.file("mirror.vti"),
+                            "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
+                            "<ImageData WholeExtent=\"0 4 0 3 0 2\" Origin=\"-1 5.75 3.5\" Spacing=\"0.5 1.25 2\" "
+                            "Direction=\"1 0 0 0 -1 0 0 0 1\">\n<Piece Extent=\"0 4 0 3 0 2\">\n<PointData Scalars=\"value\">\n"
+                            "<DataArray type=\"Float32\" Name=\"value\" format=\"ascii\">" + ascii +
+                            "</DataArray>\n</PointData>\n</Piece>\n</ImageData>\n</VTKFile>\n");
+  auto ref = readVtkVolume(dir.file("plain.nrrd"), {}, "vol");
+  ASSERT_TRUE(ref) << ref.status().message();
+  for (const char* name : {"perm.nrrd", "mirror.vti"}) {
+    SCOPED_TRACE(name);
+    auto v = readVtkVolume(dir.file(name), {}, "vol");
+    ASSERT_TRUE(v) << v.status().message();
+    expectGeometry(*v, {kNx, kNy, kNz}, kSpacing, kOrigin);
+    ASSERT_EQ(v->channels.size(), 1u);
+    EXPECT_EQ(v->channels[0].data, ref->channels[0].data);
+  }
+  auto p = readVtkVolume(dir.file("perm.nrrd"), {}, "vol");
+  ASSERT_TRUE(p);
+  EXPECT_NE(p->orientation.find("file axis 0 → world +y"), std::string::npos) << p->orientation;
+  auto m = readVtkVolume(dir.file("mirror.vti"), {}, "vol");
+  ASSERT_TRUE(m);
+  EXPECT_NE(m->orientation.find("axis y"), std::string::npos) << m->orientation;
+  writeBytes(dir.file("twice.nrrd"), "NRRD0004\ntype: float\ndimension: 3\nspace dimension: 3\nsizes: 5 4 3\n"
+                                     "space directions: (0.5,0,0) (1.25,0,0) (0,0,2)\n"
+                                     "encoding: raw\nendian: little\n\n" + rawBytes(plain));
+  auto bad = readVtkVolume(dir.file("twice.nrrd"), {}, "vol");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.status().message().find("twice.nrrd"), std::string::npos) << bad.status().message();
+  EXPECT_NE(bad.status().message().find("world x"), std::string::npos) << bad.status().message();
+}
+
 TEST(VtkReader, LegacyVectorsAndUnnamedScalars) {
   TempDir dir;
   auto image = makeImage();
