@@ -155,6 +155,8 @@ TextureTf SceneParser::paraviewTf(JsonObject& o, int M, const std::optional<int>
   const int res = tfRes ? *tfRes : W;
   o.resolve("resolution", res);
   const TfFilter f = filter(o);
+  std::optional<PwlEvaluation> evaluation;
+  if (o.has("evaluation")) evaluation = o.enumChoice("evaluation", PwlEvaluation::kExact);
   const bool rescale = o.boolean("rescale", true);
   std::vector<PiecewiseNode> sceneOpacity;
   if (o.has("opacity")) {
@@ -191,8 +193,10 @@ TextureTf SceneParser::paraviewTf(JsonObject& o, int M, const std::optional<int>
   Expected<TextureTf> t =
       makeVtkColormapTexture(preset.color, fromScene ? sceneOpacity : preset.opacity, res, f,
                              presetWhere + ".RGBPoints", fromScene ? o.where("opacity") : presetWhere + ".Points",
-                             o.where());
+                             o.where(), evaluation);
   if (!t) throwInput(t.status().message());
+  // Recorded: how the double lane evaluates it (exact only where the nodes are linear).
+  o.resolve("evaluation", std::string(t->controlPoints.empty() ? "texture" : pwlEvaluationName(t->evaluation)));
   return std::move(t.value());
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 namespace peakcast {
@@ -105,7 +107,8 @@ glm::dvec3 vtkColorValue(const std::vector<ColorNode>& nodes, double x) {
 
 Expected<TextureTf> makeVtkColormapTexture(std::vector<ColorNode> color, std::vector<PiecewiseNode> opacity,
                                            int resolution, TfFilter filter, const std::string& colorWhere,
-                                           const std::string& opacityWhere, const std::string& where) {
+                                           const std::string& opacityWhere, const std::string& where,
+                                           std::optional<PwlEvaluation> evaluation) {
   if (color.empty()) return Status::badInput(colorWhere + ": at least one colour point is needed");
   if (opacity.empty()) return Status::badInput(opacityWhere + ": at least one opacity point is needed");
   if (resolution < 1) {
@@ -146,8 +149,42 @@ Expected<TextureTf> makeVtkColormapTexture(std::vector<ColorNode> color, std::ve
     rgba[4 * i + 2] = c.z;
     rgba[4 * i + 3] = vtkPiecewiseValue(opacity, u);
   }
-  return makeTextureFromRgba(1, {resolution, 1, 1}, rgba, filter, AlphaMeaning::kOpacity,
-                             kDefaultTfMemoryBudget, where);
+  Expected<TextureTf> tf =
+      makeTextureFromRgba(1, {resolution, 1, 1}, rgba, filter, AlphaMeaning::kOpacity, kDefaultTfMemoryBudget, where);
+  if (!tf) return tf;
+  // Linear nodes (midpoint ½, sharpness < 0.01, VTK's linear branch) make a C7 TF: its control
+  // points are the union of both node lists, two at a step (left value, then right). The double
+  // lane then evaluates it at the point (docs/algorithms.md §1.3); only at a step's exact
+  // position does it differ from VTK, which takes the left value there.
+  auto linear = [](double midpoint, double sharpness) { return midpoint == 0.5 && sharpness < 0.01; };
+  const bool isLinear =
+      std::all_of(color.begin(), color.end(), [&](const ColorNode& n) { return linear(n.midpoint, n.sharpness); }) &&
+      std::all_of(opacity.begin(), opacity.end(), [&](const PiecewiseNode& n) { return linear(n.midpoint, n.sharpness); });
+  if (evaluation == PwlEvaluation::kExact && !isLinear)
+    return Status::badInput(where + ".evaluation: \"exact\" needs linear nodes (midpoint 0.5, sharpness 0) in both "
+                                    "the colour and the opacity points; this preset shapes them (use \"texture\")");
+  if (!isLinear) return tf;
+  std::vector<double> xs;
+  for (const ColorNode& n : color) xs.push_back(n.x);
+  for (const PiecewiseNode& n : opacity) xs.push_back(n.x);
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+  for (double x : xs) {
+    // VTK's value at x is the left one at a step; just above x, the last node at x holds.
+    auto lastAt = [x](const auto& nodes) {
+      const std::size_t i = upperNode(nodes, std::nextafter(x, std::numeric_limits<double>::infinity()));
+      return i > 0 && nodes[i - 1].x == x ? std::optional<std::size_t>(i - 1) : std::nullopt;
+    };
+    const double xl = vtkPiecewiseValue(opacity, x);
+    const glm::dvec3 cl = vtkColorValue(color, x);
+    const std::optional<std::size_t> oi = lastAt(opacity), ci = lastAt(color);
+    const double xr = oi ? opacity[*oi].y : xl;
+    const glm::dvec3 cr = ci ? color[*ci].rgb : cl;
+    tf->controlPoints.push_back({x, xl, cl});
+    if (xr != xl || cr != cl) tf->controlPoints.push_back({x, xr, cr});
+  }
+  tf->evaluation = evaluation.value_or(filter == TfFilter::kNearest ? PwlEvaluation::kTexture : PwlEvaluation::kExact);
+  return tf;
 }
 
 }  // namespace peakcast

@@ -5,6 +5,7 @@
 // peakcast_core).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,8 +45,13 @@ glm::dvec3 vtkColorValue(const std::vector<ColorNode>& nodes, double x);
 /// `opacity`-meaning TextureTf of W texels, sampled at the texel centres (i + ½)/W. Checks
 /// that every value is finite, colours and opacities lie in [0, 1], midpoint and sharpness in
 /// [0, 1]; errors name `colorWhere` / `opacityWhere` (entry index appended).
+/// Where every node is linear (midpoint ½, sharpness < 0.01) the colour map is piecewise
+/// linear: the texture also carries C7 control points (the union of both node lists) and the
+/// double lane evaluates it exactly unless `evaluation` is `texture` (default as for a
+/// piecewise-linear TF: exact for a linear filter); `exact` on shaped nodes is refused.
 Expected<TextureTf> makeVtkColormapTexture(std::vector<ColorNode> color, std::vector<PiecewiseNode> opacity,
                                            int resolution, TfFilter filter, const std::string& colorWhere,
-                                           const std::string& opacityWhere, const std::string& where);
+                                           const std::string& opacityWhere, const std::string& where,
+                                           std::optional<PwlEvaluation> evaluation = std::nullopt);
 
 }  // namespace peakcast

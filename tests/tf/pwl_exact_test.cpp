@@ -13,6 +13,7 @@
 #include "render/scene_builders.h"
 #include "test_util.h"
 #include "tf/tf_eval.h"
+#include "tf/vtk_colormap.h"
 
 namespace peakcast {
 namespace {
@@ -188,6 +189,39 @@ TEST(PiecewiseLinearExact, SkippingBoundsTheExactTf) {
   EXPECT_GT(on.stats.segmentsSkippedEmpty, 0u);  // the rest of the ramp is still skipped
   EXPECT_GT(on.film.rgba[3], 0.1);               // the spike, seen at the point
   EXPECT_EQ(test::renderWith(file, skip(true, "float")).film.rgba[3], 0.0);  // the raster is zero
+}
+
+// A ParaView colour map with linear nodes is a C7 TF: its control points are the union of
+// the colour and opacity nodes (two at a step), and the double lane's value equals VTK's
+// interpolation at every point off the steps; shaped nodes keep the raster, and asking for
+// `exact` on them is refused.
+TEST(PiecewiseLinearExact, LinearParaViewColorMapsAreExact) {
+  const std::vector<ColorNode> color{{0.0, {0, 0, 1}}, {0.3, {0, 1, 0}}, {1.0, {1, 0, 0}}};
+  const std::vector<PiecewiseNode> opacity{{0.0, 0.0}, {0.5, 0.2}, {0.5, 0.7}, {0.8, 0.1}};
+  auto t = makeVtkColormapTexture(color, opacity, 64, TfFilter::kLinear, "c", "o", "tf");
+  ASSERT_TRUE(t) << t.status().message();
+  ASSERT_EQ(t->controlPoints.size(), 6u);  // 0, 0.3, 0.5 (twice), 0.8, 1
+  EXPECT_TRUE(t->exactInDouble());
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  for (int i = 0; i < 1000; ++i) {
+    const double u = U(rng);
+    const TfSample<double> s = evalTf<double>(*t, &u);
+    const double x = vtkPiecewiseValue(opacity, u);
+    EXPECT_NEAR(s.kappa, -std::log1p(-x), 1e-14) << u;
+    if (x > 0.0) {
+      const glm::dvec3 c = vtkColorValue(color, u);
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(s.color[k], c[k], 1e-15) << u;
+    }
+  }
+  std::vector<PiecewiseNode> shaped = opacity;
+  shaped[1].sharpness = 0.5;
+  auto raster = makeVtkColormapTexture(color, shaped, 64, TfFilter::kLinear, "c", "o", "tf");
+  ASSERT_TRUE(raster);
+  EXPECT_TRUE(raster->controlPoints.empty());
+  auto refused = makeVtkColormapTexture(color, shaped, 64, TfFilter::kLinear, "c", "o", "tf", PwlEvaluation::kExact);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.status().message().find("tf.evaluation"), std::string::npos) << refused.status().message();
 }
 
 }  // namespace
