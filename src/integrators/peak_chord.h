@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <cstdint>
 #include <string_view>
 
@@ -134,6 +135,13 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
     } else {
       curve(s, j, F);
       smp = ctx.classify(F);
+    }
+    // The float lanes skip expm1 where the sample cannot win: a = 1 − e^{−κ} is non-decreasing
+    // in κ (float's expm1 checked at every κ ∈ [0, 120], tests/integrators/peak_chord_test.cpp),
+    // so κ ≤ κ_best gives a ≤ ρ̄ and no replacement under the strict '>': bit-identical. The
+    // double lane, whose libm is not checked so, computes every a.
+    if constexpr (std::is_same_v<L, float>) {
+      if (best >= L(0) && !(smp.kappa > kappaBest)) continue;
     }
     const L a = -expm1(-smp.kappa);  // reference opacity a = 1 − e^{−κ} (κ = ∞ → 1)
     if (a > best) {

@@ -80,6 +80,7 @@ ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool close
   }
   const std::int64_t N = r.n;
   const std::int64_t jmax = closed ? N : std::max<std::int64_t>(N - 1, 0);
+  L xBest = L(0);  // the stored alpha of the current best (float lanes' candidate test)
   auto t = [&tf](std::int64_t i) { return texelValue<L>(tf, std::size_t(i)); };  // double texels in the double lane
   for (std::int64_t j = 0; j <= jmax; ++j) {
     std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -96,15 +97,23 @@ ScanPeak<L> scanTexels(const TextureTf& tf, const L* f0, const L* f1, bool close
       }
       ++r.visited;
       const L x = t(4 * idx + 3);
-      const L kappa = kappaFromAlpha(x, tf.alpha);
-      const L a = -expm1(-kappa);  // as peakSearch: a = 1 − e^{−κ} (κ = ∞ → 1)
-      if (a > r.best) {
-        r.best = a;
-        r.kappa = kappa;
-        r.color = x > L(0) ? Vec3<L>(t(4 * idx) / x, t(4 * idx + 1) / x, t(4 * idx + 2) / x)
-                           : Vec3<L>(L(0));
-        r.jBest = j;
-        for (int m = 0; m < 3; ++m) r.texel[m] = q[m];
+      // The float lanes classify only a texel that can win: a(κ(x)) never decreases in the
+      // stored alpha x (float's log1p and expm1 checked at every float, peak_chord_test.cpp),
+      // so x ≤ x_best cannot pass the strict '>': bit-identical, without log1p and expm1.
+      bool candidate = true;
+      if constexpr (std::is_same_v<L, float>) candidate = r.best < L(0) || x > xBest;
+      if (candidate) {
+        const L kappa = kappaFromAlpha(x, tf.alpha);
+        const L a = -expm1(-kappa);  // as peakSearch: a = 1 − e^{−κ} (κ = ∞ → 1)
+        if (a > r.best) {
+          r.best = a;
+          r.kappa = kappa;
+          r.color = x > L(0) ? Vec3<L>(t(4 * idx) / x, t(4 * idx + 1) / x, t(4 * idx + 2) / x)
+                             : Vec3<L>(L(0));
+          r.jBest = j;
+          for (int m = 0; m < 3; ++m) r.texel[m] = q[m];
+          xBest = x;
+        }
       }
       int m = M - 1;  // odometer: the last axis varies fastest
       while (m >= 0 && off[m] == hi[m]) {

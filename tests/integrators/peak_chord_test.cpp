@@ -1,6 +1,9 @@
 // `peak-chord` (docs/algorithms.md §8): depth (I4), nested refinement (I5), half-open ownership
 // (C5), peak opacity rules (I21), empty TF (I10), determinism (I8), the sample cap (§14.2).
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -8,6 +11,7 @@
 #include "peakcast/metrics.h"
 #include "render/scene_builders.h"
 #include "test_util.h"
+#include "tf/tf_eval.h"
 
 namespace peakcast {
 namespace {
@@ -230,6 +234,41 @@ TEST(PeakChord, LiteralSteppingIsRecordedAndBounded) {
   EXPECT_EQ(lit.samples, cor.samples);
   const double x = 1024.0 * (8.0 / 63.0 / 2.0) / 3.0;  // 1/d_s on the first segment
   EXPECT_LE(std::abs(f.depth[0] - 16.3), 8.0 / x);
+}
+
+// The float lanes' peak search skips expm1 where κ ≤ κ_best (integrators/peak_chord.h), which
+// is bit-identical only if a(κ) = −expm1f(−κ) never decreases: checked at every float κ in
+// [0, 120] (beyond, a is 1). Under ASan the check samples every 64th float.
+TEST(PeakChord, FloatOpacityIsMonotoneInKappa) {
+  const std::uint32_t stride = test::kUnderAsan ? 64 : 1;
+  float previous = -1.0f;
+  std::uint64_t decreases = 0, checked = 0;
+  for (std::uint32_t bits = 0;; bits += stride) {
+    float kappa;
+    std::memcpy(&kappa, &bits, sizeof kappa);
+    if (!(kappa <= 120.0f)) break;
+    const float a = -std::expm1(-kappa);
+    decreases += a < previous;
+    previous = a;
+    ++checked;
+  }
+  EXPECT_EQ(decreases, 0u);
+  EXPECT_GT(checked, 1000000u);
+  // The scanline modes skip on the stored alpha x (integrators/peak_scanline.h): κ(x) =
+  // −log1p(−x) never decreases over x ∈ [0, 1) either (x ≥ 1 is κ = ∞).
+  float previousKappa = -1.0f;
+  std::uint64_t kappaDecreases = 0;
+  for (std::uint32_t bits = 0;; bits += stride) {
+    float x;
+    std::memcpy(&x, &bits, sizeof x);
+    if (!(x < 1.0f)) break;
+    const float kappa = kappaFromAlpha(x, AlphaMeaning::kOpacity);
+    kappaDecreases += kappa < previousKappa;
+    previousKappa = kappa;
+  }
+  EXPECT_EQ(kappaDecreases, 0u);
+  EXPECT_EQ(-std::expm1(-120.0f), 1.0f);
+  EXPECT_EQ(-std::expm1(-std::numeric_limits<float>::infinity()), 1.0f);
 }
 
 }  // namespace
