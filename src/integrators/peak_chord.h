@@ -109,6 +109,53 @@ bool monotonicFirstSample(Segment<L, Tf>& seg, const L* lo, const L* hi, const L
   return true;
 }
 
+/// peakSearch in the packet lane for a texture TF: the chord's points are looked up
+/// kPacketWidth at a time (lookupTexturePacket, bit-identical to evalTf<float>'s lookup), then
+/// scanned in order as peakSearch does; κ and a are computed only for a sample whose stored
+/// alpha x exceeds the best's (a(κ(x)) never decreases in x), so the result is the float
+/// lane's, bit for bit, and so is the sample count.
+template <class Tf, class Curve>
+SegmentResult<float> peakSearchPacket(Segment<float, Tf>& seg, const PeakStepping& st, Curve& curve,
+                                      const FirstSample<float>* first) {
+  using std::expm1;
+  auto& ctx = seg.ctx();
+  const TextureTf& tf = ctx.tf;
+  const int M = tf.dims;
+  const std::int64_t jmax = seg.isLast ? st.n : st.n - 1;
+  const float denom = float(st.denom);
+  float F[kPacketWidth][kMaxTfDims], x[kPacketWidth], rgb[3 * kPacketWidth], s[kPacketWidth];
+  float uBest[kMaxTfDims] = {}, best = -1.0f, sBest = 0.0f, kappaBest = 0.0f, xBest = 0.0f;
+  Vec3<float> colorBest(0.0f);
+  for (std::int64_t j0 = 0; j0 <= jmax; j0 += kPacketWidth) {
+    const int count = int(std::min<std::int64_t>(kPacketWidth, jmax - j0 + 1));
+    for (int k = 0; k < count; ++k) {
+      const std::int64_t j = j0 + k;
+      s[k] = j == st.n ? 1.0f : float(j) / denom;
+      if (j == 0 && first != nullptr && first->have) {
+        for (int m = 0; m < M; ++m) F[k][m] = first->F[m];
+      } else {
+        curve(s[k], j, F[k]);
+        ++ctx.samples;  // as ctx.classify counts each sample it classifies
+      }
+    }
+    lookupTexturePacket(tf, &F[0][0], count, x, rgb);
+    for (int k = 0; k < count; ++k) {
+      if (best >= 0.0f && !(x[k] > xBest)) continue;
+      const float kappa = kappaFromAlpha(x[k], tf.alpha);
+      const float a = -expm1(-kappa);
+      if (a > best) {
+        best = a;
+        sBest = s[k];
+        kappaBest = kappa;
+        xBest = x[k];
+        colorBest = Vec3<float>(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]);
+        for (int m = 0; m < M; ++m) uBest[m] = F[k][m];
+      }
+    }
+  }
+  return peakComposite(seg, best, kappaBest, sBest, uBest, colorBest);
+}
+
 /// The peak search shared by `peak-chord` and `peak-spline` (§8, §9): classify curve(s_j) for
 /// j = 0..jmax (C5 half-open, the last segment of a ray also s = 1), ρ̄ = max a (strict '>':
 /// the first maximum wins); zero ρ̄ → α = 0 (no shading). Otherwise one sample is composited:
@@ -126,6 +173,10 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
   L F[kMaxTfDims], uBest[kMaxTfDims];
   L best = L(-1), sBest = L(0), kappaBest = L(0);
   Vec3<L> colorBest(L(0));
+  if constexpr (std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>) {
+    if (ctx.packet && packetClassifiable(ctx.tf))  // the packet lane: chord lookups 8 at a time
+      return peakSearchPacket(seg, st, curve, first);
+  }
   for (std::int64_t j = 0; j <= jmax; ++j) {
     const L s = j == st.n ? L(1) : L(j) / denom;
     TfSample<L> smp;

@@ -170,6 +170,80 @@ void ClassifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float tex
   }
 }
 
+/// The lookup of ClassifyTexturePacket alone (evalTf<float>(TextureTf)'s, in its order, so
+/// bit-identical to it): the stored alpha x and the non-premultiplied colour of each sample.
+void LookupTexturePacket(const TextureTf& tf, const float* HWY_RESTRICT u, int n, float* HWY_RESTRICT xOut,
+                         float* HWY_RESTRICT rgbOut) {
+  const hn::CappedTag<float, kPacketWidth> df;
+  const hn::RebindToSigned<decltype(df)> di;
+  using VF = hn::Vec<decltype(df)>;
+  using VI = hn::Vec<decltype(di)>;
+  const int lanes = int(hn::Lanes(df));
+  const int M = tf.dims;
+  const float* texels = tf.texels.data();
+  const std::int32_t stride[3] = {1, tf.res[0], tf.res[0] * tf.res[1]};
+  HWY_ALIGN float buf[kPacketWidth];
+  for (int j0 = 0; j0 < n; j0 += lanes) {
+    const int active = std::min(lanes, n - j0);
+    auto load = [&](const float* src, int step) {
+      for (int j = 0; j < lanes; ++j) buf[j] = src[std::size_t(j0 + std::min(j, active - 1)) * step];
+      return hn::Load(df, buf);
+    };
+    VF acc[4] = {hn::Zero(df), hn::Zero(df), hn::Zero(df), hn::Zero(df)};
+    auto addTexel = [&](VI idx, VF weight, bool weighted) {
+      const VI at = hn::ShiftLeft<2>(idx);
+      for (int c = 0; c < 4; ++c) {
+        const VF t = hn::GatherIndex(df, texels + c, at);
+        acc[c] = weighted ? hn::Add(acc[c], hn::Mul(weight, t)) : t;
+      }
+    };
+    if (tf.filter == TfFilter::kNearest) {
+      VI idx = hn::Zero(di);
+      for (int m = 0; m < M; ++m) {
+        const VF um = load(u + m, kMaxTfDims);
+        const VI i = hn::Min(hn::ConvertTo(di, hn::Floor(hn::Mul(um, hn::Set(df, float(tf.res[m]))))),
+                             hn::Set(di, tf.res[m] - 1));
+        idx = hn::Add(idx, hn::Mul(hn::Max(i, hn::Zero(di)), hn::Set(di, stride[m])));
+      }
+      addTexel(idx, hn::Zero(df), false);
+    } else {
+      VI i0[3], i1[3];
+      VF w[3];
+      for (int m = 0; m < M; ++m) {
+        const int W = tf.res[m];
+        const VF um = load(u + m, kMaxTfDims);
+        const VF g = hn::Sub(hn::Mul(um, hn::Set(df, float(W))), hn::Set(df, 0.5f));
+        const VF gf = hn::Floor(g);
+        const VI i = hn::ConvertTo(di, gf);
+        w[m] = hn::Sub(g, gf);
+        const VI lo = hn::Zero(di), hi = hn::Set(di, W - 1);
+        i0[m] = hn::Min(hn::Max(i, lo), hi);
+        i1[m] = hn::Min(hn::Max(hn::Add(i, hn::Set(di, 1)), lo), hi);
+      }
+      const int corners = 1 << M;
+      for (int k = 0; k < corners; ++k) {
+        VF weight = hn::Set(df, 1.0f);
+        VI idx = hn::Zero(di);
+        for (int m = 0; m < M; ++m) {
+          const bool hiCorner = (k >> m) & 1;
+          weight = hn::Mul(weight, hiCorner ? w[m] : hn::Sub(hn::Set(df, 1.0f), w[m]));
+          idx = hn::Add(idx, hn::Mul(hiCorner ? i1[m] : i0[m], hn::Set(di, stride[m])));
+        }
+        addTexel(idx, weight, true);
+      }
+    }
+    const VF x = acc[3], zeroV = hn::Zero(df), one = hn::Set(df, 1.0f);
+    hn::Store(x, df, buf);
+    for (int j = 0; j < active; ++j) xOut[j0 + j] = buf[j];
+    const auto lit = hn::Gt(x, zeroV);
+    const VF xs = hn::IfThenElse(lit, x, one);
+    for (int c = 0; c < 3; ++c) {
+      hn::Store(hn::IfThenElseZero(lit, hn::Div(acc[c], xs)), df, buf);
+      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + c] = buf[j];
+    }
+  }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace peakcast
 HWY_AFTER_NAMESPACE();
@@ -178,6 +252,7 @@ HWY_AFTER_NAMESPACE();
 namespace peakcast {
 
 HWY_EXPORT(ClassifyTexturePacket);
+HWY_EXPORT(LookupTexturePacket);
 
 bool packetClassifiable(const TextureTf& tf) {
   return tf.dims >= 1 && tf.dims <= 3 && !tf.texels.empty() &&
@@ -187,6 +262,10 @@ bool packetClassifiable(const TextureTf& tf) {
 void classifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float texScale, const float* u,
                            const float* ell, int n, float* alpha, float* rgb) {
   HWY_DYNAMIC_DISPATCH(ClassifyTexturePacket)(tf, law, texScale, u, ell, n, alpha, rgb);
+}
+
+void lookupTexturePacket(const TextureTf& tf, const float* u, int n, float* x, float* rgb) {
+  HWY_DYNAMIC_DISPATCH(LookupTexturePacket)(tf, u, n, x, rgb);
 }
 
 }  // namespace peakcast

@@ -31,4 +31,9 @@ bool packetClassifiable(const TextureTf& tf);
 void classifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float texScale, const float* u,
                            const float* ell, int n, float* alpha, float* rgb);
 
+/// The lookup alone, bit-identical to evalTf<float>(TextureTf)'s (the peak search of the
+/// packet lane batches its chord samples with it): for j < n, the stored alpha x[j] and the
+/// non-premultiplied colour rgb[3j … 3j+2] (0 where x = 0) at u[j·kMaxTfDims …].
+void lookupTexturePacket(const TextureTf& tf, const float* u, int n, float* x, float* rgb);
+
 }  // namespace peakcast
