@@ -109,22 +109,24 @@ bool monotonicFirstSample(Segment<L, Tf>& seg, const L* lo, const L* hi, const L
   return true;
 }
 
-/// peakSearch in the packet lane for a texture TF: the chord's points are looked up
-/// kPacketWidth at a time (lookupTexturePacket, bit-identical to evalTf<float>'s lookup), then
-/// scanned in order as peakSearch does; κ and a are computed only for a sample whose stored
-/// alpha x exceeds the best's (a(κ(x)) never decreases in x), so the result is the float
-/// lane's, bit for bit, and so is the sample count.
-template <class Tf, class Curve>
+/// peakSearch in the packet lane: the chord's points are classified kPacketWidth at a time,
+/// then scanned in order as peakSearch does, a = 1 − e^{−κ} computed only where the sample's
+/// monotone proxy v beats the best's (a never decreases in v). For a texture TF v is the stored
+/// alpha x from lookupTexturePacket (bit-identical to evalTf<float>'s lookup, so the result is
+/// the float lane's bit for bit, under either packet_math); for Gaussian lobes under
+/// packet_math `simd`, v = κ from lobesKappaPacket (Highway's Exp: within a few ulps of the
+/// float lane, so a near-tie may pick another sample; tests/render/packet_math_test.cpp holds
+/// it to the float lane). The sample count is the float lane's.
+template <class Tf, class Curve, class Classify, class KappaOf>
 SegmentResult<float> peakSearchPacket(Segment<float, Tf>& seg, const PeakStepping& st, Curve& curve,
-                                      const FirstSample<float>* first) {
+                                      const FirstSample<float>* first, Classify&& classify, KappaOf&& kappaOf) {
   using std::expm1;
   auto& ctx = seg.ctx();
-  const TextureTf& tf = ctx.tf;
-  const int M = tf.dims;
+  const int M = ctx.tf.dims;
   const std::int64_t jmax = seg.isLast ? st.n : st.n - 1;
   const float denom = float(st.denom);
-  float F[kPacketWidth][kMaxTfDims], x[kPacketWidth], rgb[3 * kPacketWidth], s[kPacketWidth];
-  float uBest[kMaxTfDims] = {}, best = -1.0f, sBest = 0.0f, kappaBest = 0.0f, xBest = 0.0f;
+  float F[kPacketWidth][kMaxTfDims], v[kPacketWidth], rgb[3 * kPacketWidth], s[kPacketWidth];
+  float uBest[kMaxTfDims] = {}, best = -1.0f, sBest = 0.0f, kappaBest = 0.0f, vBest = 0.0f;
   Vec3<float> colorBest(0.0f);
   for (std::int64_t j0 = 0; j0 <= jmax; j0 += kPacketWidth) {
     const int count = int(std::min<std::int64_t>(kPacketWidth, jmax - j0 + 1));
@@ -138,16 +140,16 @@ SegmentResult<float> peakSearchPacket(Segment<float, Tf>& seg, const PeakSteppin
         ++ctx.samples;  // as ctx.classify counts each sample it classifies
       }
     }
-    lookupTexturePacket(tf, &F[0][0], count, x, rgb);
+    classify(&F[0][0], count, v, rgb);
     for (int k = 0; k < count; ++k) {
-      if (best >= 0.0f && !(x[k] > xBest)) continue;
-      const float kappa = kappaFromAlpha(x[k], tf.alpha);
+      if (best >= 0.0f && !(v[k] > vBest)) continue;
+      const float kappa = kappaOf(v[k]);
       const float a = -expm1(-kappa);
       if (a > best) {
         best = a;
         sBest = s[k];
         kappaBest = kappa;
-        xBest = x[k];
+        vBest = v[k];
         colorBest = Vec3<float>(rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]);
         for (int m = 0; m < M; ++m) uBest[m] = F[k][m];
       }
@@ -175,7 +177,15 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
   Vec3<L> colorBest(L(0));
   if constexpr (std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>) {
     if (ctx.packet && packetClassifiable(ctx.tf))  // the packet lane: chord lookups 8 at a time
-      return peakSearchPacket(seg, st, curve, first);
+      return peakSearchPacket(
+          seg, st, curve, first, [&](const float* u, int n, float* x, float* rgb) { lookupTexturePacket(ctx.tf, u, n, x, rgb); },
+          [&](float x) { return kappaFromAlpha(x, ctx.tf.alpha); });
+  }
+  if constexpr (std::is_same_v<L, float> && std::is_same_v<Tf, LobesTf>) {
+    if (ctx.packet && ctx.options.packetMath == PacketMath::kSimd && ctx.tf.dims <= kMaxTfDims)
+      return peakSearchPacket(
+          seg, st, curve, first, [&](const float* u, int n, float* kappa, float* rgb) { lobesKappaPacket(ctx.tf, u, n, kappa, rgb); },
+          [](float kappa) { return kappa; });
   }
   for (std::int64_t j = 0; j <= jmax; ++j) {
     const L s = j == st.n ? L(1) : L(j) / denom;

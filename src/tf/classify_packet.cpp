@@ -244,6 +244,63 @@ void LookupTexturePacket(const TextureTf& tf, const float* HWY_RESTRICT u, int n
   }
 }
 
+/// evalTf<float>(LobesTf) with Highway's Exp (≤ a few ulp from libm's): κ and the colour of
+/// each sample, for the packet lane's peak search under packet_math `simd`. `max` keeps the
+/// colour of the first lobe attaining the maximum (strict '>'), `sum` weights colours by x.
+void LobesKappaPacket(const LobesTf& tf, const float* HWY_RESTRICT u, int n, float* HWY_RESTRICT kappaOut,
+                      float* HWY_RESTRICT rgbOut) {
+  const hn::CappedTag<float, kPacketWidth> df;
+  using VF = hn::Vec<decltype(df)>;
+  const int lanes = int(hn::Lanes(df));
+  HWY_ALIGN float buf[kPacketWidth];
+  for (int j0 = 0; j0 < n; j0 += lanes) {
+    const int active = std::min(lanes, n - j0);
+    VF um[kMaxTfDims];
+    for (int m = 0; m < tf.dims; ++m) {
+      for (int j = 0; j < lanes; ++j) buf[j] = u[std::size_t(j0 + std::min(j, active - 1)) * kMaxTfDims + m];
+      um[m] = hn::Load(df, buf);
+    }
+    VF best = hn::Zero(df), color[3] = {hn::Zero(df), hn::Zero(df), hn::Zero(df)};
+    for (const GaussianLobe& lobe : tf.lobes) {
+      VF q = hn::Zero(df);
+      for (int m = 0; m < tf.dims; ++m) {
+        const VF z = hn::Div(hn::Sub(um[m], hn::Set(df, float(lobe.mean[m]))), hn::Set(df, float(lobe.sigma[m])));
+        q = hn::Add(q, hn::Mul(z, z));
+      }
+      // exp of ≥ −104 (Highway's range; below it the lobe is 0 in float anyway)
+      const VF e = hn::Exp(df, hn::Max(hn::Mul(hn::Set(df, -0.5f), q), hn::Set(df, -104.0f)));
+      const VF x = hn::Mul(hn::Set(df, float(lobe.height)), e);
+      const float c[3] = {float(lobe.color.x), float(lobe.color.y), float(lobe.color.z)};
+      if (tf.combine == LobeCombine::kMax) {
+        const auto wins = hn::Gt(x, best);
+        best = hn::IfThenElse(wins, x, best);
+        for (int k = 0; k < 3; ++k) color[k] = hn::IfThenElse(wins, hn::Set(df, c[k]), color[k]);
+      } else {
+        best = hn::Add(best, x);
+        for (int k = 0; k < 3; ++k) color[k] = hn::Add(color[k], hn::Mul(hn::Set(df, c[k]), x));
+      }
+    }
+    if (tf.combine == LobeCombine::kSum) {
+      const auto lit = hn::Gt(best, hn::Zero(df));
+      const VF inv = hn::Div(hn::Set(df, 1.0f), hn::IfThenElse(lit, best, hn::Set(df, 1.0f)));
+      for (int k = 0; k < 3; ++k) color[k] = hn::IfThenElseZero(lit, hn::Mul(color[k], inv));
+    }
+    VF kappa = best;  // kappaFromAlpha: extinction → x; opacity → −log1p(−x), x ≥ 1 → ∞
+    if (tf.alpha == AlphaMeaning::kOpacity) {
+      const VF one = hn::Set(df, 1.0f);
+      const auto opaque = hn::Ge(best, one);
+      kappa = hn::IfThenElse(opaque, hn::Set(df, std::numeric_limits<float>::infinity()),
+                             hn::Neg(hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, best)))));
+    }
+    hn::Store(kappa, df, buf);
+    for (int j = 0; j < active; ++j) kappaOut[j0 + j] = buf[j];
+    for (int k = 0; k < 3; ++k) {
+      hn::Store(color[k], df, buf);
+      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + k] = buf[j];
+    }
+  }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace peakcast
 HWY_AFTER_NAMESPACE();
@@ -253,6 +310,7 @@ namespace peakcast {
 
 HWY_EXPORT(ClassifyTexturePacket);
 HWY_EXPORT(LookupTexturePacket);
+HWY_EXPORT(LobesKappaPacket);
 
 bool packetClassifiable(const TextureTf& tf) {
   return tf.dims >= 1 && tf.dims <= 3 && !tf.texels.empty() &&
@@ -266,6 +324,10 @@ void classifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float tex
 
 void lookupTexturePacket(const TextureTf& tf, const float* u, int n, float* x, float* rgb) {
   HWY_DYNAMIC_DISPATCH(LookupTexturePacket)(tf, u, n, x, rgb);
+}
+
+void lobesKappaPacket(const LobesTf& tf, const float* u, int n, float* kappa, float* rgb) {
+  HWY_DYNAMIC_DISPATCH(LobesKappaPacket)(tf, u, n, kappa, rgb);
 }
 
 }  // namespace peakcast

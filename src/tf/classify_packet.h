@@ -36,4 +36,10 @@ void classifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float tex
 /// non-premultiplied colour rgb[3j … 3j+2] (0 where x = 0) at u[j·kMaxTfDims …].
 void lookupTexturePacket(const TextureTf& tf, const float* u, int n, float* x, float* rgb);
 
+/// Gaussian lobes (C8) for j < n at u[j·kMaxTfDims …]: κ[j] and the colour rgb[3j … 3j+2], as
+/// evalTf<float>(LobesTf) computes them but with Highway's Exp (and Log1p for `opacity`), so
+/// within a few float ulps of it, not bit-identical: the packet lane uses it under
+/// packet_math `simd` only (its peak search, integrators/peak_chord.h).
+void lobesKappaPacket(const LobesTf& tf, const float* u, int n, float* kappa, float* rgb);
+
 }  // namespace peakcast

@@ -181,6 +181,44 @@ TEST(PacketMath, PostclassRendersHeldToFloat) {
   }
 }
 
+// The packet lane's peak search (integrators/peak_chord.h peakSearchPacket): on a texture TF
+// its batched lookups are bit-identical to the float lane under `simd` as well; on Gaussian
+// lobes under `simd` it classifies with Highway's Exp, held to the float lane: at most 1 % of
+// the pixels beyond 1e-5 (a near-tie may pick a neighbouring sample) and RMSE ≤ 1e-4 (measured
+// on this VM's AVX3: max 1.8e-7);
+// the sample counts are the float lane's, and widths and threads change nothing.
+TEST(PacketMath, PeakSearchHeldToFloat) {
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  for (const char* scene : {"peak_chord_1d_pwl", "peak_spline_2d_texture", "peak_chord_2d_lobes_corrected",
+                            "peak_chord_3d_lobes_literal"}) {
+    const std::string file = dir + scene + ".json";
+    const Rendered flt = renderWith(file, Json{{"render", {{"precision", "float"}}}});
+    const Rendered p = renderWith(file, Json{{"render", {{"precision", "packet"}, {"packet_math", "simd"}}}});
+    const Rendered p1 = renderWith(
+        file, Json{{"render", {{"precision", "packet"}, {"packet_math", "simd"}, {"packet_width", 1}, {"threads", 1}}}});
+    ASSERT_EQ(p.film.rgba.size(), flt.film.rgba.size()) << scene;
+    EXPECT_EQ(p.stats.samples, flt.stats.samples) << scene;
+    EXPECT_EQ(test::filmBitDifferences(p.film, p1.film), 0) << scene;
+    if (std::string(scene).find("lobes") == std::string::npos) {
+      EXPECT_EQ(test::filmBitDifferences(p.film, flt.film), 0) << scene;
+      continue;
+    }
+    std::size_t moved = 0;
+    double sq = 0.0;
+    for (std::size_t k = 0; k < p.film.pixelCount(); ++k) {
+      double worst = 0.0;
+      for (int c = 0; c < 4; ++c) {
+        const double d = p.film.rgba[4 * k + c] - flt.film.rgba[4 * k + c];
+        worst = std::max(worst, std::fabs(d));
+        sq += d * d;
+      }
+      moved += worst > 1e-5;
+    }
+    EXPECT_LE(double(moved), 0.01 * double(p.film.pixelCount())) << scene;
+    EXPECT_LE(std::sqrt(sq / double(4 * p.film.pixelCount())), 1e-4) << scene;
+  }
+}
+
 // Where SIMD classification does not apply — tag rule mid, a non-texture TF, another mode —
 // packet_math simd is the libm lane bit for bit, and the stats say it did not run.
 TEST(PacketMath, OnlyPostclassBackOnTexturesClassifiesInSimd) {
