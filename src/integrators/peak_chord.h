@@ -113,8 +113,9 @@ bool monotonicFirstSample(Segment<L, Tf>& seg, const L* lo, const L* hi, const L
 /// then scanned in order as peakSearch does, a = 1 − e^{−κ} computed only where the sample's
 /// monotone proxy v beats the best's (a never decreases in v). For a texture TF v is the stored
 /// alpha x from lookupTexturePacket (bit-identical to evalTf<float>'s lookup, so the result is
-/// the float lane's bit for bit, under either packet_math); for Gaussian lobes under
-/// packet_math `simd`, v = κ from lobesKappaPacket (Highway's Exp: within a few ulps of the
+/// the float lane's bit for bit, under either packet_math); for Gaussian lobes and sups of
+/// Gaussians under packet_math `simd`, v = κ from lobesKappaPacket / supGaussianKappaPacket
+/// (Highway's Exp: within a few ulps of the
 /// float lane, so a near-tie may pick another sample; tests/render/packet_math_test.cpp holds
 /// it to the float lane). The sample count is the float lane's.
 template <class Tf, class Curve, class Classify, class KappaOf>
@@ -185,6 +186,13 @@ SegmentResult<L> peakSearch(Segment<L, Tf>& seg, const PeakStepping& st, Curve&&
     if (ctx.packet && ctx.options.packetMath == PacketMath::kSimd && ctx.tf.dims <= kMaxTfDims)
       return peakSearchPacket(
           seg, st, curve, first, [&](const float* u, int n, float* kappa, float* rgb) { lobesKappaPacket(ctx.tf, u, n, kappa, rgb); },
+          [](float kappa) { return kappa; });
+  }
+  if constexpr (std::is_same_v<L, float> && std::is_same_v<Tf, SupGaussianTf>) {
+    if (ctx.packet && ctx.options.packetMath == PacketMath::kSimd)
+      return peakSearchPacket(
+          seg, st, curve, first,
+          [&](const float* u, int n, float* kappa, float* rgb) { supGaussianKappaPacket(ctx.tf, u, n, kappa, rgb); },
           [](float kappa) { return kappa; });
   }
   for (std::int64_t j = 0; j <= jmax; ++j) {

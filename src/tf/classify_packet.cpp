@@ -301,6 +301,43 @@ void LobesKappaPacket(const LobesTf& tf, const float* HWY_RESTRICT u, int n, flo
   }
 }
 
+/// evalTf<float>(SupGaussianTf) with Highway's Exp: ρ = max_m h·exp(−k (u_m − μ_m)²), the
+/// colour of the first axis attaining it; κ by the alpha meaning, as LobesKappaPacket.
+void SupGaussianKappaPacket(const SupGaussianTf& tf, const float* HWY_RESTRICT u, int n, float* HWY_RESTRICT kappaOut,
+                            float* HWY_RESTRICT rgbOut) {
+  const hn::CappedTag<float, kPacketWidth> df;
+  using VF = hn::Vec<decltype(df)>;
+  const int lanes = int(hn::Lanes(df));
+  HWY_ALIGN float buf[kPacketWidth];
+  for (int j0 = 0; j0 < n; j0 += lanes) {
+    const int active = std::min(lanes, n - j0);
+    VF best = hn::Zero(df), color[3] = {hn::Zero(df), hn::Zero(df), hn::Zero(df)};
+    for (int m = 0; m < tf.dims; ++m) {
+      for (int j = 0; j < lanes; ++j) buf[j] = u[std::size_t(j0 + std::min(j, active - 1)) * kMaxTfDims + m];
+      const VF d = hn::Sub(hn::Load(df, buf), hn::Set(df, float(tf.centres[m])));
+      const VF arg = hn::Mul(hn::Mul(hn::Set(df, float(-tf.k)), d), d);
+      const VF x = hn::Mul(hn::Set(df, float(tf.height)), hn::Exp(df, hn::Max(arg, hn::Set(df, -104.0f))));
+      const float c[3] = {float(tf.colors[m].x), float(tf.colors[m].y), float(tf.colors[m].z)};
+      const auto wins = m == 0 ? hn::Eq(x, x) : hn::Gt(x, best);  // axis 0 always sets it
+      best = hn::IfThenElse(wins, x, best);
+      for (int k = 0; k < 3; ++k) color[k] = hn::IfThenElse(wins, hn::Set(df, c[k]), color[k]);
+    }
+    VF kappa = best;
+    if (tf.alpha == AlphaMeaning::kOpacity) {
+      const VF one = hn::Set(df, 1.0f);
+      const auto opaque = hn::Ge(best, one);
+      kappa = hn::IfThenElse(opaque, hn::Set(df, std::numeric_limits<float>::infinity()),
+                             hn::Neg(hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, best)))));
+    }
+    hn::Store(kappa, df, buf);
+    for (int j = 0; j < active; ++j) kappaOut[j0 + j] = buf[j];
+    for (int k = 0; k < 3; ++k) {
+      hn::Store(color[k], df, buf);
+      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + k] = buf[j];
+    }
+  }
+}
+
 }  // namespace HWY_NAMESPACE
 }  // namespace peakcast
 HWY_AFTER_NAMESPACE();
@@ -311,6 +348,7 @@ namespace peakcast {
 HWY_EXPORT(ClassifyTexturePacket);
 HWY_EXPORT(LookupTexturePacket);
 HWY_EXPORT(LobesKappaPacket);
+HWY_EXPORT(SupGaussianKappaPacket);
 
 bool packetClassifiable(const TextureTf& tf) {
   return tf.dims >= 1 && tf.dims <= 3 && !tf.texels.empty() &&
@@ -328,6 +366,10 @@ void lookupTexturePacket(const TextureTf& tf, const float* u, int n, float* x, f
 
 void lobesKappaPacket(const LobesTf& tf, const float* u, int n, float* kappa, float* rgb) {
   HWY_DYNAMIC_DISPATCH(LobesKappaPacket)(tf, u, n, kappa, rgb);
+}
+
+void supGaussianKappaPacket(const SupGaussianTf& tf, const float* u, int n, float* kappa, float* rgb) {
+  HWY_DYNAMIC_DISPATCH(SupGaussianKappaPacket)(tf, u, n, kappa, rgb);
 }
 
 }  // namespace peakcast

@@ -41,5 +41,7 @@ void lookupTexturePacket(const TextureTf& tf, const float* u, int n, float* x, f
 /// within a few float ulps of it, not bit-identical: the packet lane uses it under
 /// packet_math `simd` only (its peak search, integrators/peak_chord.h).
 void lobesKappaPacket(const LobesTf& tf, const float* u, int n, float* kappa, float* rgb);
+/// The same for a sup of Gaussians (§12.1, S13).
+void supGaussianKappaPacket(const SupGaussianTf& tf, const float* u, int n, float* kappa, float* rgb);
 
 }  // namespace peakcast

@@ -190,16 +190,22 @@ TEST(PacketMath, PostclassRendersHeldToFloat) {
 TEST(PacketMath, PeakSearchHeldToFloat) {
   const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
   for (const char* scene : {"peak_chord_1d_pwl", "peak_spline_2d_texture", "peak_chord_2d_lobes_corrected",
-                            "peak_chord_3d_lobes_literal"}) {
+                            "peak_chord_3d_lobes_literal", "peak_separable_supgauss"}) {
     const std::string file = dir + scene + ".json";
-    const Rendered flt = renderWith(file, Json{{"render", {{"precision", "float"}}}});
-    const Rendered p = renderWith(file, Json{{"render", {{"precision", "packet"}, {"packet_math", "simd"}}}});
+    // The sup-of-Gaussians scene is a peak-separable scene: rendered here by peak-chord.
+    const Json mode = std::string(scene) == "peak_separable_supgauss" ? Json{{"mode", "peak-chord"}} : Json::object();
+    auto with = [&](Json render) {
+      render.merge_patch(mode);
+      return Json{{"render", render}};
+    };
+    const Rendered flt = renderWith(file, with(Json{{"precision", "float"}}));
+    const Rendered p = renderWith(file, with(Json{{"precision", "packet"}, {"packet_math", "simd"}}));
     const Rendered p1 = renderWith(
-        file, Json{{"render", {{"precision", "packet"}, {"packet_math", "simd"}, {"packet_width", 1}, {"threads", 1}}}});
+        file, with(Json{{"precision", "packet"}, {"packet_math", "simd"}, {"packet_width", 1}, {"threads", 1}}));
     ASSERT_EQ(p.film.rgba.size(), flt.film.rgba.size()) << scene;
     EXPECT_EQ(p.stats.samples, flt.stats.samples) << scene;
     EXPECT_EQ(test::filmBitDifferences(p.film, p1.film), 0) << scene;
-    if (std::string(scene).find("lobes") == std::string::npos) {
+    if (std::string(scene).find("lobes") == std::string::npos && std::string(scene).find("supgauss") == std::string::npos) {
       EXPECT_EQ(test::filmBitDifferences(p.film, flt.film), 0) << scene;
       continue;
     }
