@@ -1,9 +1,11 @@
 #include "core/json_reader.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 namespace peakcast::io {
 
@@ -58,6 +60,7 @@ void JsonObject::fail(const std::string& key, const std::string& message) const 
 bool JsonObject::has(const std::string& key) const { return j_.contains(key); }
 
 const Json* JsonObject::find(const std::string& key) {
+  asked_.insert(key);
   auto it = j_.find(key);
   if (it == j_.end()) return nullptr;
   used_.insert(key);
@@ -70,7 +73,7 @@ void JsonObject::resolve(const std::string& key, Json value) {
 
 const Json& JsonObject::raw(const std::string& key) {
   const Json* v = find(key);
-  if (!v) fail(key, "required field is missing");
+  if (!v) missing(key, "required field is missing");
   return *v;
 }
 
@@ -86,7 +89,7 @@ std::optional<double> JsonObject::optionalNumber(const std::string& key) {
 
 double JsonObject::number(const std::string& key, std::optional<double> fallback) {
   if (auto v = optionalNumber(key)) return *v;
-  if (!fallback) fail(key, "required number is missing");
+  if (!fallback) missing(key, "required number is missing");
   resolve(key, *fallback);
   return *fallback;
 }
@@ -113,7 +116,7 @@ std::optional<long long> JsonObject::optionalInteger(const std::string& key, lon
 long long JsonObject::integer(const std::string& key, std::optional<long long> fallback, long long lo,
                               long long hi) {
   if (auto v = optionalInteger(key, lo, hi)) return *v;
-  if (!fallback) fail(key, "required integer is missing");
+  if (!fallback) missing(key, "required integer is missing");
   resolve(key, *fallback);
   return *fallback;
 }
@@ -121,7 +124,7 @@ long long JsonObject::integer(const std::string& key, std::optional<long long> f
 bool JsonObject::boolean(const std::string& key, std::optional<bool> fallback) {
   const Json* v = find(key);
   if (!v) {
-    if (!fallback) fail(key, "required boolean is missing");
+    if (!fallback) missing(key, "required boolean is missing");
     resolve(key, *fallback);
     return *fallback;
   }
@@ -133,7 +136,7 @@ bool JsonObject::boolean(const std::string& key, std::optional<bool> fallback) {
 std::string JsonObject::string(const std::string& key, std::optional<std::string> fallback) {
   const Json* v = find(key);
   if (!v) {
-    if (!fallback) fail(key, "required string is missing");
+    if (!fallback) missing(key, "required string is missing");
     resolve(key, *fallback);
     return *fallback;
   }
@@ -156,7 +159,7 @@ std::vector<double> JsonObject::numbers(const std::string& key, std::size_t minS
                                         std::optional<std::vector<double>> fallback) {
   const Json* v = find(key);
   if (!v) {
-    if (!fallback) fail(key, "required array is missing");
+    if (!fallback) missing(key, "required array is missing");
     resolve(key, *fallback);
     return *fallback;
   }
@@ -190,7 +193,7 @@ std::vector<std::string> JsonObject::strings(const std::string& key,
                                              std::optional<std::vector<std::string>> fallback) {
   const Json* v = find(key);
   if (!v) {
-    if (!fallback) fail(key, "required array of strings is missing");
+    if (!fallback) missing(key, "required array of strings is missing");
     resolve(key, *fallback);
     return *fallback;
   }
@@ -215,10 +218,48 @@ JsonObject JsonObject::object(const std::string& key) {
   return JsonObject(v, file_, p, sub);
 }
 
+namespace {
+
+/// Optimal-string-alignment distance (an adjacent transposition counts as one edit).
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i)
+    for (std::size_t j = 1; j <= m; ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] != b[j - 1])});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+/// Whether `typed` is close enough to `meant` to suggest it: ≤ 1 edit for short keys, ≤ 2 from
+/// five characters on (so "transfer_fucntion" finds "transfer_function", "dt" finds nothing).
+bool nearMiss(const std::string& typed, const std::string& meant) {
+  if (typed == meant) return false;
+  return editDistance(typed, meant) <= (meant.size() >= 5 ? 2u : 1u);
+}
+
+}  // namespace
+
+void JsonObject::missing(const std::string& key, const std::string& message) const {
+  for (auto it = j_.begin(); it != j_.end(); ++it)
+    if (!used_.count(it.key()) && nearMiss(it.key(), key))
+      fail(it.key(), "unknown key (did you mean '" + key + "'?)");
+  fail(key, message);
+}
+
 void JsonObject::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it) {
     if (!used_.count(it.key())) {
-      fail(it.key(), "unknown key (docs/scene-format.md lists every key)");
+      std::string hint;
+      for (const std::string& known : asked_)
+        if (nearMiss(it.key(), known)) {
+          hint = " (did you mean '" + known + "'?)";
+          break;
+        }
+      fail(it.key(), "unknown key" + (hint.empty() ? std::string(" (docs/scene-format.md lists every key)") : hint));
     }
   }
 }

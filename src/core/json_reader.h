@@ -72,10 +72,14 @@ class JsonObject {
 
  private:
   const Json* find(const std::string& key);
+  /// A required key is absent: when an unread key of this object is a near miss of it (a
+  /// typo), names that key instead ("unknown key 'x' (did you mean 'key'?)").
+  [[noreturn]] void missing(const std::string& key, const std::string& message) const;
   const Json& j_;
   std::string file_, path_;
   Json* resolved_;
   std::set<std::string> used_;
+  std::set<std::string> asked_;  ///< every key read or looked for (for finish()'s suggestions)
 };
 
 /// JSON has no infinity or NaN: a non-finite number is written as null.

@@ -166,6 +166,21 @@ TEST_F(CliBadInput, UnknownNestedKey) {
                       {"transfer_function.filtr", "unknown key"});
 }
 
+// A misspelt key is named as typed, with the key it is a near miss of (#24): a required key's
+// typo is reported as the unknown key rather than as the required one missing.
+TEST_F(CliBadInput, TyposSuggestTheKeyMeant) {
+  expectSceneRejected(
+      [](Json& j) {
+        j["transfer_fucntion"] = j["transfer_function"];
+        j.erase("transfer_function");
+      },
+      {"transfer_fucntion", "unknown key", "did you mean 'transfer_function'?"});
+  expectSceneRejected([](Json& j) { j["render"]["tag_rul"] = "mid"; },
+                      {"render.tag_rul", "unknown key", "did you mean 'tag_rule'?"});
+  expectSceneRejected([](Json& j) { j["tf_space"][0]["rnage"] = {0, 1}; }, {"did you mean 'range'?"});
+  expectSceneRejected([](Json& j) { j["lights"] = Json::array(); }, {"lights", "docs/scene-format.md lists every key"});
+}
+
 TEST_F(CliBadInput, MissingSceneFile) {
   const std::string missing = dir.file("no_such_scene.json");
   expectRejected([&] { return runCli("render " + quote(missing) + " -o " + quote(out())); },
