@@ -426,6 +426,12 @@ Expected<FigureResult> renderFigure(const std::string& scenePath, const std::str
                            " not found (Debian: fonts-dejavu-core; OIIO searches /usr/share/fonts)");
   if (interruptRequested()) return interruptedStatus();
   std::error_code ec;
+  // Bad input, not a failure (#24): an existing file, or a file in the way of the path.
+  for (fs::path q = fs::path(outDir); !q.empty(); q = q.parent_path()) {
+    if (fs::exists(q, ec) && !fs::is_directory(q, ec))
+      return Status::badInput("-o " + outDir + ": " + q.string() + " is a file, not a directory");
+    if (q == q.parent_path()) break;
+  }
   fs::create_directories(outDir, ec);
   if (!fs::is_directory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
   const fs::path dir(outDir);

@@ -417,6 +417,12 @@ double median(std::vector<double> v) {
 
 Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir, const SweepRunOptions& options) {
   std::error_code ec;
+  // Bad input, not a failure (#24): an existing file, or a file in the way of the path.
+  for (fs::path q = fs::path(outDir); !q.empty(); q = q.parent_path()) {
+    if (fs::exists(q, ec) && !fs::is_directory(q, ec))
+      return Status::badInput("-o " + outDir + ": " + q.string() + " is a file, not a directory");
+    if (q == q.parent_path()) break;
+  }
   fs::create_directories(outDir, ec);
   if (!fs::is_directory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
   GroundTruthOptions gtOptions = spec.groundTruth;

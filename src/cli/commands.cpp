@@ -169,6 +169,12 @@ int runRender(const RenderArgs& args) {
       const std::string& p = outputs[i].second;
       if (p.empty()) continue;
       std::error_code ec;
+      // Every output checked before any work (#24): not a directory, its folder there.
+      if (fs::is_directory(p, ec))
+        return badInput(outputs[i].first + " " + p + ": is a directory; give a file path");
+      const fs::path parent = fs::path(p).parent_path();
+      if (!parent.empty() && !fs::is_directory(parent, ec))
+        return badInput(outputs[i].first + " " + p + ": directory " + parent.string() + " does not exist");
       if (!isDemo && (fs::absolute(p) == fs::absolute(args.scene) || fs::equivalent(p, args.scene, ec)))
         return badInput(outputs[i].first + " " + p + ": would overwrite the scene file " + args.scene);
       for (std::size_t j = 0; j < i; ++j)

@@ -181,6 +181,25 @@ TEST_F(CliBadInput, TyposSuggestTheKeyMeant) {
   expectSceneRejected([](Json& j) { j["lights"] = Json::array(); }, {"lights", "docs/scene-format.md lists every key"});
 }
 
+// Every output path is checked before any work (#24): a directory where the image goes, a
+// preview into a missing folder, a sweep into an existing file — exit 2, nothing written.
+TEST_F(CliBadInput, OutputPathsCheckedBeforeTheWork) {
+  const std::string text = smallDemo().dump();
+  fs::create_directories(dir.file("isdir.exr"));
+  expectRejected([&] {
+    writeText(scenePath(), text);
+    return runCli("render " + quote(scenePath()) + " -o " + quote(dir.file("isdir.exr")));
+  }, {"isdir.exr", "is a directory"});
+  expectRejected([&] { return render(text, "--png " + quote(dir.file("missing/x.png"))); },
+                 {"--png", "missing", "does not exist"});
+  writeText(dir.file("afile"), "x");
+  expectRejected([&] {
+    return runCli("sweep " + quote(std::string(PEAKCAST_SOURCE_DIR) + "/eval/sweeps/smoke.json") + " -o " +
+                  quote(dir.file("afile")));
+  }, {"afile", "is a file, not a directory"});
+  EXPECT_EQ(readText(dir.file("afile")), "x");
+}
+
 TEST_F(CliBadInput, MissingSceneFile) {
   const std::string missing = dir.file("no_such_scene.json");
   expectRejected([&] { return runCli("render " + quote(missing) + " -o " + quote(out())); },
