@@ -353,6 +353,12 @@ int runInfo(const InfoArgs& args) {
             << "] x [" << v.boxLo().z << ", " << v.boxHi().z << "]\n";
   if (!v.orientation.empty()) std::cout << "orientation: " << v.orientation << "\n";
   for (const Channel& c : v.channels) {
+    if (c.kind == FieldKind::kGrid && !c.data.empty() && c.sanitized.total() >= std::uint64_t(c.data.size())) {
+      std::cout << "channel '" << c.name << "': " << fieldKindName(c.kind) << ", no finite values ("
+                << c.sanitized.nan << " NaN / " << c.sanitized.negInf << " -Inf / " << c.sanitized.posInf
+                << " +Inf): a scene cannot use it\n";
+      continue;
+    }
     std::cout << "channel '" << c.name << "': " << fieldKindName(c.kind) << ", range [" << c.lo << ", " << c.hi << "]";
     if (c.sanitized.total())
       std::cout << ", sanitised " << c.sanitized.nan << " NaN / " << c.sanitized.negInf << " -Inf / "

@@ -144,7 +144,8 @@ struct PeakScanline {
     if constexpr (!std::is_same_v<Tf, TextureTf>) {
       return Status::badInput(scene.sourcePath + ": render.mode = " + std::string(kName) +
                               ": scans the texels of a texture transfer function (§12.3); this "
-                              "transfer function is analytic");
+                              "transfer function is analytic: rasterise it (\"rasterize\": W for Gaussian lobes), "
+                              "give an image or texture TF, or use peak-chord, which samples it directly");
     } else {
       return Tables{};
     }

@@ -214,8 +214,16 @@ Expected<Volume> readVolume(const std::string& path, const std::vector<std::stri
   } else if (ext == ".vti" || ext == ".vtk" || ext == ".nrrd" || ext == ".nhdr" || ext == ".mha" || ext == ".mhd") {
     v = readVtkVolume(path, channels, where);
   } else {
+    // NIfTI, NetCDF and .vtu are read by `peakcast convert` (#24): say so.
+    const std::string name = fs::path(path).filename().string();
+    auto endsWith = [&](const std::string& suffix) {
+      return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    };
+    const bool convertible = endsWith(".nii") || endsWith(".nii.gz") || endsWith(".nc") || endsWith(".cdf") ||
+                             endsWith(".vtu");
     return Status::badInput(where + ": " + path + ": unknown volume format '" + ext +
-                            "' (supported: .json raw sidecar, .vti, .vtk, .nrrd, .nhdr, .mha, .mhd)");
+                            "' (supported: .json raw sidecar, .vti, .vtk, .nrrd, .nhdr, .mha, .mhd)" +
+                            (convertible ? "; convert it first: peakcast convert " + path + " -o VOLUME.json" : ""));
   }
   // Every message names the scene field that pointed at the file, then the file's own field.
   if (!v && v.status().message().rfind(where, 0) != 0)

@@ -82,6 +82,12 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     LoadedScene out;
     Json& res = out.resolved;
     JsonObject top(doc, name, "", &res);
+    if (!doc.contains("peakcast") && !doc.contains("volume")) {  // another peakcast file, or none (#24)
+      const std::string what = doc.contains("peakcast_sweep") ? "a sweep spec (run it with peakcast sweep)"
+                               : doc.contains("scenes")       ? "a suite or list of scenes, not a scene"
+                                                              : "not a peakcast scene";
+      throw InputError(name + ": not a scene file (no 'peakcast' or 'volume' key): " + what);
+    }
     top.integer("peakcast", std::nullopt, 1, 1);
     SceneParser p{name, baseDir, {}};
     if (top.has("figure")) p.figure(top.object("figure"));
@@ -174,6 +180,11 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       TfAxis& a = space.axes[m];
       a.channelIndex = volume->findChannel(a.channel);
       resolvedAxes[m]["kind"] = tfAxisKindName(a.kind);
+      // A channel with no finite value renders nothing and has no range (#24): refused.
+      if (const Channel& c = volume->channels[a.channelIndex];
+          c.kind == FieldKind::kGrid && !c.data.empty() && c.sanitized.total() >= std::uint64_t(c.data.size()))
+        throwInput(name + ": tf_space[" + std::to_string(m) + "].channel: '" + c.name + "' of " + volume->source +
+                   " has no finite values (all " + std::to_string(c.data.size()) + " nodes NaN or ±Inf)");
       if (a.derived()) continue;
       const Channel& ch = volume->channels[a.channelIndex];
       a.rangeFromData = !ranges[m];

@@ -200,6 +200,37 @@ TEST_F(CliBadInput, OutputPathsCheckedBeforeTheWork) {
   EXPECT_EQ(readText(dir.file("afile")), "x");
 }
 
+// Files that are not what the user thinks (#24): the conformance suite given as a scene, a
+// NIfTI file where a volume goes (convert it first), a volume whose used channel has no finite
+// value, and a scanline mode on an analytic TF (what to do instead). Exit 2, nothing written.
+TEST_F(CliBadInput, WrongKindsOfFilesSayWhatTheyAre) {
+  expectRejected([&] {
+    return runCli("render " + quote(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/suite.json") + " -o " +
+                  quote(out()));
+  }, {"suite.json", "not a scene file", "no 'peakcast' or 'volume' key"});
+  writeText(dir.file("head.nii.gz"), "not really gzip");
+  expectRejected([&] { return runCli("info " + quote(dir.file("head.nii.gz"))); },
+                 {"head.nii.gz", "peakcast convert"});
+  // An all-NaN grid: 2×2×2 float32 NaN through a raw sidecar.
+  {
+    std::ofstream raw(dir.file("nan.raw"), std::ios::binary);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int i = 0; i < 8; ++i) raw.write(reinterpret_cast<const char*>(&nan), sizeof nan);
+  }
+  writeText(dir.file("nan.json"), R"({"peakcast_raw": 1, "dims": [2, 2, 2], "dtype": "float32", "byte_order": "little",
+    "channels": [{"name": "value", "file": "nan.raw", "offset": 0}]})");
+  Json j = smallDemo();
+  j["volume"] = {{"file", dir.file("nan.json")}};
+  j["tf_space"] = Json::array({{{"channel", "value"}}});
+  expectRejected([&] { return render(j.dump()); }, {"tf_space[0].channel", "'value'", "no finite values"});
+  const CliResult info = runCli("info " + quote(dir.file("nan.json")));
+  EXPECT_NE(info.output.find("no finite values"), std::string::npos) << info.output;
+  expectSceneRejected([](Json& s) {
+    s["render"]["mode"] = "peak-dda";
+    s["transfer_function"] = {{"type", "gaussian"}, {"lobes", {{{"mean", {0.5}}, {"sigma", {0.1}}}}}};
+  }, {"render.mode = peak-dda", "analytic", "rasterize"});
+}
+
 TEST_F(CliBadInput, MissingSceneFile) {
   const std::string missing = dir.file("no_such_scene.json");
   expectRejected([&] { return runCli("render " + quote(missing) + " -o " + quote(out())); },

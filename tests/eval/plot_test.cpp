@@ -1,5 +1,6 @@
 // eval/plot_sweep.py on a real sweep: every plot is written and the Pareto front is correct.
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -53,6 +54,25 @@ TEST(PlotSweep, WritesEveryPlotAndTheParetoFront) {
     onFront += dominated ? 0 : 1;
   }
   EXPECT_EQ(summary["pareto_front"]["scene.json"].size(), onFront);
+}
+
+// Without matplotlib the script says so in one line, naming the package (#24), exit 1: run
+// with the import made to fail (sys.modules entry None) so the test does not depend on what
+// the machine has installed.
+TEST(PlotSweep, MissingMatplotlibIsOneLine) {
+  const std::string cmd = python() + " -c \"import sys, runpy; sys.modules['matplotlib'] = None; sys.argv = ['plot_sweep.py', '.']; runpy.run_path('" +
+                          std::string(PEAKCAST_SOURCE_DIR) + "/eval/plot_sweep.py', run_name='__main__')\" 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (std::size_t n = fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int rc = pclose(p);
+  EXPECT_NE(rc, 0) << out;
+  EXPECT_NE(out.find("needs matplotlib"), std::string::npos) << out;
+  EXPECT_NE(out.find("python3-matplotlib"), std::string::npos) << out;
+  EXPECT_EQ(out.find("Traceback"), std::string::npos) << out;
+  EXPECT_LE(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
 
 }  // namespace
