@@ -28,6 +28,7 @@
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
+#include "io/volume_io.h"
 #include "render/scene_builders.h"
 #include "test_util.h"
 
@@ -684,15 +685,6 @@ void checkCase(const Profile& p, Case c, const Scene& s, const Film& f, const Re
         EXPECT_TRUE(std::isfinite(ch.lo) && std::isfinite(ch.hi) && ch.lo < ch.hi) << label;
       }
       break;
-    case Case::kAllNanChannel: {
-      // §1.2: a channel with no finite value becomes constant 0 (lo = hi, so f̂ ≡ 0).
-      const Channel& ch = s.volume->channels[std::size_t(s.volume->findChannel("a"))];
-      EXPECT_EQ(ch.sanitized.nan, std::uint64_t(kNodes)) << label;
-      EXPECT_EQ(ch.lo, 0.0) << label;
-      EXPECT_EQ(ch.hi, 0.0) << label;
-      for (float x : ch.data) ASSERT_EQ(x, 0.0f) << label;
-      break;
-    }
     case Case::kUint8:
     case Case::kUint16:
       for (int m = 0; m < dims(p); ++m) {
@@ -734,6 +726,22 @@ TEST_P(ExtremesMatrix, FiniteBoundedAndInvariant) {
   test::TempDir dir;
   const std::string sidecar = isRawCase(c) ? writeRawVolume(dir, c) : std::string();
   auto loaded = io::loadSceneText(caseScene(p, c, sidecar).dump(), "extremes", "");
+  if (c == Case::kAllNanChannel) {
+    // A scene refuses a channel with no finite value (#24), naming the axis and the channel;
+    // the volume itself still sanitises it to constant 0 (§1.2).
+    ASSERT_FALSE(loaded) << label;
+    EXPECT_EQ(loaded.status().code(), ErrorCode::kBadInput) << label;
+    EXPECT_NE(loaded.status().message().find("channel: 'a'"), std::string::npos) << loaded.status().message();
+    EXPECT_NE(loaded.status().message().find("no finite values"), std::string::npos) << loaded.status().message();
+    Expected<Volume> v = io::readVolume(sidecar, {}, "volume.file");
+    ASSERT_TRUE(v) << v.status().message();
+    const Channel& ch = v->channels[std::size_t(v->findChannel("a"))];
+    EXPECT_EQ(ch.sanitized.nan, std::uint64_t(kNodes)) << label;
+    EXPECT_EQ(ch.lo, 0.0) << label;
+    EXPECT_EQ(ch.hi, 0.0) << label;
+    for (float x : ch.data) ASSERT_EQ(x, 0.0f) << label;
+    return;
+  }
   ASSERT_TRUE(loaded) << label << ": " << loaded.status().message();
   const Scene& s = loaded->scene;
   RenderStats st;
