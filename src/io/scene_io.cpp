@@ -86,7 +86,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       const std::string what = doc.contains("peakcast_sweep") ? "a sweep spec (run it with peakcast sweep)"
                                : doc.contains("scenes")       ? "a suite or list of scenes, not a scene"
                                                               : "not a peakcast scene";
-      throw InputError(name + ": not a scene file (no 'peakcast' or 'volume' key): " + what);
+      throwInput(name + ": not a scene file (no 'peakcast' or 'volume' key): " + what);
     }
     top.integer("peakcast", std::nullopt, 1, 1);
     SceneParser p{name, baseDir, {}};
