@@ -52,6 +52,8 @@ struct Postclass {
   /// With tag rule `back` it classifies exactly the breakpoints, so the packet lane can
   /// classify them a packet at a time (packet_math `simd`, tf/classify_packet.h).
   static constexpr bool kClassifiesBreakpoints = true;
+  /// Adaptive postclass reads the ray's transmittance before each segment (RayContext).
+  static constexpr bool kReadsTransmittance = true;
 
 
   /// (S4): tag point t* = t1 (`back`, first order) or (t0 + t1)/2 (`mid`, second order);

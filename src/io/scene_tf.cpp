@@ -10,6 +10,26 @@
 
 namespace peakcast::io::detail {
 
+namespace {
+
+/// `height` (a stored alpha x, by the TF's meaning: [0, 1] for opacity, ≥ 0 for extinction).
+double heightOf(JsonObject& o, AlphaMeaning meaning) {
+  const double h = o.number("height", 1.0);
+  if (h < 0.0 || (meaning == AlphaMeaning::kOpacity && h > 1.0))
+    o.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
+  return h;
+}
+
+/// `color` of a lobe or box: [r, g, b] in [0, 1], default white.
+glm::dvec3 colorOf(JsonObject& o) {
+  const glm::dvec3 c = o.vec3("color", glm::dvec3(1.0));
+  for (int k = 0; k < 3; ++k)
+    if (!(c[k] >= 0.0 && c[k] <= 1.0)) o.fail("color", "components must lie in [0, 1]");
+  return c;
+}
+
+}  // namespace
+
 TfFilter SceneParser::filter(JsonObject& o) {
   return o.enumChoice("filter", TfFilter::kLinear);
 }
@@ -46,9 +66,7 @@ SupGaussianTf SceneParser::supGaussianTf(JsonObject& o, int M, const std::option
   g.k = o.number("k", 16384.0);
   if (!(g.k > 0.0)) o.fail("k", "must be > 0");
   g.centres = o.numbers("centres", std::size_t(M), std::size_t(M), std::vector<double>(std::size_t(M), 0.5));
-  g.height = o.number("height", 1.0);
-  if (g.height < 0.0 || (g.alpha == AlphaMeaning::kOpacity && g.height > 1.0))
-    o.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
+  g.height = heightOf(o, g.alpha);
   Json defaults = Json::array();
   for (int m = 0; m < M; ++m) {
     const glm::dvec3 c = supGaussianDefaultColor(m);
@@ -83,12 +101,8 @@ BoxTf SceneParser::boxTf(JsonObject& o, int M, const std::optional<int>& tfRes) 
       if (!(box.hi[m] >= 0.0 && box.hi[m] <= 1.0)) bo.fail("hi", "entries must lie in [0, 1]");
       if (box.lo[m] > box.hi[m]) bo.fail("hi", "must be ≥ lo on every axis (axis " + std::to_string(m) + ")");
     }
-    box.height = bo.number("height", 1.0);
-    if (box.height < 0.0 || (b.alpha == AlphaMeaning::kOpacity && box.height > 1.0))
-      bo.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
-    box.color = bo.vec3("color", glm::dvec3(1.0));
-    for (int c = 0; c < 3; ++c)
-      if (!(box.color[c] >= 0.0 && box.color[c] <= 1.0)) bo.fail("color", "components must lie in [0, 1]");
+    box.height = heightOf(bo, b.alpha);
+    box.color = colorOf(bo);
     bo.finish();
     b.boxes.push_back(box);
     resolvedBoxes.push_back(r);
@@ -257,12 +271,8 @@ TransferFunction SceneParser::transferFunction(JsonObject o, int M, const std::o
       g.sigma = lo.numbers("sigma", M, M);
       for (double s : g.sigma)
         if (!(s > 0.0)) lo.fail("sigma", "every σ must be > 0");
-      g.height = lo.number("height", 1.0);
-      if (g.height < 0.0 || (l.alpha == AlphaMeaning::kOpacity && g.height > 1.0))
-        lo.fail("height", "must lie in [0, 1] for opacity, ≥ 0 for extinction");
-      g.color = lo.vec3("color", glm::dvec3(1.0));
-      for (int c = 0; c < 3; ++c)
-        if (!(g.color[c] >= 0.0 && g.color[c] <= 1.0)) lo.fail("color", "components must lie in [0, 1]");
+      g.height = heightOf(lo, l.alpha);
+      g.color = colorOf(lo);
       lo.finish();
       l.lobes.push_back(g);
       resolvedLobes.push_back(r);

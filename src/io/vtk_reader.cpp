@@ -68,6 +68,7 @@ std::string lower(std::string s) {
 }
 
 // VTK's messages are captured during a read (io/vtk_capture.h).
+using peakcast::io::AxisFrame;
 using peakcast::io::vtkcapture::ScopedCapture;
 
 std::string prefixed(const std::string& where, const std::string& rest) {
@@ -405,9 +406,8 @@ NrrdAxes readNrrdAxes(const std::string& path) {
 /// mirrored axis would load mirrored and misplaced; the reader applies the signs itself.
 struct HeaderOrientation {
   bool present = false;
-  double step[3][3] = {{0}};  ///< step[m] = axis m's world step vector
   bool hasOrigin = false;
-  double origin[3] = {0, 0, 0};
+  AxisFrame frame;  ///< frame.step[m] = axis m's world step; frame.origin when hasOrigin
 };
 
 std::vector<double> numbersIn(std::string s) {
@@ -440,13 +440,13 @@ HeaderOrientation readHeaderOrientation(const std::string& path, bool nrrd) {
         if (v.size() == 9) {  // three spatial axes (no "none" axis)
           o.present = true;
           for (int m = 0; m < 3; ++m)
-            for (int k = 0; k < 3; ++k) o.step[m][k] = v[std::size_t(3 * m + k)];
+            for (int k = 0; k < 3; ++k) o.frame.step[m][k] = v[std::size_t(3 * m + k)];
         }
       } else if (nrrd && key == "space origin") {
         const std::vector<double> v = numbersIn(value);
         if (v.size() == 3) {
           o.hasOrigin = true;
-          for (int k = 0; k < 3; ++k) o.origin[k] = v[std::size_t(k)];
+          for (int k = 0; k < 3; ++k) o.frame.origin[k] = v[std::size_t(k)];
         }
       } else if (!nrrd && (key == "TransformMatrix" || key == "Rotation" || key == "Orientation")) {
         matrix = numbersIn(value);
@@ -456,7 +456,7 @@ HeaderOrientation readHeaderOrientation(const std::string& path, bool nrrd) {
         const std::vector<double> v = numbersIn(value);
         if (v.size() == 3) {
           o.hasOrigin = true;
-          for (int k = 0; k < 3; ++k) o.origin[k] = v[std::size_t(k)];
+          for (int k = 0; k < 3; ++k) o.frame.origin[k] = v[std::size_t(k)];
         }
       } else if (!nrrd && key == "ElementDataFile") {
         break;  // the data follows
@@ -471,7 +471,7 @@ HeaderOrientation readHeaderOrientation(const std::string& path, bool nrrd) {
     // (ITK's convention); a diagonal or signed-permutation matrix reads alike either way.
     o.present = true;
     for (int m = 0; m < 3; ++m)
-      for (int k = 0; k < 3; ++k) o.step[m][k] = matrix[std::size_t(3 * k + m)] * spacing[std::size_t(m)];
+      for (int k = 0; k < 3; ++k) o.frame.step[m][k] = matrix[std::size_t(3 * k + m)] * spacing[std::size_t(m)];
   }
   return o;
 }
@@ -690,10 +690,8 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     if (format == Format::kNrrd || format == Format::kMeta) {
       const HeaderOrientation h = readHeaderOrientation(path, format == Format::kNrrd);
       if (h.present) {
-        AxisFrame f;
-        for (int m = 0; m < 3; ++m) f.step[m] = glm::dvec3(h.step[m][0], h.step[m][1], h.step[m][2]);
-        f.origin = h.hasOrigin ? glm::dvec3(h.origin[0], h.origin[1], h.origin[2]) : origin;
-        frame = f;
+        frame = h.frame;
+        if (!h.hasOrigin) frame->origin = origin;
       }
     } else if (vtkMatrix3x3* dm = image->GetDirectionMatrix(); dm != nullptr && !dm->IsIdentity()) {
       AxisFrame f;  // column m of Direction is axis m's unit direction

@@ -145,7 +145,8 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
       ps = &probe->segments.emplace_back();
       ctx.probePeaks = &ps->peaks;
     }
-    ctx.transmittance = double(T);  // adaptive postclass weighs its tolerance and estimate by it
+    if constexpr (requires { ModeT::kReadsTransmittance; })
+      ctx.transmittance = double(T);  // adaptive postclass weighs its tolerance and estimate by it
     const SegmentResult<L> r = ModeT::template integrate<L, Tf>(seg, tables);
     ++px.segments;
     if (r.alpha != L(0)) {  // α_seg = 0 is an exact no-op (§1.5)

@@ -87,86 +87,106 @@ HWY_INLINE VF LawAlpha(DF df, const OpacityLaw& law, VF kappa, VF ell, float tex
   return hn::IfThenZeroElse(none, v);
 }
 
-void ClassifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float texScale, const float* HWY_RESTRICT u,
-                           const float* HWY_RESTRICT ell, int n, float* HWY_RESTRICT alphaOut,
-                           float* HWY_RESTRICT rgbOut) {
-  const hn::CappedTag<float, kPacketWidth> df;
-  const hn::RebindToSigned<decltype(df)> di;
-  using VF = hn::Vec<decltype(df)>;
-  using VI = hn::Vec<decltype(di)>;
+using DF = hn::CappedTag<float, kPacketWidth>;
+using VF = hn::Vec<DF>;
+
+/// Lane j of src[(j0 + j)·step], lanes past `active` repeating the last one (they compute on
+/// valid inputs and are stored nowhere).
+HWY_INLINE VF LoadRepeat(DF df, const float* HWY_RESTRICT src, std::size_t step, int j0, int active, float* buf) {
   const int lanes = int(hn::Lanes(df));
+  for (int j = 0; j < lanes; ++j) buf[j] = src[std::size_t(j0 + std::min(j, active - 1)) * step];
+  return hn::Load(df, buf);
+}
+
+/// The first `active` lanes of v into out[(j0 + j)·step].
+HWY_INLINE void StoreActive(DF df, VF v, float* HWY_RESTRICT out, std::size_t step, int j0, int active, float* buf) {
+  hn::Store(v, df, buf);
+  for (int j = 0; j < active; ++j) out[std::size_t(j0 + j) * step] = buf[j];
+}
+
+/// kappaFromAlpha: opacity → −log1p(−x) (x ≥ 1 → ∞), extinction → x.
+HWY_INLINE VF KappaFromStored(DF df, VF x, AlphaMeaning meaning) {
+  if (meaning != AlphaMeaning::kOpacity) return x;
+  const auto opaque = hn::Ge(x, hn::Set(df, 1.0f));
+  return hn::IfThenElse(opaque, hn::Set(df, std::numeric_limits<float>::infinity()),
+                        hn::Neg(hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, x)))));
+}
+
+/// The colour a classification returns: c = acc_c / x where x > 0, else 0, into rgbOut.
+HWY_INLINE void StoreColor(DF df, const VF* acc, VF x, float* HWY_RESTRICT rgbOut, int j0, int active, float* buf) {
+  const auto lit = hn::Gt(x, hn::Zero(df));
+  const VF xs = hn::IfThenElse(lit, x, hn::Set(df, 1.0f));
+  for (int c = 0; c < 3; ++c) StoreActive(df, hn::IfThenElseZero(lit, hn::Div(acc[c], xs)), rgbOut + c, 3, j0, active, buf);
+}
+
+/// evalTf<float>(TextureTf)'s lookup (tf/tf_eval.h), in its order, for the samples j0 … j0 +
+/// lanes − 1: the premultiplied RGBA sums acc[0..3] (acc[3] is the stored alpha x).
+HWY_INLINE void TextureLookup(DF df, const TextureTf& tf, const float* HWY_RESTRICT u, int j0, int active, float* buf,
+                              VF* acc) {
+  const hn::RebindToSigned<DF> di;
+  using VI = hn::Vec<decltype(di)>;
   const int M = tf.dims;
   const float* texels = tf.texels.data();
   const std::int32_t stride[3] = {1, tf.res[0], tf.res[0] * tf.res[1]};
+  for (int c = 0; c < 4; ++c) acc[c] = hn::Zero(df);
+  auto addTexel = [&](VI idx, VF weight, bool weighted) {
+    const VI at = hn::ShiftLeft<2>(idx);
+    for (int c = 0; c < 4; ++c) {
+      const VF t = hn::GatherIndex(df, texels + c, at);
+      acc[c] = weighted ? hn::Add(acc[c], hn::Mul(weight, t)) : t;
+    }
+  };
+  if (tf.filter == TfFilter::kNearest) {
+    VI idx = hn::Zero(di);
+    for (int m = 0; m < M; ++m) {
+      const VF um = LoadRepeat(df, u + m, kMaxTfDims, j0, active, buf);
+      const VI i = hn::Min(hn::ConvertTo(di, hn::Floor(hn::Mul(um, hn::Set(df, float(tf.res[m]))))),
+                           hn::Set(di, tf.res[m] - 1));
+      idx = hn::Add(idx, hn::Mul(hn::Max(i, hn::Zero(di)), hn::Set(di, stride[m])));
+    }
+    addTexel(idx, hn::Zero(df), false);
+    return;
+  }
+  VI i0[3], i1[3];
+  VF w[3];
+  for (int m = 0; m < M; ++m) {
+    const int W = tf.res[m];
+    const VF um = LoadRepeat(df, u + m, kMaxTfDims, j0, active, buf);
+    const VF g = hn::Sub(hn::Mul(um, hn::Set(df, float(W))), hn::Set(df, 0.5f));
+    const VF gf = hn::Floor(g);
+    const VI i = hn::ConvertTo(di, gf);
+    w[m] = hn::Sub(g, gf);
+    const VI lo = hn::Zero(di), hi = hn::Set(di, W - 1);
+    i0[m] = hn::Min(hn::Max(i, lo), hi);
+    i1[m] = hn::Min(hn::Max(hn::Add(i, hn::Set(di, 1)), lo), hi);
+  }
+  const int corners = 1 << M;
+  for (int k = 0; k < corners; ++k) {
+    VF weight = hn::Set(df, 1.0f);
+    VI idx = hn::Zero(di);
+    for (int m = 0; m < M; ++m) {
+      const bool hiCorner = (k >> m) & 1;
+      weight = hn::Mul(weight, hiCorner ? w[m] : hn::Sub(hn::Set(df, 1.0f), w[m]));
+      idx = hn::Add(idx, hn::Mul(hiCorner ? i1[m] : i0[m], hn::Set(di, stride[m])));
+    }
+    addTexel(idx, weight, true);
+  }
+}
+
+void ClassifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float texScale, const float* HWY_RESTRICT u,
+                           const float* HWY_RESTRICT ell, int n, float* HWY_RESTRICT alphaOut,
+                           float* HWY_RESTRICT rgbOut) {
+  const DF df;
+  const int lanes = int(hn::Lanes(df));
   HWY_ALIGN float buf[kPacketWidth];
   for (int j0 = 0; j0 < n; j0 += lanes) {
     const int active = std::min(lanes, n - j0);
-    // Lanes past n repeat the last breakpoint: they read valid texels and are stored nowhere.
-    auto load = [&](const float* src, int step) {
-      for (int j = 0; j < lanes; ++j) buf[j] = src[std::size_t(j0 + std::min(j, active - 1)) * step];
-      return hn::Load(df, buf);
-    };
-    VF acc[4] = {hn::Zero(df), hn::Zero(df), hn::Zero(df), hn::Zero(df)};
-    auto addTexel = [&](VI idx, VF weight, bool weighted) {
-      const VI at = hn::ShiftLeft<2>(idx);
-      for (int c = 0; c < 4; ++c) {
-        const VF t = hn::GatherIndex(df, texels + c, at);
-        acc[c] = weighted ? hn::Add(acc[c], hn::Mul(weight, t)) : t;
-      }
-    };
-    // evalTf<float>(TextureTf) (tf/tf_eval.h), in its order.
-    if (tf.filter == TfFilter::kNearest) {
-      VI idx = hn::Zero(di);
-      for (int m = 0; m < M; ++m) {
-        const VF um = load(u + m, kMaxTfDims);
-        const VI i = hn::Min(hn::ConvertTo(di, hn::Floor(hn::Mul(um, hn::Set(df, float(tf.res[m]))))),
-                             hn::Set(di, tf.res[m] - 1));
-        idx = hn::Add(idx, hn::Mul(hn::Max(i, hn::Zero(di)), hn::Set(di, stride[m])));
-      }
-      addTexel(idx, hn::Zero(df), false);
-    } else {
-      VI i0[3], i1[3];
-      VF w[3];
-      for (int m = 0; m < M; ++m) {
-        const int W = tf.res[m];
-        const VF um = load(u + m, kMaxTfDims);
-        const VF g = hn::Sub(hn::Mul(um, hn::Set(df, float(W))), hn::Set(df, 0.5f));
-        const VF gf = hn::Floor(g);
-        const VI i = hn::ConvertTo(di, gf);
-        w[m] = hn::Sub(g, gf);
-        const VI lo = hn::Zero(di), hi = hn::Set(di, W - 1);
-        i0[m] = hn::Min(hn::Max(i, lo), hi);
-        i1[m] = hn::Min(hn::Max(hn::Add(i, hn::Set(di, 1)), lo), hi);
-      }
-      const int corners = 1 << M;
-      for (int k = 0; k < corners; ++k) {
-        VF weight = hn::Set(df, 1.0f);
-        VI idx = hn::Zero(di);
-        for (int m = 0; m < M; ++m) {
-          const bool hiCorner = (k >> m) & 1;
-          weight = hn::Mul(weight, hiCorner ? w[m] : hn::Sub(hn::Set(df, 1.0f), w[m]));
-          idx = hn::Add(idx, hn::Mul(hiCorner ? i1[m] : i0[m], hn::Set(di, stride[m])));
-        }
-        addTexel(idx, weight, true);
-      }
-    }
-    const VF x = acc[3], zeroV = hn::Zero(df), one = hn::Set(df, 1.0f);
-    // kappaFromAlpha: opacity → −log1p(−x) (x ≥ 1 → ∞), extinction → x.
-    VF kappa = x;
-    if (tf.alpha == AlphaMeaning::kOpacity) {
-      const auto opaque = hn::Ge(x, one);
-      kappa = hn::IfThenElse(opaque, hn::Set(df, std::numeric_limits<float>::infinity()),
-                             hn::Neg(hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, x)))));
-    }
-    const VF alpha = LawAlpha(df, law, kappa, load(ell, 1), texScale);
-    hn::Store(alpha, df, buf);
-    for (int j = 0; j < active; ++j) alphaOut[j0 + j] = buf[j];
-    const auto lit = hn::Gt(x, zeroV);
-    const VF xs = hn::IfThenElse(lit, x, one);
-    for (int c = 0; c < 3; ++c) {
-      hn::Store(hn::IfThenElseZero(lit, hn::Div(acc[c], xs)), df, buf);
-      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + c] = buf[j];
-    }
+    VF acc[4];
+    TextureLookup(df, tf, u, j0, active, buf, acc);
+    const VF kappa = KappaFromStored(df, acc[3], tf.alpha);
+    StoreActive(df, LawAlpha(df, law, kappa, LoadRepeat(df, ell, 1, j0, active, buf), texScale), alphaOut, 1, j0,
+                active, buf);
+    StoreColor(df, acc, acc[3], rgbOut, j0, active, buf);
   }
 }
 
@@ -174,74 +194,22 @@ void ClassifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float tex
 /// bit-identical to it): the stored alpha x and the non-premultiplied colour of each sample.
 void LookupTexturePacket(const TextureTf& tf, const float* HWY_RESTRICT u, int n, float* HWY_RESTRICT xOut,
                          float* HWY_RESTRICT rgbOut) {
-  const hn::CappedTag<float, kPacketWidth> df;
-  const hn::RebindToSigned<decltype(df)> di;
-  using VF = hn::Vec<decltype(df)>;
-  using VI = hn::Vec<decltype(di)>;
+  const DF df;
   const int lanes = int(hn::Lanes(df));
-  const int M = tf.dims;
-  const float* texels = tf.texels.data();
-  const std::int32_t stride[3] = {1, tf.res[0], tf.res[0] * tf.res[1]};
   HWY_ALIGN float buf[kPacketWidth];
   for (int j0 = 0; j0 < n; j0 += lanes) {
     const int active = std::min(lanes, n - j0);
-    auto load = [&](const float* src, int step) {
-      for (int j = 0; j < lanes; ++j) buf[j] = src[std::size_t(j0 + std::min(j, active - 1)) * step];
-      return hn::Load(df, buf);
-    };
-    VF acc[4] = {hn::Zero(df), hn::Zero(df), hn::Zero(df), hn::Zero(df)};
-    auto addTexel = [&](VI idx, VF weight, bool weighted) {
-      const VI at = hn::ShiftLeft<2>(idx);
-      for (int c = 0; c < 4; ++c) {
-        const VF t = hn::GatherIndex(df, texels + c, at);
-        acc[c] = weighted ? hn::Add(acc[c], hn::Mul(weight, t)) : t;
-      }
-    };
-    if (tf.filter == TfFilter::kNearest) {
-      VI idx = hn::Zero(di);
-      for (int m = 0; m < M; ++m) {
-        const VF um = load(u + m, kMaxTfDims);
-        const VI i = hn::Min(hn::ConvertTo(di, hn::Floor(hn::Mul(um, hn::Set(df, float(tf.res[m]))))),
-                             hn::Set(di, tf.res[m] - 1));
-        idx = hn::Add(idx, hn::Mul(hn::Max(i, hn::Zero(di)), hn::Set(di, stride[m])));
-      }
-      addTexel(idx, hn::Zero(df), false);
-    } else {
-      VI i0[3], i1[3];
-      VF w[3];
-      for (int m = 0; m < M; ++m) {
-        const int W = tf.res[m];
-        const VF um = load(u + m, kMaxTfDims);
-        const VF g = hn::Sub(hn::Mul(um, hn::Set(df, float(W))), hn::Set(df, 0.5f));
-        const VF gf = hn::Floor(g);
-        const VI i = hn::ConvertTo(di, gf);
-        w[m] = hn::Sub(g, gf);
-        const VI lo = hn::Zero(di), hi = hn::Set(di, W - 1);
-        i0[m] = hn::Min(hn::Max(i, lo), hi);
-        i1[m] = hn::Min(hn::Max(hn::Add(i, hn::Set(di, 1)), lo), hi);
-      }
-      const int corners = 1 << M;
-      for (int k = 0; k < corners; ++k) {
-        VF weight = hn::Set(df, 1.0f);
-        VI idx = hn::Zero(di);
-        for (int m = 0; m < M; ++m) {
-          const bool hiCorner = (k >> m) & 1;
-          weight = hn::Mul(weight, hiCorner ? w[m] : hn::Sub(hn::Set(df, 1.0f), w[m]));
-          idx = hn::Add(idx, hn::Mul(hiCorner ? i1[m] : i0[m], hn::Set(di, stride[m])));
-        }
-        addTexel(idx, weight, true);
-      }
-    }
-    const VF x = acc[3], zeroV = hn::Zero(df), one = hn::Set(df, 1.0f);
-    hn::Store(x, df, buf);
-    for (int j = 0; j < active; ++j) xOut[j0 + j] = buf[j];
-    const auto lit = hn::Gt(x, zeroV);
-    const VF xs = hn::IfThenElse(lit, x, one);
-    for (int c = 0; c < 3; ++c) {
-      hn::Store(hn::IfThenElseZero(lit, hn::Div(acc[c], xs)), df, buf);
-      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + c] = buf[j];
-    }
+    VF acc[4];
+    TextureLookup(df, tf, u, j0, active, buf, acc);
+    StoreActive(df, acc[3], xOut, 1, j0, active, buf);
+    StoreColor(df, acc, acc[3], rgbOut, j0, active, buf);
   }
+}
+
+/// h·exp(−q) with Highway's Exp, the argument held at ≥ −104 (Highway's range; below it the
+/// value is 0 in float anyway).
+HWY_INLINE VF Gauss(DF df, double height, VF minusQ) {
+  return hn::Mul(hn::Set(df, float(height)), hn::Exp(df, hn::Max(minusQ, hn::Set(df, -104.0f))));
 }
 
 /// evalTf<float>(LobesTf) with Highway's Exp (≤ a few ulp from libm's): κ and the colour of
@@ -249,17 +217,13 @@ void LookupTexturePacket(const TextureTf& tf, const float* HWY_RESTRICT u, int n
 /// colour of the first lobe attaining the maximum (strict '>'), `sum` weights colours by x.
 void LobesKappaPacket(const LobesTf& tf, const float* HWY_RESTRICT u, int n, float* HWY_RESTRICT kappaOut,
                       float* HWY_RESTRICT rgbOut) {
-  const hn::CappedTag<float, kPacketWidth> df;
-  using VF = hn::Vec<decltype(df)>;
+  const DF df;
   const int lanes = int(hn::Lanes(df));
   HWY_ALIGN float buf[kPacketWidth];
   for (int j0 = 0; j0 < n; j0 += lanes) {
     const int active = std::min(lanes, n - j0);
     VF um[kMaxTfDims];
-    for (int m = 0; m < tf.dims; ++m) {
-      for (int j = 0; j < lanes; ++j) buf[j] = u[std::size_t(j0 + std::min(j, active - 1)) * kMaxTfDims + m];
-      um[m] = hn::Load(df, buf);
-    }
+    for (int m = 0; m < tf.dims; ++m) um[m] = LoadRepeat(df, u + m, kMaxTfDims, j0, active, buf);
     VF best = hn::Zero(df), color[3] = {hn::Zero(df), hn::Zero(df), hn::Zero(df)};
     for (const GaussianLobe& lobe : tf.lobes) {
       VF q = hn::Zero(df);
@@ -267,9 +231,7 @@ void LobesKappaPacket(const LobesTf& tf, const float* HWY_RESTRICT u, int n, flo
         const VF z = hn::Div(hn::Sub(um[m], hn::Set(df, float(lobe.mean[m]))), hn::Set(df, float(lobe.sigma[m])));
         q = hn::Add(q, hn::Mul(z, z));
       }
-      // exp of ≥ −104 (Highway's range; below it the lobe is 0 in float anyway)
-      const VF e = hn::Exp(df, hn::Max(hn::Mul(hn::Set(df, -0.5f), q), hn::Set(df, -104.0f)));
-      const VF x = hn::Mul(hn::Set(df, float(lobe.height)), e);
+      const VF x = Gauss(df, lobe.height, hn::Mul(hn::Set(df, -0.5f), q));
       const float c[3] = {float(lobe.color.x), float(lobe.color.y), float(lobe.color.z)};
       if (tf.combine == LobeCombine::kMax) {
         const auto wins = hn::Gt(x, best);
@@ -285,19 +247,8 @@ void LobesKappaPacket(const LobesTf& tf, const float* HWY_RESTRICT u, int n, flo
       const VF inv = hn::Div(hn::Set(df, 1.0f), hn::IfThenElse(lit, best, hn::Set(df, 1.0f)));
       for (int k = 0; k < 3; ++k) color[k] = hn::IfThenElseZero(lit, hn::Mul(color[k], inv));
     }
-    VF kappa = best;  // kappaFromAlpha: extinction → x; opacity → −log1p(−x), x ≥ 1 → ∞
-    if (tf.alpha == AlphaMeaning::kOpacity) {
-      const VF one = hn::Set(df, 1.0f);
-      const auto opaque = hn::Ge(best, one);
-      kappa = hn::IfThenElse(opaque, hn::Set(df, std::numeric_limits<float>::infinity()),
-                             hn::Neg(hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, best)))));
-    }
-    hn::Store(kappa, df, buf);
-    for (int j = 0; j < active; ++j) kappaOut[j0 + j] = buf[j];
-    for (int k = 0; k < 3; ++k) {
-      hn::Store(color[k], df, buf);
-      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + k] = buf[j];
-    }
+    StoreActive(df, KappaFromStored(df, best, tf.alpha), kappaOut, 1, j0, active, buf);
+    for (int k = 0; k < 3; ++k) StoreActive(df, color[k], rgbOut + k, 3, j0, active, buf);
   }
 }
 
@@ -305,36 +256,22 @@ void LobesKappaPacket(const LobesTf& tf, const float* HWY_RESTRICT u, int n, flo
 /// colour of the first axis attaining it; κ by the alpha meaning, as LobesKappaPacket.
 void SupGaussianKappaPacket(const SupGaussianTf& tf, const float* HWY_RESTRICT u, int n, float* HWY_RESTRICT kappaOut,
                             float* HWY_RESTRICT rgbOut) {
-  const hn::CappedTag<float, kPacketWidth> df;
-  using VF = hn::Vec<decltype(df)>;
+  const DF df;
   const int lanes = int(hn::Lanes(df));
   HWY_ALIGN float buf[kPacketWidth];
   for (int j0 = 0; j0 < n; j0 += lanes) {
     const int active = std::min(lanes, n - j0);
     VF best = hn::Zero(df), color[3] = {hn::Zero(df), hn::Zero(df), hn::Zero(df)};
     for (int m = 0; m < tf.dims; ++m) {
-      for (int j = 0; j < lanes; ++j) buf[j] = u[std::size_t(j0 + std::min(j, active - 1)) * kMaxTfDims + m];
-      const VF d = hn::Sub(hn::Load(df, buf), hn::Set(df, float(tf.centres[m])));
-      const VF arg = hn::Mul(hn::Mul(hn::Set(df, float(-tf.k)), d), d);
-      const VF x = hn::Mul(hn::Set(df, float(tf.height)), hn::Exp(df, hn::Max(arg, hn::Set(df, -104.0f))));
+      const VF d = hn::Sub(LoadRepeat(df, u + m, kMaxTfDims, j0, active, buf), hn::Set(df, float(tf.centres[m])));
+      const VF x = Gauss(df, tf.height, hn::Mul(hn::Mul(hn::Set(df, float(-tf.k)), d), d));
       const float c[3] = {float(tf.colors[m].x), float(tf.colors[m].y), float(tf.colors[m].z)};
       const auto wins = m == 0 ? hn::Eq(x, x) : hn::Gt(x, best);  // axis 0 always sets it
       best = hn::IfThenElse(wins, x, best);
       for (int k = 0; k < 3; ++k) color[k] = hn::IfThenElse(wins, hn::Set(df, c[k]), color[k]);
     }
-    VF kappa = best;
-    if (tf.alpha == AlphaMeaning::kOpacity) {
-      const VF one = hn::Set(df, 1.0f);
-      const auto opaque = hn::Ge(best, one);
-      kappa = hn::IfThenElse(opaque, hn::Set(df, std::numeric_limits<float>::infinity()),
-                             hn::Neg(hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, best)))));
-    }
-    hn::Store(kappa, df, buf);
-    for (int j = 0; j < active; ++j) kappaOut[j0 + j] = buf[j];
-    for (int k = 0; k < 3; ++k) {
-      hn::Store(color[k], df, buf);
-      for (int j = 0; j < active; ++j) rgbOut[3 * (j0 + j) + k] = buf[j];
-    }
+    StoreActive(df, KappaFromStored(df, best, tf.alpha), kappaOut, 1, j0, active, buf);
+    for (int k = 0; k < 3; ++k) StoreActive(df, color[k], rgbOut + k, 3, j0, active, buf);
   }
 }
 

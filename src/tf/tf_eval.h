@@ -38,12 +38,53 @@ inline L texelValue(const TextureTf& tf, std::size_t i) {
   else return L(tf.texels[i]);
 }
 
-/// Texture lookup: nearest i = min(⌊uW⌋, W−1); multilinear on premultiplied texels with
-/// g = uW − ½, corners clamped to [0, W−1] (§1.3). In the double lane a piecewise-linear TF
-/// whose evaluation is `exact` is C7 at u itself (no raster), its colour not premultiplied.
+/// The texture's raster at u: nearest i = min(⌊uW⌋, W−1); multilinear on premultiplied
+/// texels with g = uW − ½, corners clamped to [0, W−1] (§1.3). acc = (x·r, x·g, x·b, x).
+template <class L>
+void textureLookup(const TextureTf& tf, const L* u, L* acc) {
+  using std::floor;
+  for (int c = 0; c < 4; ++c) acc[c] = L(0);
+  const int M = tf.dims;
+  const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
+  if (tf.filter == TfFilter::kNearest) {
+    std::int64_t idx = 0;
+    for (int m = 0; m < M; ++m) {
+      const int W = tf.res[m];
+      const std::int64_t i = std::min<std::int64_t>(std::int64_t(floor(u[m] * L(W))), W - 1);
+      idx += std::max<std::int64_t>(i, 0) * stride[m];
+    }
+    for (int c = 0; c < 4; ++c) acc[c] = texelValue<L>(tf, std::size_t(4 * idx + c));
+    return;
+  }
+  std::int64_t i0[3] = {0, 0, 0}, i1[3] = {0, 0, 0};
+  L w[3] = {L(0), L(0), L(0)};
+  for (int m = 0; m < M; ++m) {
+    const int W = tf.res[m];
+    const L g = u[m] * L(W) - L(0.5);
+    const L gf = floor(g);
+    const std::int64_t i = std::int64_t(gf);
+    w[m] = g - gf;
+    i0[m] = std::clamp<std::int64_t>(i, 0, W - 1);
+    i1[m] = std::clamp<std::int64_t>(i + 1, 0, W - 1);
+  }
+  const int corners = 1 << M;
+  for (int k = 0; k < corners; ++k) {
+    L weight = L(1);
+    std::int64_t idx = 0;
+    for (int m = 0; m < M; ++m) {
+      const bool hi = (k >> m) & 1;
+      weight = weight * (hi ? w[m] : L(1) - w[m]);
+      idx += (hi ? i1[m] : i0[m]) * stride[m];
+    }
+    for (int c = 0; c < 4; ++c) acc[c] = acc[c] + weight * texelValue<L>(tf, std::size_t(4 * idx + c));
+  }
+}
+
+/// Texture TF: the raster's lookup (textureLookup), κ by the alpha meaning and the colour
+/// un-premultiplied. In the double lane a piecewise-linear TF whose evaluation is `exact` is
+/// C7 at u itself (no raster), its colour not premultiplied.
 template <class L>
 TfSample<L> evalTf(const TextureTf& tf, const L* u) {
-  using std::floor;
   if constexpr (std::is_same_v<L, double>) {
     if (tf.exactInDouble()) {
       double x;
@@ -55,41 +96,8 @@ TfSample<L> evalTf(const TextureTf& tf, const L* u) {
       return s;
     }
   }
-  L acc[4] = {L(0), L(0), L(0), L(0)};
-  const int M = tf.dims;
-  const std::int64_t stride[3] = {1, tf.res[0], std::int64_t(tf.res[0]) * tf.res[1]};
-  if (tf.filter == TfFilter::kNearest) {
-    std::int64_t idx = 0;
-    for (int m = 0; m < M; ++m) {
-      const int W = tf.res[m];
-      const std::int64_t i = std::min<std::int64_t>(std::int64_t(floor(u[m] * L(W))), W - 1);
-      idx += std::max<std::int64_t>(i, 0) * stride[m];
-    }
-    for (int c = 0; c < 4; ++c) acc[c] = texelValue<L>(tf, std::size_t(4 * idx + c));
-  } else {
-    std::int64_t i0[3] = {0, 0, 0}, i1[3] = {0, 0, 0};
-    L w[3] = {L(0), L(0), L(0)};
-    for (int m = 0; m < M; ++m) {
-      const int W = tf.res[m];
-      const L g = u[m] * L(W) - L(0.5);
-      const L gf = floor(g);
-      const std::int64_t i = std::int64_t(gf);
-      w[m] = g - gf;
-      i0[m] = std::clamp<std::int64_t>(i, 0, W - 1);
-      i1[m] = std::clamp<std::int64_t>(i + 1, 0, W - 1);
-    }
-    const int corners = 1 << M;
-    for (int k = 0; k < corners; ++k) {
-      L weight = L(1);
-      std::int64_t idx = 0;
-      for (int m = 0; m < M; ++m) {
-        const bool hi = (k >> m) & 1;
-        weight = weight * (hi ? w[m] : L(1) - w[m]);
-        idx += (hi ? i1[m] : i0[m]) * stride[m];
-      }
-      for (int c = 0; c < 4; ++c) acc[c] = acc[c] + weight * texelValue<L>(tf, std::size_t(4 * idx + c));
-    }
-  }
+  L acc[4];
+  textureLookup(tf, u, acc);
   TfSample<L> s;
   const L x = acc[3];
   s.kappa = kappaFromAlpha(x, tf.alpha);

@@ -237,16 +237,11 @@ Expected<TextureTf> makePiecewiseLinearTexture(std::vector<ControlPoint> points,
 
 namespace {
 
-/// The 1-D raster's alpha at u in double, through the texture's filter (tf_eval.h's lookup).
+/// The 1-D raster's alpha at u in double, through the texture's filter.
 double rasterAlpha(const TextureTf& tf, double u) {
-  const int W = tf.res[0];
-  if (tf.filter == TfFilter::kNearest) {
-    const int i = std::clamp(int(std::floor(u * W)), 0, W - 1);
-    return tf.texelDouble(4 * std::size_t(i) + 3);
-  }
-  const double g = u * W - 0.5, gf = std::floor(g), w = g - gf;
-  const int i0 = std::clamp(int(gf), 0, W - 1), i1 = std::clamp(int(gf) + 1, 0, W - 1);
-  return (1.0 - w) * tf.texelDouble(4 * std::size_t(i0) + 3) + w * tf.texelDouble(4 * std::size_t(i1) + 3);
+  double acc[4];
+  textureLookup(tf, &u, acc);
+  return acc[3];
 }
 
 }  // namespace
