@@ -17,6 +17,8 @@ peakcast_require(CLI11 libcli11-dev)
 peakcast_require(OpenImageIO libopenimageio-dev)
 peakcast_require(OpenEXR libopenexr-dev)
 peakcast_require(embree libembree-dev 3)
+# A gzip NRRD's payload length, checked before VTK reads it (src/io/vtk_reader.cpp).
+peakcast_require(ZLIB zlib1g-dev)
 peakcast_require(VTK libvtk9-dev COMPONENTS IOXML IOLegacy IOImage FiltersCore CommonDataModel CommonCore)
 if(PEAKCAST_BUILD_TESTS)
   peakcast_require(GTest libgtest-dev)

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/format.h"
+#include "core/interrupt.h"
 #include "data_gen/combustion4.h"
 #include "data_gen/cosmo_pair.h"
 #include "data_gen/ct_phantom.h"
@@ -147,6 +148,8 @@ Expected<Volume> generate(const Generator& g, Request request, const std::string
   }
   request.channels = unique;
   Volume v = g.sample(request);
+  // The slices poll the interrupt flag (grid_sampling.h): a stopped volume is incomplete.
+  if (interruptRequested()) return interruptedStatus();
   v.source = "generator:" + g.name();
   return v;
 }

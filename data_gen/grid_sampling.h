@@ -8,6 +8,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "core/interrupt.h"
 #include "data_gen/generator.h"
 #include "peakcast/volume.h"
 
@@ -16,11 +17,16 @@ namespace peakcast::datagen {
 /// Box coordinate of node i on an axis of n ≥ 2 nodes: i/(n−1), exactly 0 and 1 at the ends.
 inline double nodeCoord(int i, int n) { return double(i) / double(n - 1); }
 
-/// Calls body(k) for every z slice k in [0, nz), in parallel.
+/// Calls body(k) for every z slice k in [0, nz), in parallel. Once the interrupt flag is set
+/// (core/interrupt.h) the remaining slices are skipped: generate() then fails as interrupted,
+/// so a large volume stops within one slice per thread (#24).
 template <class Body>
 void forEachSlice(int nz, const Body& body) {
   tbb::parallel_for(tbb::blocked_range<int>(0, nz), [&](const tbb::blocked_range<int>& r) {
-    for (int k = r.begin(); k != r.end(); ++k) body(k);
+    for (int k = r.begin(); k != r.end(); ++k) {
+      if (interruptRequested()) return;
+      body(k);
+    }
   });
 }
 

@@ -7,6 +7,8 @@ packages=(
   build-essential cmake ninja-build pkg-config ccache
   libembree-dev libopenimageio-dev openimageio-tools libopenexr-dev libglm-dev libvtk9-dev
   libtbb-dev libhwy-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libgtest-dev libosmesa6-dev libegl-dev
+  # zlib: the length of a gzip NRRD payload, checked before VTK reads it (a truncated file).
+  zlib1g-dev
   # Sweep plots (eval/plot_sweep.py).
   python3 python3-matplotlib
   # Perceptual error (eval/flip/): a venv for the PyPI package flip-evaluator, below.

@@ -21,6 +21,7 @@ add_library(peakcast_core STATIC
   render/film.cpp
   render/metrics.cpp
   render/skipping.cpp
+  render/work_estimate.cpp
   render/renderer.cpp
 )
 target_include_directories(peakcast_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
@@ -54,7 +55,7 @@ add_library(peakcast_io STATIC
 )
 target_link_libraries(peakcast_io PUBLIC peakcast_core peakcast_datagen nlohmann_json::nlohmann_json
   OpenImageIO::OpenImageIO OpenEXR::OpenEXR
-  PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore)
+  PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore ZLIB::ZLIB)
 
 # peakcast_oracle (src/oracle): VTK + Embree.
 add_subdirectory(oracle)

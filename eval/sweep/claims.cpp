@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -773,6 +774,30 @@ std::vector<ClaimResult> evaluateClaims(const std::vector<ResultRow>& rows, cons
   std::stable_sort(out.begin(), out.end(), [](const ClaimResult& a, const ClaimResult& b) {
     return std::stoi(a.id.substr(1)) < std::stoi(b.id.substr(1));
   });
+  // A verdict on errors against the ground truth (a "vs gt" metric) is only as good as the
+  // truth: every unconverged one it may rest on is named beside it (#24). A claim that names
+  // its rows' scenes rests on those; one that names none, on every scene.
+  std::map<std::string, double> unconverged;  // scene → the largest gt_last_diff of its rows
+  for (const ResultRow& r : rows)
+    if (!r.gtConverged && !r.gtKey.empty()) unconverged[r.scene] = std::max(unconverged[r.scene], r.gtLastDiff);
+  if (!unconverged.empty()) {
+    std::set<std::string> allScenes;
+    for (const ResultRow& r : rows) allScenes.insert(r.scene);
+    for (ClaimResult& c : out) {
+      if (c.metric.find("vs gt") == std::string::npos || c.verdict == Verdict::kNotMeasurable) continue;
+      bool namesAny = false;
+      for (const std::string& sc : allScenes) namesAny = namesAny || c.measured.find(sc) != std::string::npos;
+      std::string which;
+      for (const auto& [scene, diff] : unconverged)
+        if (!namesAny || c.measured.find(scene) != std::string::npos)
+          which += (which.empty() ? "" : ", ") + scene + " (last diff or bound reached " + fmt(diff) + ")";
+      if (which.empty()) continue;
+      c.caveat = "the ground truth did not converge for " + which +
+                 ": errors below that are not resolved, and the verdict may change against a converged truth "
+                 "(report.md, ground-truth table)";
+      c.why += (c.why.empty() ? "" : "; ") + ("caveat: " + c.caveat);
+    }
+  }
   return out;
 }
 
@@ -796,7 +821,8 @@ std::string renderClaims(const std::vector<ClaimResult>& claims) {
   };
   for (const ClaimResult& c : claims)
     md << "| " << c.id << " | " << cell(c.hypothesis) << " | " << cell(c.metric) << " | " << cell(c.measured) << " | **"
-       << verdictName(c.verdict) << "** | " << cell(c.why) << " |\n";
+       << verdictName(c.verdict) << "**" << (c.caveat.empty() ? "" : " (caveat: truth not converged)") << " | "
+       << cell(c.why) << " |\n";
   return md.str();
 }
 

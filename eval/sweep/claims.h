@@ -22,6 +22,9 @@ struct ClaimResult {
   /// The metric the verdict rests on (docs/algorithms.md §13.1: every verdict names one), e.g.
   /// "feature F1", "FLIP vs gt", "RMSE vs gt", "median frame time".
   std::string metric;
+  /// Set when the verdict rests on errors against a ground truth that did not converge (#24):
+  /// what did not converge, by how much; renderClaims shows it beside the verdict.
+  std::string caveat;
 };
 
 /// One frame of a rendered figure (eval/sweep/figure.h) as the claims read it (H7, H16).

@@ -43,6 +43,13 @@ using io::JsonObject;
 
 namespace {
 
+/// A short number for progress lines ("%.3g").
+std::string shortNumber(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
+
 /// A list key that may also be given as a single value.
 Json listOf(JsonObject& o, const std::string& key, const Json& fallback) {
   if (!o.has(key)) {
@@ -496,9 +503,25 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     // Ground truth, once per (scene, size, W); cached on disk by key across runs.
     const std::string truthId = c.scene + "|" + truthPatch(spec, c).dump();
     auto it = truths.find(truthId);
+    double truthSeconds = 0.0;  // a truth's time is its own step, not the row's (the ETA counts rows)
     if (it == truths.end()) {
+      const auto truthStart = std::chrono::steady_clock::now();
+      if (options.progress) {  // announced: a truth can take most of a small sweep (#24)
+        progress.what = "ground truth: " + c.sceneName + " (" + std::string(enumName(gtOptions.method)) +
+                        (gtOptions.method == GtMethod::kAdaptive ? ", bound " + shortNumber(gtOptions.bound) : std::string()) +
+                        "; read from " + gtOptions.cacheDir + " if rendered before)";
+        options.progress(progress);
+      }
       Expected<GroundTruth> gt = groundTruth(c.scene, truthPatch(spec, c), smallestDt, gtOptions, spec.threads, &volumes);
       if (!gt) return gt.status();
+      truthSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - truthStart).count();
+      if (options.progress) {
+        progress.what = "ground truth: " + c.sceneName + (gt->cached ? " read from the cache" : " done") + " in " +
+                        shortNumber(std::chrono::duration<double>(std::chrono::steady_clock::now() - truthStart).count()) + " s" +
+                        (gt->converged ? std::string() : ", NOT converged (verdicts on it carry a caveat)");
+        options.progress(progress);
+        progress.what = c.key();
+      }
       ++summary.groundTruths;
       summary.groundTruthsCached += gt->cached ? 1 : 0;
       if (Status s = io::writeFileAtomic((gtDir / (gt->key + ".json")).string(), gt->record().dump(2) + "\n"); !s)
@@ -509,6 +532,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     // The feature truth (§13.1), once per (scene, size, W) too.
     auto ft = featureTruths.find(truthId);
     if (ft == featureTruths.end()) {
+      const auto ftStart = std::chrono::steady_clock::now();
       if (options.progress) {
         progress.what = "feature truth: " + c.sceneName;
         options.progress(progress);
@@ -519,6 +543,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
         return s;
       ft = featureTruths.emplace(truthId, std::move(*f)).first;
       progress.what = c.key();
+      truthSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ftStart).count();
     }
     const CachedFeatureTruth& features = ft->second;
 
@@ -627,7 +652,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     ++summary.rowsWritten;
     ++worked;
     ++progress.done;
-    workSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - rowStart).count();
+    workSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - rowStart).count() - truthSeconds;
   }
   if (interruptRequested()) return interruptedStatus();
   progress.what = "done";

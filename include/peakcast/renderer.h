@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 #include <string>
 
 #include "peakcast/image.h"
@@ -46,12 +47,16 @@ struct RenderStats {
   int threads = 0;                ///< threads actually used
 };
 
-/// Progress of a render, counted in finished tiles. `report(done, total)` is called from one
-/// thread at a time, at most every `intervalSeconds` while tiles finish, and once more with
-/// done = total at the end; it never changes a pixel.
+/// Progress of a render, counted in finished tiles. `report(done, total, fraction)` is called
+/// from one thread at a time, at most every `intervalSeconds` while tiles finish, and once more
+/// with done = total at the end; it never changes a pixel. `fraction` is the share of the work
+/// done: weighted by `tileWork` (estimated work per tile, row-major tiles of
+/// render.tile_size, e.g. WorkEstimate::tileWork) when it holds one entry per tile, else
+/// done / total.
 struct RenderProgress {
-  std::function<void(std::uint64_t done, std::uint64_t total)> report;
+  std::function<void(std::uint64_t done, std::uint64_t total, double fraction)> report;
   double intervalSeconds = 0.25;
+  std::vector<double> tileWork;
 };
 
 /// Renders `scene` into a film. Deterministic: a pixel depends only on the scene and its
@@ -59,8 +64,9 @@ struct RenderProgress {
 /// scene does not validate; a ray with more than 2^31 segments fails with kBadInput (§14.1).
 /// Before allocating, the volume, the mode's tables and the film (44 bytes per pixel) are
 /// checked against the memory budget (src/core/memory_budget.h; kBadInput naming the parts).
-/// Polls the interrupt flag (src/core/interrupt.h) per row of pixels: once it is set, the
-/// remaining rows are skipped and the render fails with kInterrupted.
+/// Polls the interrupt flag (src/core/interrupt.h) per row of pixels and every
+/// kInterruptPollSegments segments of a ray: once it is set, the rest is skipped and the
+/// render fails with kInterrupted.
 Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr, const RenderProgress* progress = nullptr);
 
 }  // namespace peakcast

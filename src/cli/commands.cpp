@@ -7,6 +7,7 @@
 #include "cli/report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,8 @@
 #include "io/scene_io.h"
 #include "io/volume_io.h"
 #include "peakcast/renderer.h"
+#include "render/work_estimate.h"
+#include "core/format.h"
 
 namespace peakcast::cli {
 
@@ -152,15 +155,78 @@ void warnSanitized(const Volume& v) {
 
 }  // namespace
 
+Status blameOverrides(const Status& s, const RenderOverrides& o) {
+  if (s || s.code() != ErrorCode::kBadInput) return s;
+  const std::pair<bool, std::pair<const char*, const char*>> fields[] = {
+      {bool(o.mode), {"render.mode", "--mode"}},
+      {bool(o.precision), {"render.precision", "--precision"}},
+      {bool(o.size), {"camera.size", "--size"}},
+      {bool(o.volumeBox), {"render.volume_box", "--volume-box"}},
+      {bool(o.packetMath), {"render.packet_math", "--packet-math"}},
+      {bool(o.channelLayout), {"render.channel_layout", "--channel-layout"}},
+      {bool(o.dt), {"render.dt", "--dt"}},
+      {bool(o.ds), {"render.ds", "--ds"}},
+      {bool(o.tfRes), {"render.tf_res", "--tf-res"}},
+      {bool(o.threads), {"render.threads", "--threads"}},
+      {bool(o.tile), {"render.tile", "--tile"}}};
+  std::string msg = s.message();
+  const auto wordChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  for (const auto& [set, names] : fields) {
+    if (!set) continue;
+    const std::string field = names.first;
+    for (std::size_t at = msg.find(field); at != std::string::npos; at = msg.find(field, at + 1)) {
+      const std::size_t end = at + field.size();
+      if ((at > 0 && (wordChar(msg[at - 1]) || msg[at - 1] == '.')) || (end < msg.size() && wordChar(msg[end])))
+        continue;
+      msg.replace(at, field.size(), std::string(names.second) + " (" + field + ")");
+      break;
+    }
+  }
+  return Status::badInput(msg);
+}
+
+namespace {
+
+std::string approx(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
+
+/// The work estimate as `--dry-run` prints it, one "key: value" per line.
+void printEstimate(const Scene& scene, const WorkEstimate& e) {
+  std::cout << "scene: " << scene.sourcePath << "\n"
+            << "mode: " << modeName(scene.render.mode) << ", precision " << precisionName(scene.render.precision)
+            << ", dt " << scene.render.dt << ", image " << scene.camera.width << "x" << scene.camera.height << "\n"
+            << "rays: " << e.rays << " (" << approx(e.raysHit) << " cross the box)\n"
+            << "segments: " << approx(e.segments) << (e.exact ? " (every ray traced)" : "") << "\n"
+            << "tf_samples: " << approx(e.tfSamples) << " (estimate)\n"
+            << "sampled_rays: " << e.sampledRays << "\n"
+            << "threads: " << e.threads << "\n"
+            << "seconds: " << approx(e.seconds()) << " (about " << clockTime(e.seconds()) << " at the reference rate of "
+            << approx(WorkEstimate::kReferenceSamplesPerSecond) << " TF samples/s per thread; modes run 0.3-3x it)\n";
+}
+
+/// What the estimate says, in words: "an estimated 3.1e+11 segments and 3.1e+11 TF samples
+/// on 4096 rays, about 2:10:00 on 2 threads".
+std::string estimateWords(const WorkEstimate& e) {
+  return "an estimated " + approx(e.segments) + " segments and " + approx(e.tfSamples) + " TF samples on " +
+         std::to_string(e.rays) + " rays, about " + clockTime(e.seconds()) + " on " + std::to_string(e.threads) +
+         " threads at the reference rate of " + approx(WorkEstimate::kReferenceSamplesPerSecond) + " TF samples/s per thread";
+}
+
+}  // namespace
+
 int runRender(const RenderArgs& args) {
   const bool isDemo = args.scene.empty();
   const std::string out = args.output;
-  if (fs::path(out).extension() != ".exr") return badInput("-o " + out + ": the output must be an .exr path");
+  if (out.empty() && !args.dryRun) return badInput("render: -o OUT.exr is required (or --dry-run)");
+  if (!args.dryRun && fs::path(out).extension() != ".exr") return badInput("-o " + out + ": the output must be an .exr path");
   const fs::path outDir = fs::path(out).parent_path();
   if (!outDir.empty() && !fs::is_directory(outDir))
     return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
   // Never let an output replace the scene it came from, or another output.
-  {
+  if (!args.dryRun) {
     const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));
     std::vector<std::pair<std::string, std::string>> outputs{
         {"-o", out}, {"--png", png}, {"stats file", withExtension(out, ".json")}};
@@ -188,10 +254,38 @@ int runRender(const RenderArgs& args) {
 
   Expected<io::LoadedScene> loaded = isDemo ? io::loadSceneText(io::demoSceneJson(), "<embedded demo scene>", "", *patch)
                                             : io::loadScene(args.scene, *patch);
-  if (!loaded) return fail(loaded.status());
+  if (!loaded) return fail(blameOverrides(loaded.status(), args.overrides));
   const Scene& scene = loaded->scene;
   warnSanitized(*scene.volume);
+  if (!args.quiet)
+    for (const std::string& w : loaded->warnings) std::cerr << "peakcast: warning: " << w << "\n";
   if (Status s = checkOracleArgs(args, scene); !s) return fail(s);
+
+  // The work estimate (#24), before any table or film: --dry-run prints it; a render above
+  // --max-work is refused, one above kWarnSeconds announced.
+  std::optional<WorkEstimate> estimate;
+  if (!scene.render.isosurfaceMesh) {
+    estimate = estimateWork(scene);
+    if (args.dryRun) {
+      printEstimate(scene, *estimate);
+      return 0;
+    }
+    if (args.backend == "cpu" && args.maxWork > 0.0 && estimate->work() > args.maxWork)
+      return fail(blameOverrides(
+          Status::badInput((isDemo ? std::string("<embedded demo scene>") : args.scene) + ": render.dt = " +
+                           approx(scene.render.dt) + ", camera.size = " + std::to_string(scene.camera.width) + "x" +
+                           std::to_string(scene.camera.height) + ": " + estimateWords(*estimate) + "; above --max-work " +
+                           approx(args.maxWork) + " (raise it, 0 for no limit, or render a larger dt or a smaller size; "
+                           "--dry-run prints the estimate)"),
+          args.overrides));
+    if (args.backend == "cpu" && !args.quiet && estimate->seconds() > RenderArgs::kWarnSeconds)
+      std::cerr << "peakcast: warning: " << estimateWords(*estimate)
+                << "; Ctrl-C stops it within about a second and writes nothing\n";
+  } else if (args.dryRun) {
+    std::cout << "scene: " << scene.sourcePath << "\nmode: " << kIsosurfaceMeshName << " (the oracle)\nrays: "
+              << std::uint64_t(scene.camera.width) * std::uint64_t(scene.camera.height) << "\n";
+    return 0;
+  }
 
   // Mode isosurface-mesh is the oracle, not a DVR mode: it has its own renderer.
   const bool oracleMode = scene.render.isosurfaceMesh;
@@ -212,11 +306,12 @@ int runRender(const RenderArgs& args) {
     if (oracleMode) return oracle::renderIsosurface(scene, &oracleStats);
     if (gpu) return (*backend)->render(scene, &stats);
     ProgressLine line("render", args.progress, args.quiet);
-    const RenderProgress progress = line.renderProgress();
+    const RenderProgress progress =
+        estimate ? line.renderProgress(estimate->tileWork, estimate->seconds()) : line.renderProgress();
     return (*backend)->render(scene, &stats, &progress);
   };
   Expected<Film> film = renderScene();
-  if (!film) return fail(film.status());
+  if (!film) return fail(blameOverrides(film.status(), args.overrides));
   if (stats.tfSampleCapHits > 0)
     std::cerr << "peakcast: warning: " << stats.tfSampleCapHits << " segments on " << stats.raysCapped
               << " rays hit max_tf_samples = " << scene.render.maxTfSamples

@@ -27,6 +27,11 @@ struct RenderOverrides {
 /// naming the flag.
 Expected<io::Json> overridesToPatch(const RenderOverrides& o);
 
+/// A bad-input message about a field an override set names the option the user typed (#24):
+/// "scene.json: render.threads = 100000: ..." → "scene.json: --threads (render.threads) =
+/// 100000: ...". Other statuses are returned unchanged.
+Status blameOverrides(const Status& s, const RenderOverrides& o);
+
 struct RenderArgs {
   std::string scene;  ///< empty: the embedded demo scene
   std::string output;
@@ -44,6 +49,14 @@ struct RenderArgs {
   std::string glPlatform = "auto";
   /// `--backend gpu`: reconstruct with texelFetch and the CPU's lerp order instead of GL_LINEAR.
   bool gpuExactTrilinear = false;
+  /// --dry-run: print the work estimate (render/work_estimate.h) and exit 0, rendering nothing.
+  bool dryRun = false;
+  /// --max-work: refuse (exit 2) a render estimated above this many TF samples; 0: no limit.
+  double maxWork = kDefaultMaxWork;
+  /// 10^12 TF samples: about 7 hours on 2 threads at the estimate's reference rate.
+  static constexpr double kDefaultMaxWork = 1e12;
+  /// A render estimated above this many seconds is announced with its estimate.
+  static constexpr double kWarnSeconds = 60.0;
 };
 
 int runRender(const RenderArgs& args);

@@ -16,6 +16,9 @@ struct HistogramArgs {
   std::string axes;    ///< "A,B": 0-based indices or channel names
   std::string output;  ///< .exr or .png
   std::optional<int> res, resX, resY;
+  /// --range data (the scene's axis ranges, default) or auto (each axis binned over its
+  /// 0.5–99.5 % node quantiles; the ranges used are printed, to copy into tf_space).
+  std::string range = "data";
   bool quiet = false;
 };
 

@@ -70,13 +70,19 @@ int main(int argc, char** argv) {
   RenderArgs render;
   CLI::App* r = app.add_subcommand("render", "Render a scene file to OUT.exr (+ OUT.png preview, OUT.json stats)");
   r->add_option("scene", render.scene, "Scene file (JSON, \"peakcast\": 1)")->required();
-  r->add_option("-o,--output", render.output, "Output EXR path (must end in .exr)")->required();
+  r->add_option("-o,--output", render.output, "Output EXR path (must end in .exr; required unless --dry-run)");
   r->add_option("--png", render.png, "PNG preview path (default: OUT with .png)");
   r->add_flag("--no-png", render.noPng, "Do not write the PNG preview");
   r->add_flag("-q,--quiet", render.quiet, "Print only errors");
   r->add_flag("--progress", render.progress,
               "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(r, render.overrides);
+  r->add_flag("--dry-run", render.dryRun,
+              "Print the work estimate (rays, segments, TF samples, time at the reference rate) and exit; renders nothing");
+  r->add_option("--max-work", render.maxWork,
+                "Refuse (exit 2) a render estimated above this many TF samples (default 1e12, about 7 h on 2 threads; "
+                "0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   r->add_flag("--compare-oracle", render.compareOracle,
               "Also render the isosurface-mesh oracle with the same camera; report the depth error of the scene's mode "
               "against it (stdout, OUT.json depth_comparison) and write its image to OUT_oracle.exr");
@@ -104,6 +110,7 @@ int main(int argc, char** argv) {
   d->add_flag("--progress", demo.progress,
               "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(d, demo.overrides);
+  d->add_flag("--dry-run", demo.dryRun, "Print the work estimate and exit; renders nothing");
 
   InfoArgs info;
   CLI::App* i = app.add_subcommand("info", "Describe a scene's volume or a volume file: dims, channels, ranges, histogram");

@@ -45,12 +45,12 @@ int runProbe(const ProbeArgs& args) {
   if (!patch) return fail(patch.status());
   Expected<io::LoadedScene> loaded = isDemo ? io::loadSceneText(io::demoSceneJson(), "<embedded demo scene>", "", *patch)
                                             : io::loadScene(args.scene, *patch);
-  if (!loaded) return fail(loaded.status());
+  if (!loaded) return fail(blameOverrides(loaded.status(), args.overrides));
   const Scene& scene = loaded->scene;
   Expected<std::unique_ptr<Backend>> backend = Backend::create({args.backend, args.glPlatform, args.gpuExactTrilinear});
   if (!backend) return fail(backend.status());
   Expected<ProbeResult> probe = (*backend)->probe(scene, x, y);
-  if (!probe) return fail(probe.status());
+  if (!probe) return fail(blameOverrides(probe.status(), args.overrides));
 
   const Json j = io::probeJson(*probe, *loaded, args.onlyContributing);
   // Doubles are written in shortest round-trip form, so reading them back gives the same bits.

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
+#include <algorithm>
 
 #include "peakcast/renderer.h"
 
@@ -36,19 +38,27 @@ class ProgressLine {
   ~ProgressLine() { endLine(); }
 
   /// A RenderProgress that draws this line (valid while the ProgressLine lives).
-  RenderProgress renderProgress() {
+  /// `tileWork`: the work estimate per tile (render/work_estimate.h): the percentage and the
+  /// ETA count estimated work, not tiles, so a slow tile does not throw the ETA off.
+  /// `estimateSeconds`: the estimate's time, shown as the ETA until the first tile finishes.
+  RenderProgress renderProgress(std::vector<double> tileWork = {}, double estimateSeconds = -1.0) {
     RenderProgress p;
-    if (show_) p.report = [this](std::uint64_t done, std::uint64_t total) { update(done, total, "tiles"); };
+    estimate_ = estimateSeconds;
+    if (show_) p.report = [this](std::uint64_t done, std::uint64_t total, double f) { update(done, total, "tiles", f); };
+    p.tileWork = std::move(tileWork);
     return p;
   }
 
-  void update(std::uint64_t done, std::uint64_t total, const char* unit) {
+  /// `fraction` of the work done (< 0: done / total).
+  void update(std::uint64_t done, std::uint64_t total, const char* unit, double fraction = -1.0) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     if (!show_ || elapsed < delay_) return;
-    const double fraction = total ? double(done) / double(total) : 1.0;
+    if (fraction < 0.0) fraction = total ? double(done) / double(total) : 1.0;
     char pct[16];
     std::snprintf(pct, sizeof pct, "%3.0f%%", 100.0 * fraction);
-    const std::string eta = done > 0 ? clockTime(elapsed * double(total - done) / double(done)) : std::string("?");
+    const std::string eta = fraction > 0.0 ? clockTime(elapsed * (1.0 - fraction) / fraction)
+                            : estimate_ >= 0.0 ? "~" + clockTime(std::max(0.0, estimate_ - elapsed)) + " (estimate)"
+                                               : std::string("?");
     std::cerr << (tty_ ? "\r\033[K" : "") << "peakcast: " << label_ << " " << pct << " (" << done << "/" << total << " "
               << unit << "), elapsed " << clockTime(elapsed) << ", ETA " << eta << (tty_ ? "" : "\n") << std::flush;
     drawn_ = true;
@@ -67,6 +77,7 @@ class ProgressLine {
   double delay_;
   std::chrono::steady_clock::time_point start_;
   bool drawn_ = false;
+  double estimate_ = -1.0;
 };
 
 }  // namespace peakcast::cli

@@ -14,4 +14,16 @@ inline std::string exactNumber(double x) {
   return s.str();
 }
 
+/// The shortest decimal that reads back to the same double (0.4, not 0.40000000000000002): for
+/// messages people read and may copy back into a scene.
+inline std::string shortestNumber(double x) {
+  for (int p = 1; p < 17; ++p) {
+    std::ostringstream s;
+    s.precision(p);
+    s << x;
+    if (std::stod(s.str()) == x) return s.str();
+  }
+  return exactNumber(x);
+}
+
 }  // namespace peakcast

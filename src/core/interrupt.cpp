@@ -13,6 +13,7 @@ namespace {
 
 static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs a lock-free flag");
 
+std::atomic<std::uint64_t> gPolls{0};  ///< pollInterrupt() calls
 std::atomic<int> gSignal{0};       ///< 0: not interrupted; else the signal
 std::atomic<int> gSignalCount{0};  ///< signals received
 std::atomic<bool> gCooperative{false};
@@ -64,6 +65,11 @@ void installInterruptHandlers(bool cooperative) {
 }
 
 bool interruptRequested() { return gSignal.load(std::memory_order_relaxed) != 0; }
+bool pollInterrupt() {
+  gPolls.fetch_add(1, std::memory_order_relaxed);
+  return interruptRequested();
+}
+std::uint64_t interruptPolls() { return gPolls.load(std::memory_order_relaxed); }
 int interruptSignal() { return gSignal.load(); }
 
 Status interruptedStatus(const std::string& what) {

@@ -106,8 +106,8 @@ std::optional<long long> JsonObject::optionalInteger(const std::string& key, lon
                           : v->is_number_integer() ? v->get<long long>() : (long long)v->get<double>();
   if (n < lo || n > hi) {
     std::ostringstream s;
-    s << "= " << n << ": must lie in [" << lo << ", " << hi << "]";
-    fail(key, s.str());
+    s << where(key) << " = " << n << ": must lie in [" << lo << ", " << hi << "]";
+    throwInput(s.str());
   }
   resolve(key, n);
   return n;

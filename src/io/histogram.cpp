@@ -106,6 +106,58 @@ Expected<JointHistogram> computeJointHistogram(const Scene& scene, int axisA, in
   return h;
 }
 
+Expected<AxisSpread> axisSpread(const Scene& scene, int axis, double quantileLo, double quantileHi) {
+  if (!scene.volume) return Status::badInput("histogram: the scene has no volume");
+  if (axis < 0 || axis >= scene.tfSpace.dims())
+    return Status::badInput("histogram: axis " + std::to_string(axis) + " is out of range");
+  constexpr int kBins = 1 << 16;
+  const Volume& v = *scene.volume;
+  const TfSpaceSampler sampler(v, scene.tfSpace);
+  std::vector<std::uint64_t> counts(kBins, 0);
+  const std::uint64_t nodes = v.nodeCount();
+  const std::uint64_t nx = std::uint64_t(v.dims.x), nxy = nx * std::uint64_t(v.dims.y);
+  std::vector<std::uint32_t> bins(std::size_t(std::min(nodes, kNodesPerBatch)));
+  for (std::uint64_t first = 0; first < nodes; first += kNodesPerBatch) {
+    const std::uint64_t n = std::min(kNodesPerBatch, nodes - first);
+    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 4096), [&](const tbb::blocked_range<std::uint64_t>& r) {
+      double u[kMaxTfDims];
+      for (std::uint64_t q = r.begin(); q != r.end(); ++q) {
+        const std::uint64_t node = first + q;
+        const glm::dvec3 ijk(double(node % nx), double((node % nxy) / nx), double(node / nxy));
+        sampler.eval(Vec3<double>::from(v.origin + ijk * v.spacing), u);
+        bins[q] = std::uint32_t(histogramBin(u[axis], kBins));
+      }
+    });
+    for (std::uint64_t q = 0; q < n; ++q) ++counts[bins[q]];
+  }
+  const TfAxis& a = scene.tfSpace.axes[std::size_t(axis)];
+  AxisSpread s;
+  s.rangeLo = a.lo;
+  s.rangeHi = a.hi;
+  s.quantileLo = quantileLo;
+  s.quantileHi = quantileHi;
+  // The bins holding the quantiles: lo from the bin's lower edge, hi from its upper edge.
+  const double span = a.hi - a.lo;
+  std::uint64_t seen = 0;
+  int iLo = 0, iHi = kBins - 1;
+  const double wantLo = quantileLo * double(nodes), wantHi = quantileHi * double(nodes);
+  bool haveLo = false;
+  for (int i = 0; i < kBins; ++i) {
+    seen += counts[std::size_t(i)];
+    if (!haveLo && double(seen) > wantLo) {
+      iLo = i;
+      haveLo = true;
+    }
+    if (double(seen) >= wantHi) {
+      iHi = i;
+      break;
+    }
+  }
+  s.lo = a.lo + span * double(iLo) / kBins;
+  s.hi = a.lo + span * double(iHi + 1) / kBins;
+  return s;
+}
+
 Status writeHistogramImage(const JointHistogram& h, const std::string& path,
                            const std::map<std::string, std::string>& metadata) {
   using namespace OIIO;

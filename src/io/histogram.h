@@ -56,6 +56,18 @@ std::array<int, 2> defaultHistogramResolution(const Scene& scene, int axisA, int
 /// kMaxHistogramBins. Parallel; the counts do not depend on the thread count.
 Expected<JointHistogram> computeJointHistogram(const Scene& scene, int axisA, int axisB, std::array<int, 2> res);
 
+/// Where the nodes lie on one TF-space axis, in the axis's own units (channel values, or g of
+/// §11.3 for a derived axis): the `lo` and `hi` quantiles of the node values within the
+/// axis's range (values outside it count at its ends, as the sampler clamps them). Read from a
+/// 65536-bin marginal, so exact to 1/65536 of the range. `histogram` prints them and, with
+/// `--range auto`, bins over [lo quantile, hi quantile] instead (#24).
+struct AxisSpread {
+  double rangeLo = 0.0, rangeHi = 1.0;  ///< the axis's range, as resolved
+  double lo = 0.0, hi = 1.0;            ///< the quantiles
+  double quantileLo = 0.005, quantileHi = 0.995;
+};
+Expected<AxisSpread> axisSpread(const Scene& scene, int axis, double quantileLo = 0.005, double quantileHi = 0.995);
+
 /// Writes the log-scaled histogram as a TF image that readTfImage reads back texel for texel:
 /// column i ↔ bin i of axis A, the bottom row ↔ bin 0 of axis B; R = G = B = A = the log-scaled
 /// value. `.exr`: 32-bit float RGBA, with every `metadata` entry as "peakcast:<key>". `.png`:

@@ -108,7 +108,16 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
         std::ostringstream s;
         s << ch.where("file") << ": " << dataPath.string() << " holds " << actual << " bytes, but dims "
           << v.dims.x << "×" << v.dims.y << "×" << v.dims.z << " of " << dtype << " at offset " << offset
-          << " need " << need << (actual < need ? " (truncated?)" : " (set \"allow_trailing\": true if extra bytes are expected)");
+          << " need " << need;
+        if (actual < need) {
+          s << " (truncated?)";
+        } else {
+          // More bytes than the data (#24): most often a header before it, which
+          // allow_trailing would read as data, shifted; say which offset fits.
+          const std::uint64_t data = count * std::uint64_t(size);
+          s << ": " << (actual - need) << " bytes more. A header before the data: set \"offset\": " << (actual - data)
+            << " (the data then ends with the file); extra bytes after the data: set \"allow_trailing\": true";
+        }
         return Status::badInput(s.str());
       }
       // This channel (the file's bytes while converting, then float32) and the channels
@@ -139,7 +148,7 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
       if (v.findChannel(w) < 0) {
         std::string list;
         for (const auto& p : present) list += (list.empty() ? "" : ", ") + p;
-        return Status::badInput(where + ": channel '" + w + "' is not in " + sidecarPath + "; it has: " + list);
+        return Status::badInput(where + ": " + sidecarPath + " has no channel '" + w + "'; it has: " + list);
       }
     }
     v.source = sidecarPath;

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "core/interrupt.h"
 #include "core/memory_budget.h"
 #include "data_gen/generator.h"
 #include "io/image_io.h"
@@ -133,11 +134,25 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       ranges.push_back(range);
       resolvedAxes.push_back(r);
     }
+    // Each channel the scene needs, with the first field that names it: a channel the volume
+    // lacks is the typo of that field, not of volume.file (#24).
     std::set<std::string> needed;
-    for (const TfAxis& a : space.axes) needed.insert(a.channel);
-    if (ropt.shading.enabled && !ropt.shading.gradientChannel.empty()) needed.insert(ropt.shading.gradientChannel);
+    std::map<std::string, std::string> neededBy;
+    for (std::size_t m = 0; m < space.axes.size(); ++m) {
+      const TfAxis& a = space.axes[m];
+      needed.insert(a.channel);
+      neededBy.emplace(a.channel, "tf_space[" + std::to_string(m) + "]." +
+                                      (a.kind == TfAxisKind::kGradientMagnitude          ? "gradient_magnitude_of"
+                                       : a.kind == TfAxisKind::kInverseGradientMagnitude ? "inverse_gradient_magnitude_of"
+                                                                                         : "channel"));
+    }
+    if (ropt.shading.enabled && !ropt.shading.gradientChannel.empty()) {
+      needed.insert(ropt.shading.gradientChannel);
+      neededBy.emplace(ropt.shading.gradientChannel, "render.shading.gradient");
+    }
     if (ropt.isosurface.requested && !ropt.isosurface.channel.empty() && !needed.count(ropt.isosurface.channel)) {
       needed.insert(ropt.isosurface.channel);
+      neededBy.emplace(ropt.isosurface.channel, "render.isosurface.channel");
       p.isoOnlyChannel = ropt.isosurface.channel;
     }
 
@@ -154,7 +169,18 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       }
     }
     if (!volume) {
-      volume = p.volume(top.object("volume"), needed);
+      try {
+        volume = p.volume(top.object("volume"), needed);
+      } catch (const InputError& e) {
+        // Every reader and generator says "... has no channel 'X'; it has: ...".
+        for (const auto& [channel, field] : neededBy) {
+          if (e.message.find("has no channel '" + channel + "'") == std::string::npos) continue;
+          const std::size_t list = e.message.find("; it has: ");
+          throwInput(name + ": " + field + ": the volume has no channel '" + channel + "'" +
+                     (list == std::string::npos ? std::string() : e.message.substr(list)));
+        }
+        throw;
+      }
       // Readers fill linear channels; reordering holds one channel twice while it runs. Under
       // `auto` a volume whose copy would not fit the budget stays linear.
       ChannelLayout layout = ropt.channelLayout.value_or(autoChannelLayout(*volume));
@@ -253,8 +279,11 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     }
     out.hash = fnvHex(res.dump(), *volume);
     out.loadSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out.warnings = p.warnings;
     return out;
   } catch (const InputError& e) {
+    // A generator stopped by SIGINT fails as interrupted, not as bad input (exit 130).
+    if (interruptRequested()) return interruptedStatus();
     return Status::badInput(e.message);
   }
 }

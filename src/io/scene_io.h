@@ -18,6 +18,9 @@ struct LoadedScene {
   Json resolved;          ///< every option as used, defaults filled in
   std::string hash;       ///< FNV-1a 64 of the resolved scene and the loaded channel data, hex
   double loadSeconds = 0.0;
+  /// Accepted but worth a word (e.g. piecewise-linear points out of order); the CLI prints
+  /// each as "peakcast: warning: ..." unless -q.
+  std::vector<std::string> warnings;
 };
 
 /// Volumes already loaded, keyed by their scene JSON, base directory and the channels used:

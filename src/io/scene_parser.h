@@ -29,6 +29,8 @@ struct SceneParser {
   std::string file, baseDir;
   /// A channel only render.isosurface names (so that a missing one is reported there).
   std::string isoOnlyChannel;
+  /// Things accepted but worth a word (LoadedScene::warnings).
+  std::vector<std::string> warnings;
 
   [[noreturn]] void failIsoChannel(const std::string& n) const {
     throwInput(file + ": render.isosurface.channel: '" + n + "' is not a channel of the volume");

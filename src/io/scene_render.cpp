@@ -59,7 +59,7 @@ void SceneParser::preint(JsonObject& render, PreintOptions& po) {
   po.builder = p.enumChoice("builder", PreintBuilder::kSliding);
   if (auto w = p.optionalInteger("resolution", LLONG_MIN, 1 << 20)) {
     if (*w < 2)
-      p.fail("resolution", "= " + std::to_string(*w) + ": a preintegration table needs W_pi ≥ 2 nodes (docs/algorithms.md §14.2)");
+      throwInput(p.where("resolution") + " = " + std::to_string(*w) + ": a preintegration table needs W_pi ≥ 2 nodes (docs/algorithms.md §14.2)");
     po.resolution = int(*w);
   }
   if (auto q = p.optionalInteger("substeps", 1, 1 << 20)) po.substeps = int(*q);

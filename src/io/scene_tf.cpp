@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/format.h"
 #include "io/image_io.h"
 #include "io/paraview_preset.h"
 
@@ -248,6 +249,15 @@ TransferFunction SceneParser::transferFunction(JsonObject o, int M, const std::o
     }
     o.finish();
     if (M != 1) o.fail("type", "a piecewise-linear TF is 1-D, but tf_space has " + std::to_string(M) + " axes");
+    // Points out of order are taken in order of u (C7); said once, naming the first pair (#24).
+    for (std::size_t i = 1; i < points.size(); ++i)
+      if (points[i].u < points[i - 1].u) {
+        warnings.push_back(o.where("points") + ": points[" + std::to_string(i) + "] (u = " + shortestNumber(points[i].u) +
+                           ") comes after points[" + std::to_string(i - 1) + "] (u = " + shortestNumber(points[i - 1].u) +
+                           "); the points are taken in order of u (C7, a stable sort: at equal u the later wins). "
+                           "List them by u to silence this");
+        break;
+      }
     return check(makePiecewiseLinearTexture(points, res, f, a, o.where(), e));
   }
   if (type == "gaussian") {

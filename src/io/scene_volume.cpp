@@ -82,7 +82,7 @@ std::shared_ptr<Volume> SceneParser::registeredVolume(JsonObject& o, const datag
       if (n == isoOnlyChannel) failIsoChannel(n);
       std::string list;
       for (const auto& c : g.channels) list += (list.empty() ? "" : ", ") + c;
-      o.fail("", "has no channel '" + n + "' (tf_space and shading name it); " + g.name + " has: " + list);
+      o.fail("", g.name + " has no channel '" + n + "'; it has: " + list);
     }
   if (dims.x < 1 || dims.y < 1 || dims.z < 1) {
     // the generator's own message
@@ -101,6 +101,7 @@ std::shared_ptr<Volume> SceneParser::registeredVolume(JsonObject& o, const datag
 
 std::shared_ptr<Volume> SceneParser::volume(JsonObject o, const std::set<std::string>& needed) {
   auto v = std::make_shared<Volume>();
+  std::vector<std::string> available;  // every channel the volume defines (for a typo's message)
   const int forms = int(o.has("generator")) + int(o.has("file")) + int(o.has("fields"));
   if (forms != 1) o.fail("", "needs exactly one of \"generator\", \"fields\" or \"file\"");
   if (o.has("generator") && o.raw("generator").is_string() && !builtinGenerator(o.raw("generator").get<std::string>()))
@@ -126,6 +127,7 @@ std::shared_ptr<Volume> SceneParser::volume(JsonObject o, const std::set<std::st
     const FieldKind kind = generatorKind(o, "generator");
     const AnalyticParams p = generatorParams(o, kind, *v);
     const std::string name = o.string("channel", std::string("value"));
+    available.push_back(name);
     if (needed.count(name)) v->channels.push_back(generatorChannel(*v, name, kind, p, sampled));
     v->source = std::string("generator:") + fieldKindName(kind);
   } else {
@@ -141,6 +143,7 @@ std::shared_ptr<Volume> SceneParser::volume(JsonObject o, const std::set<std::st
       const AnalyticParams p = generatorParams(f, kind, *v);
       f.finish();
       if (!names.insert(name).second) f.fail("name", "channel '" + name + "' is defined twice");
+      available.push_back(name);
       if (needed.count(name)) v->channels.push_back(generatorChannel(*v, name, kind, p, sampled));
       resolvedFields.push_back(r);
     }
@@ -151,7 +154,9 @@ std::shared_ptr<Volume> SceneParser::volume(JsonObject o, const std::set<std::st
   for (const auto& n : needed)
     if (v->findChannel(n) < 0) {
       if (n == isoOnlyChannel) failIsoChannel(n);
-      o.fail("", "has no channel '" + n + "' (tf_space and shading name it)");
+      std::string list;
+      for (const std::string& c : available) list += (list.empty() ? "" : ", ") + c;
+      o.fail("", "has no channel '" + n + "'; it has: " + list);
     }
   return v;
 }

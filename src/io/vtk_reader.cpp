@@ -42,6 +42,7 @@
 #include <vtkMetaImageReader.h>
 #include <vtkNew.h>
 #include <vtkNrrdReader.h>
+#include <zlib.h>
 #include <vtkObject.h>
 #include <vtkObjectFactory.h>
 #include <vtkOutputWindow.h>
@@ -199,6 +200,107 @@ std::string trimmed(const std::string& s) {
 }
 
 std::vector<std::string> splitWords(const std::string& s);
+
+/// Bytes per value of a NRRD `type` (teem's spellings); 0 for `block` or an unknown type.
+int nrrdTypeBytes(const std::string& type) {
+  static const std::pair<const char*, int> kTypes[] = {
+      {"signed char", 1}, {"int8", 1}, {"int8_t", 1}, {"uchar", 1}, {"unsigned char", 1}, {"uint8", 1},
+      {"uint8_t", 1}, {"short", 2}, {"short int", 2}, {"signed short", 2}, {"signed short int", 2}, {"int16", 2},
+      {"int16_t", 2}, {"ushort", 2}, {"unsigned short", 2}, {"unsigned short int", 2}, {"uint16", 2},
+      {"uint16_t", 2}, {"int", 4}, {"signed int", 4}, {"int32", 4}, {"int32_t", 4}, {"uint", 4},
+      {"unsigned int", 4}, {"uint32", 4}, {"uint32_t", 4}, {"longlong", 8}, {"long long", 8},
+      {"long long int", 8}, {"signed long long", 8}, {"signed long long int", 8}, {"int64", 8}, {"int64_t", 8},
+      {"ulonglong", 8}, {"unsigned long long", 8}, {"unsigned long long int", 8}, {"uint64", 8},
+      {"uint64_t", 8}, {"float", 4}, {"double", 8}};
+  for (const auto& [name, bytes] : kTypes)
+    if (type == name) return bytes;
+  return 0;
+}
+
+/// A NRRD whose data ends early (#24): VTK 9.1 reports it in its own terms (a header size, a
+/// file position of −1). For raw and gzip data (attached, or one detached file with no line
+/// skip) the data's length is checked against sizes × type: "truncated: needs N bytes, has M"
+/// (M counted after inflating for gzip). Empty when the data is long enough or not checked.
+std::string nrrdTruncation(const std::string& path, const std::string& header) {
+  namespace fs = std::filesystem;
+  std::istringstream in(header);
+  std::string line;
+  std::getline(in, line);
+  std::string type, encoding = "raw", dataFile;
+  std::vector<long long> sizes;
+  long long byteSkip = 0, lineSkip = 0;
+  while (std::getline(in, line) && !line.empty() && line != "\r") {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line[0] == '#') continue;
+    const auto delim = line.find(": ");
+    if (delim == std::string::npos) continue;
+    const std::string field = line.substr(0, delim), value = trimmed(line.substr(delim + 2));
+    if (field == "type") type = lower(value);
+    else if (field == "encoding") encoding = lower(value);
+    else if (field == "data file" || field == "datafile") dataFile = value;
+    else if (field == "byte skip" || field == "byteskip") byteSkip = std::atoll(value.c_str());
+    else if (field == "line skip" || field == "lineskip") lineSkip = std::atoll(value.c_str());
+    else if (field == "sizes")
+      for (const std::string& w : splitWords(value)) sizes.push_back(nrrdCount(w).value_or(0));
+  }
+  const int bytes = nrrdTypeBytes(type);
+  if (bytes == 0 || sizes.empty() || byteSkip < 0 || lineSkip != 0) return {};
+  const bool gzip = encoding == "gzip" || encoding == "gz";
+  if (!gzip && encoding != "raw") return {};
+  std::optional<std::uint64_t> need = std::uint64_t(bytes);
+  for (long long n : sizes) need = peakcast::memory::checkedMul(need.value_or(0), std::uint64_t(std::max(0LL, n)));
+  if (!need || *need == 0) return {};
+  std::string dataPath = path;
+  std::uint64_t start = header.size();
+  if (!dataFile.empty()) {
+    const fs::path f(dataFile);
+    dataPath = f.is_absolute() ? f.string() : (fs::path(path).parent_path() / f).string();
+    start = 0;
+  }
+  std::error_code ec;
+  const std::uint64_t fileSize = fs::file_size(dataPath, ec);
+  if (ec) return {};
+  const std::string what = dataPath == path ? std::string("after its header") : "in the data file " + dataPath;
+  if (!gzip) {
+    // byte skip applies to raw data before it is read (teem: it may be given for gzip too,
+    // then it counts decompressed bytes; only the raw case is checked here).
+    const std::uint64_t need0 = *need + std::uint64_t(byteSkip);
+    const std::uint64_t have = fileSize > start ? fileSize - start : 0;
+    if (have >= need0) return {};
+    return "truncated: needs " + std::to_string(need0) + " bytes of data (sizes × " + std::to_string(bytes) +
+           "-byte " + type + (byteSkip ? " + byte skip" : "") + "), has " + std::to_string(have) + " " + what;
+  }
+  std::ifstream f(dataPath, std::ios::binary);
+  f.seekg(std::streamoff(start));
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) return {};  // gzip or zlib headers
+  std::vector<unsigned char> inBuf(1 << 16), outBuf(1 << 16);
+  std::uint64_t have = 0;
+  int rc = Z_OK;
+  bool corrupt = false;
+  while (rc != Z_STREAM_END && have < *need + std::uint64_t(byteSkip)) {
+    if (z.avail_in == 0) {
+      f.read(reinterpret_cast<char*>(inBuf.data()), std::streamsize(inBuf.size()));
+      z.avail_in = uInt(f.gcount());
+      z.next_in = inBuf.data();
+      if (z.avail_in == 0) break;  // the compressed stream ends early
+    }
+    z.avail_out = uInt(outBuf.size());
+    z.next_out = outBuf.data();
+    rc = inflate(&z, Z_NO_FLUSH);
+    have += outBuf.size() - z.avail_out;
+    if (rc != Z_OK && rc != Z_STREAM_END && rc != Z_BUF_ERROR) {
+      corrupt = true;
+      break;
+    }
+  }
+  inflateEnd(&z);
+  const std::uint64_t need0 = *need + std::uint64_t(byteSkip);
+  if (have >= need0) return {};
+  return std::string(corrupt ? "corrupt gzip data" : "truncated") + ": needs " + std::to_string(need0) +
+         " bytes of data (sizes × " + std::to_string(bytes) + "-byte " + type + "), the gzip data " + what +
+         " inflates to " + std::to_string(have);
+}
 
 /// What in a NRRD header (vtkNrrdHeaderText) vtkNrrdReader 9.1 cannot read safely or
 /// correctly, as "field 'F' ...: why"; empty when nothing. The header is walked as VTK walks it
@@ -581,6 +683,8 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
       if (const std::string problem = nrrdHeaderProblem(header); !problem.empty()) {
         return Status::badInput(prefixed(where, path + ": NRRD header " + problem));
       }
+      if (const std::string cut = nrrdTruncation(path, header); !cut.empty())
+        return Status::badInput(prefixed(where, path + ": " + cut));
       r->SetFileName(path.c_str());
       reader = r;
       formatHasNames = false;
@@ -766,7 +870,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
         std::string list;
         for (const auto& s : sources) list += (list.empty() ? "" : ", ") + s.name;
         return Status::badInput(
-            prefixed(where, "channel '" + want + "' not in " + path + "; it has: " + list));
+            prefixed(where, path + " has no channel '" + want + "'; it has: " + list));
       }
       selected.push_back(&*it);
     }

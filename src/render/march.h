@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/interrupt.h"
 #include "glsl_shared/pc_shared.h"
 #include "integrators/segment.h"
 #include "peakcast/image.h"
@@ -118,6 +119,10 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   // breakpoint (§1.6); a value is computed only when a mode asks for it.
   BreakpointCache<L, Tf> cache(ctx, tIn, tOut, dt, kFirst, nSegments);
   for (std::int64_t i = 0; i < nSegments; ++i) {
+    // A long ray polls the interrupt flag (#24); once set the film is discarded, so leaving
+    // the ray unfinished changes no pixel that is kept.
+    if ((i & (kInterruptPollSegments - 1)) == kInterruptPollSegments - 1 && pollInterrupt()) [[unlikely]]
+      break;
     Segment<L, Tf> seg(cache, ctx, i);
     const L t1 = seg.t1;
     const bool last = seg.isLast;

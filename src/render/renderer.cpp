@@ -155,26 +155,46 @@ class TileProgress {
   TileProgress(const RenderProgress* p, std::uint64_t total) : p_(p && p->report ? p : nullptr), total_(total) {
     if (p_) interval_ = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(p_->intervalSeconds));
     next_ = Clock::now().time_since_epoch().count();
+    // Estimated work per tile, in integer units summing to about kUnits (an atomic sum).
+    if (p_ && p_->tileWork.size() == total && total > 0) {
+      double sum = 0.0;
+      for (double w : p_->tileWork) sum += std::max(0.0, w);
+      if (sum > 0.0) {
+        units_.resize(total);
+        for (std::size_t t = 0; t < total; ++t)
+          units_[t] = std::max<std::uint64_t>(1, std::uint64_t(std::llround(std::max(0.0, p_->tileWork[t]) / sum * kUnits)));
+        for (std::uint64_t u : units_) unitsTotal_ += u;
+      }
+    }
   }
-  void tileDone() {
+  void tileDone(std::size_t tile) {
     const std::uint64_t done = done_.fetch_add(1, std::memory_order_relaxed) + 1;
     if (!p_) return;
+    const std::uint64_t work = units_.empty() ? done : unitsDone_.fetch_add(units_[tile], std::memory_order_relaxed) + units_[tile];
     const auto now = Clock::now().time_since_epoch().count();
     auto next = next_.load(std::memory_order_relaxed);
     if (now < next || !next_.compare_exchange_strong(next, now + interval_.count())) return;
     std::unique_lock<std::mutex> lock(m_, std::try_to_lock);
-    if (lock) p_->report(done, total_);
+    if (lock) p_->report(done, total_, fraction(work));
   }
   void finish() {
     if (!p_) return;
     std::lock_guard<std::mutex> lock(m_);
-    p_->report(done_.load(), total_);
+    p_->report(done_.load(), total_, 1.0);
   }
 
  private:
   using Clock = std::chrono::steady_clock;
+  static constexpr double kUnits = 1e12;
+  double fraction(std::uint64_t work) const {
+    const double all = units_.empty() ? double(total_) : double(unitsTotal_);
+    return all > 0.0 ? std::min(1.0, double(work) / all) : 1.0;
+  }
   const RenderProgress* p_;
   std::uint64_t total_;
+  std::vector<std::uint64_t> units_;
+  std::uint64_t unitsTotal_ = 0;
+  std::atomic<std::uint64_t> unitsDone_{0};
   Clock::duration interval_{};
   std::atomic<std::uint64_t> done_{0};
   std::atomic<Clock::rep> next_{0};
@@ -192,7 +212,7 @@ void renderAll(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables&
                         const int x0 = tx * tileSize, y0 = ty * tileSize;
                         renderTile<ModeT, L, Tf>(s, tf, tables, x0, y0, std::min(x0 + tileSize, film.width),
                                                  std::min(y0 + tileSize, film.height), film, tiles[t]);
-                        progress.tileDone();
+                        progress.tileDone(std::size_t(t));
                       }
                     });
 }

@@ -257,7 +257,7 @@ TEST_F(CliBadInput, RawDataFileTooShort) {
 TEST_F(CliBadInput, RawDataFileTooLong) {
   const std::string text = rawScene(4 * 4 * 4 * 2 + 2);
   expectRejected([&] { return render(text); },
-                 {dir.file("vol.json"), "channels[0].file", "holds 130 bytes", "need 128", "allow_trailing"});
+                 {dir.file("vol.json"), "channels[0].file", "holds 130 bytes", "need 128", "\"offset\": 2", "allow_trailing"});
 }
 
 TEST_F(CliBadInput, RawGoodFileRenders) {
@@ -289,7 +289,8 @@ TEST_F(CliBadInput, RawDimsOverflow) {
 
 TEST_F(CliBadInput, RawMissingChannel) {
   const std::string text = rawScene(128, [](Json& s) { s["channels"][0]["name"] = "density"; });
-  expectRejected([&] { return render(text); }, {scenePath(), "volume.file", "'value'", "density"});
+  // The typo is the field's that names the channel (#24), not the volume file's.
+  expectRejected([&] { return render(text); }, {scenePath(), "tf_space[0].channel", "has no channel 'value'", "it has: density"});
 }
 
 TEST_F(CliBadInput, GeneratorDimsWithOne) {
@@ -429,7 +430,7 @@ TEST_F(CliBadInput, OutputDirectoryMissing) {
 
 TEST_F(CliBadInput, MissingArguments) {
   expectRejected([&] { return runCli("render -o " + quote(out())); }, {"scene is required"}, false);
-  expectRejected([&] { return runCli("render " + quote(scenePath())); }, {"--output is required"}, false);
+  expectRejected([&] { return runCli("render " + quote(scenePath())); }, {"-o OUT.exr is required"});
 }
 
 // ---------------------------------------------------------------------------------------

@@ -440,7 +440,27 @@ TEST_F(RawError, DataFileTooShortForTheOffset) {
 
 TEST_F(RawError, DataFileTooLong) {
   const Status s = readWith([](Json&) {}, kN * 2 + 1);
-  expectBad(s, {dir.file("v.json"), "channels[0].file", "holds 25 bytes", "need 24", "allow_trailing"});
+  expectBad(s, {dir.file("v.json"), "channels[0].file", "holds 25 bytes", "need 24", "1 bytes more",
+                "\"offset\": 1", "allow_trailing"});
+}
+
+// A header not skipped (#24): the hint names the offset that reads the data where it is, and
+// that offset loads the values unshifted.
+TEST_F(RawError, HeaderNotSkippedSuggestsTheOffset) {
+  std::vector<unsigned char> bytes(96, 0x7f);  // a 96-byte header
+  const std::vector<unsigned char> data = encode("uint16", valuesFor("uint16"), false);
+  bytes.insert(bytes.end(), data.begin(), data.end());
+  writeBytes(dir.file("v.raw"), bytes);
+  Json j = sidecar("uint16", "little", "v.raw");
+  writeText(dir.file("v.json"), j.dump());
+  Expected<Volume> r = readRawVolume(dir.file("v.json"), {}, "test");
+  ASSERT_FALSE(r);
+  expectBad(r.status(), {"channels[0].file", "96 bytes more", "set \"offset\": 96"});
+  j["channels"][0]["offset"] = 96;
+  writeText(dir.file("v.json"), j.dump());
+  Expected<Volume> fixed = readRawVolume(dir.file("v.json"), {}, "test");
+  ASSERT_TRUE(fixed) << fixed.status().message();
+  expectValues(fixed->channels[0], valuesFor("uint16"));
 }
 
 TEST_F(RawError, DataFileLongerIsFineWithAllowTrailing) {

@@ -233,7 +233,7 @@ TEST(SceneIo, BadValuesNameTheField) {
   expectBad(with([](Json& j) { j["transfer_function"]["resolution"] = 0; }),
             {"scene.json: transfer_function.resolution", "= 0"});
   expectBad(with([](Json& j) { j["tf_space"][0]["range"] = {0.5, 0.5}; }), {"scene.json: tf_space[0].range", "lo must be < hi"});
-  expectBad(with([](Json& j) { j["tf_space"][0]["channel"] = "nope"; }), {"scene.json: volume", "'nope'"});
+  expectBad(with([](Json& j) { j["tf_space"][0]["channel"] = "nope"; }), {"scene.json: tf_space[0].channel", "'nope'"});
   expectBad(with([](Json& j) { j["tf_space"] = Json::array(); }), {"scene.json: tf_space", "1 to 4"});
   expectBad(with([](Json& j) { j["volume"]["dims"] = {1, 4, 4}; }), {"scene.json: volume.dims", "dims[0] = 1"});
   expectBad(with([](Json& j) { j["volume"]["dims"] = {2000000000, 2000000000, 2000000000}; }),
@@ -330,7 +330,7 @@ TEST(SceneIo, LoadsOnlyTheChannelsTfSpaceAndShadingName) {
   // A generator volume whose channel is not the tf_space one: nothing to load.
   Json k = small();
   k["volume"]["channel"] = "density";
-  expectBad(load(k), {"scene.json: volume", "'value'"});
+  expectBad(load(k), {"scene.json: tf_space[0].channel", "has no channel 'value'", "it has: density"});
   k["tf_space"][0]["channel"] = "density";
   Expected<LoadedScene> ok = load(k);
   ASSERT_TRUE(ok) << ok.status().message();
