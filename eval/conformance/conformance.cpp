@@ -1,4 +1,5 @@
 #include "eval/conformance/conformance.h"
+#include "core/paths.h"
 
 #include <algorithm>
 #include <cmath>
@@ -124,7 +125,7 @@ Expected<ConformanceSuite> loadConformanceSuite(const std::string& dir) {
   suite.dir = dir;
   suite.file = (fs::path(dir) / "suite.json").string();
   try {
-    if (!fs::is_directory(dir)) return Status::badInput(dir + ": not a directory (a conformance suite holds suite.json)");
+    if (!isDirectory(dir)) return Status::badInput(dir + ": not a directory (a conformance suite holds suite.json)");
     const Json doc = io::parseJsonFile(suite.file);
     JsonObject o(doc, suite.file, "", nullptr);
     o.integer("peakcast_conformance", std::nullopt, 1, 1);
@@ -144,7 +145,7 @@ Expected<ConformanceSuite> loadConformanceSuite(const std::string& dir) {
       if (!names.insert(c.name).second) s.fail("name", "'" + c.name + "' is listed twice");
       const std::string rel = s.string("scene");
       c.sceneFile = (fs::path(dir) / rel).lexically_normal().string();
-      if (!fs::is_regular_file(c.sceneFile)) s.fail("scene", "'" + rel + "' does not exist (relative to " + dir + ")");
+      if (!isRegularFile(c.sceneFile)) s.fail("scene", "'" + rel + "' does not exist (relative to " + dir + ")");
       c.covers = s.string("covers", std::string());
       c.tolerance = s.has("tolerance") ? readTolerance(s.object("tolerance"), suite.defaults) : suite.defaults;
       s.finish();
@@ -173,7 +174,7 @@ Expected<std::vector<const ConformanceScene*>> selectScenes(const ConformanceSui
 
 Expected<std::vector<ConformanceOutcome>> checkConformance(const ConformanceSuite& suite, const std::string& testDir,
                                                            const ConformanceCheckOptions& options) {
-  if (!fs::is_directory(testDir))
+  if (!isDirectory(testDir))
     return Status::badInput(testDir + ": not a directory (it should hold one NAME.exr per scene of " + suite.file + ")");
   Expected<std::vector<const ConformanceScene*>> selected = selectScenes(suite, options.only);
   if (!selected) return selected.status();
@@ -188,7 +189,7 @@ Expected<std::vector<ConformanceOutcome>> checkConformance(const ConformanceSuit
     out.name = c->name;
     out.tolerance = c->tolerance;
     const std::string testPath = (fs::path(testDir) / (c->name + ".exr")).string();
-    if (!fs::exists(testPath)) {
+    if (!pathExists(testPath)) {
       out.verdict = ConformanceVerdict::kMissing;
       out.reason = testPath + " does not exist";
       outcomes.push_back(std::move(out));
@@ -317,7 +318,7 @@ Status renderConformance(const ConformanceSuite& suite, const std::string& outDi
   if (!selected) return selected.status();
   std::error_code ec;
   fs::create_directories(outDir, ec);
-  if (!fs::is_directory(outDir)) return Status::badInput(outDir + ": cannot create the output directory");
+  if (!isDirectory(outDir)) return Status::badInput(outDir + ": cannot create the output directory");
   Json manifestScenes = Json::array();
   for (const ConformanceScene* c : *selected) {
     if (options.progress) options.progress(c->name);
@@ -359,7 +360,7 @@ Status exportConformance(const ConformanceSuite& suite, const std::string& outDi
   if (!selected) return selected.status();
   std::error_code ec;
   fs::create_directories(outDir, ec);
-  if (!fs::is_directory(outDir)) return Status::badInput(outDir + ": cannot create the output directory");
+  if (!isDirectory(outDir)) return Status::badInput(outDir + ": cannot create the output directory");
   for (const ConformanceScene* c : *selected) {
     Expected<io::LoadedScene> loaded = loadSuiteScene(*c, Precision::kDouble, 0);
     if (!loaded) return loaded.status();

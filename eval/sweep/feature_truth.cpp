@@ -1,4 +1,5 @@
 #include "eval/sweep/feature_truth.h"
+#include "core/paths.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -68,7 +69,7 @@ Expected<CachedFeatureTruth> featureTruthFor(const std::string& sceneFile, const
   const std::string imagePath = (dir / ("ft_" + out.key + ".exr")).string();
   const std::string listPath = (dir / ("ft_" + out.key + ".features")).string();
   const std::string recordPath = (dir / ("ft_" + out.key + ".json")).string();
-  if (fs::exists(imagePath) && fs::exists(listPath) && fs::exists(recordPath)) {
+  if (pathExists(imagePath) && pathExists(listPath) && pathExists(recordPath)) {
     int w = 0, h = 0;
     Expected<std::vector<std::vector<oracle::Feature>>> rays = oracle::readFeatureFile(listPath, w, h);
     Expected<Film> image = io::readExr(imagePath);

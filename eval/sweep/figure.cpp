@@ -1,4 +1,5 @@
 #include "eval/sweep/figure.h"
+#include "core/paths.h"
 
 #include <algorithm>
 #include <cmath>
@@ -433,7 +434,7 @@ Expected<FigureResult> renderFigure(const std::string& scenePath, const std::str
     if (q == q.parent_path()) break;
   }
   fs::create_directories(outDir, ec);
-  if (!fs::is_directory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
+  if (!isDirectory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
   const fs::path dir(outDir);
   const auto out = [&](const std::string& name) { return (dir / name).string(); };
   result.panel = out("figure.png");

@@ -1,4 +1,5 @@
 #include "eval/sweep/ground_truth.h"
+#include "core/paths.h"
 
 #include <algorithm>
 #include <chrono>
@@ -109,7 +110,7 @@ Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patc
   const std::string dir = options.cacheDir;
   const std::string imagePath = (fs::path(dir) / ("gt_" + gt.key + ".exr")).string();
   const std::string recordPath = (fs::path(dir) / ("gt_" + gt.key + ".json")).string();
-  if (fs::exists(imagePath) && fs::exists(recordPath)) {
+  if (pathExists(imagePath) && pathExists(recordPath)) {
     Expected<Film> f = io::readExr(imagePath);
     if (f) {
       try {

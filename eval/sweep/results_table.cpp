@@ -1,4 +1,5 @@
 #include "eval/sweep/results_table.h"
+#include "core/paths.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -188,7 +189,7 @@ std::optional<ResultRow> parseRow(const std::string& line) {
 Status ResultsTable::open(const std::string& path, const std::function<void(const std::string&)>& warning) {
   path_ = path;
   keys_.clear();
-  if (!fs::exists(path)) return io::writeFileAtomic(path, header() + "\n");
+  if (!pathExists(path)) return io::writeFileAtomic(path, header() + "\n");
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::failure(path + ": cannot read the results table");
   std::stringstream ss;

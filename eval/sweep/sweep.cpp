@@ -1,4 +1,5 @@
 #include "eval/sweep/sweep.h"
+#include "core/paths.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -92,7 +93,7 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
     const fs::path base = fs::path(path).parent_path();
     for (const std::string& s : o.strings("scenes")) {
       const fs::path p = fs::path(s).is_absolute() ? fs::path(s) : base / s;
-      if (!fs::exists(p)) o.fail("scenes", "'" + s + "' does not exist (relative paths are relative to the spec)");
+      if (!pathExists(p)) o.fail("scenes", "'" + s + "' does not exist (relative paths are relative to the spec)");
       spec.scenes.push_back(p.lexically_normal().string());
       spec.sceneNames.push_back(s);
     }
@@ -263,7 +264,7 @@ Expected<SweepSpec> loadSweepSpec(const std::string& path) {
           auto it = std::find(spec.sceneNames.begin(), spec.sceneNames.end(), s);
           if (it == spec.sceneNames.end()) {
             const fs::path p = fs::path(s).is_absolute() ? fs::path(s) : base / s;
-            if (!fs::exists(p))
+            if (!pathExists(p))
               g.fail("scenes", "'" + s + "' is neither one of the spec's scenes nor a file (relative paths are "
                                "relative to the spec)");
             spec.scenes.push_back(p.lexically_normal().string());
@@ -394,8 +395,8 @@ Status writeMosaics(const std::string& outDir, const std::vector<ResultRow>& row
     for (const ResultRow* r : list) {
       const fs::path img = images / (rowId(r->key) + ".png"), err = images / (rowId(r->key) + "_error.png");
       const fs::path gt = images / ("gt_" + r->gtKey + ".png");
-      if (!fs::exists(img) || !fs::exists(err)) continue;
-      if (tiles.empty() && fs::exists(gt)) {
+      if (!pathExists(img) || !pathExists(err)) continue;
+      if (tiles.empty() && pathExists(gt)) {
         std::ostringstream s;
         s << "ground truth\npostclass dt " << r->gtDt;
         tiles.push_back({gt.string(), s.str()});
@@ -431,7 +432,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     if (q == q.parent_path()) break;
   }
   fs::create_directories(outDir, ec);
-  if (!fs::is_directory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
+  if (!isDirectory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
   GroundTruthOptions gtOptions = spec.groundTruth;
   if (gtOptions.cacheDir.empty()) gtOptions.cacheDir = (fs::path(outDir) / "gt_cache").string();
   const std::string csvPath = (fs::path(outDir) / "results.csv").string();
@@ -572,10 +573,10 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       if (!heat) return heat.status();
       if (Status s = io::writePng(*heat, (images / (id + "_error.png")).string()); !s) return s;
       const fs::path gtPng = images / ("gt_" + truth.key + ".png");
-      if (!fs::exists(gtPng))
+      if (!pathExists(gtPng))
         if (Status s = io::writePng(truth.image, gtPng.string()); !s) return s;
       const fs::path ftPng = images / ("ft_" + features.key + ".png");
-      if (!fs::exists(ftPng))
+      if (!pathExists(ftPng))
         if (Status s = io::writePng(features.image, ftPng.string()); !s) return s;
       // §13.1 "Perceptual": LDR-FLIP of the sRGB previews against both truths.
       if (flip) {
@@ -837,7 +838,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   for (const auto& [id, gt] : truths) gtKeys.insert(gt.key);
   for (const auto& [id, ft] : featureTruths) ftKeys.insert(ft.key);
   const auto readRecord = [&](const fs::path& p) -> std::optional<Json> {
-    if (!fs::exists(p)) return std::nullopt;
+    if (!pathExists(p)) return std::nullopt;
     try {
       return io::parseJsonFile(p.string());
     } catch (const InputError&) {

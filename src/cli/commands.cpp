@@ -1,4 +1,5 @@
 #include "cli/commands.h"
+#include "core/paths.h"
 
 #include "cli/backend.h"
 
@@ -223,7 +224,7 @@ int runRender(const RenderArgs& args) {
   if (out.empty() && !args.dryRun) return badInput("render: -o OUT.exr is required (or --dry-run)");
   if (!args.dryRun && fs::path(out).extension() != ".exr") return badInput("-o " + out + ": the output must be an .exr path");
   const fs::path outDir = fs::path(out).parent_path();
-  if (!outDir.empty() && !fs::is_directory(outDir))
+  if (!outDir.empty() && !isDirectory(outDir))
     return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
   // Never let an output replace the scene it came from, or another output.
   if (!args.dryRun) {

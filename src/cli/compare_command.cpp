@@ -1,4 +1,5 @@
 #include "cli/compare_command.h"
+#include "core/paths.h"
 
 #include <cmath>
 #include <filesystem>
@@ -47,7 +48,7 @@ bool samePath(const std::string& a, const std::string& b) {
 /// Checks an output path before anything is read: directory exists, not one of the inputs.
 Status checkOutput(const std::string& flag, const std::string& path, const CompareArgs& args) {
   const fs::path dir = fs::path(path).parent_path();
-  if (!dir.empty() && !fs::is_directory(dir))
+  if (!dir.empty() && !isDirectory(dir))
     return Status::badInput(flag + " " + path + ": directory " + dir.string() + " does not exist");
   for (const std::string* input : {&args.test, &args.reference})
     if (samePath(path, *input)) return Status::badInput(flag + " " + path + ": would overwrite the input " + *input);

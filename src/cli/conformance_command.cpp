@@ -1,4 +1,5 @@
 #include "cli/conformance_command.h"
+#include "core/paths.h"
 
 #include <filesystem>
 #include <iostream>
@@ -35,7 +36,7 @@ Status writeReport(const std::string& dir, const eval::ConformanceSuite& suite, 
                    const std::vector<eval::ConformanceOutcome>& outcomes) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "traces", ec);
-  if (!fs::is_directory(fs::path(dir) / "traces")) return Status::failure(dir + ": cannot create the report directory");
+  if (!isDirectory(fs::path(dir) / "traces")) return Status::failure(dir + ": cannot create the report directory");
   io::AtomicOutputs out;
   for (const eval::ConformanceOutcome& o : outcomes) {
     if (!o.pixel || !o.metrics) continue;
@@ -101,7 +102,7 @@ ConformanceCommands addConformanceCommand(CLI::App& app, ConformanceArgs& args) 
 int runConformanceCheck(const ConformanceArgs& args) {
   Expected<eval::ConformanceSuite> suite = suiteOf(args);
   if (!suite) return fail(suite.status());
-  if (!args.report.empty() && fs::exists(args.report) && !fs::is_directory(args.report))
+  if (!args.report.empty() && pathExists(args.report) && !isDirectory(args.report))
     return badInput("-o " + args.report + ": exists and is not a directory");
   eval::ConformanceCheckOptions options;
   options.only = args.only;

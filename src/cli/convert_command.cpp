@@ -1,4 +1,5 @@
 #include "cli/convert_command.h"
+#include "core/paths.h"
 
 #include <chrono>
 #include <cmath>
@@ -87,7 +88,7 @@ int runConvert(const ConvertArgs& args) {
   const std::string ext = fs::path(out).extension().string();
   if (ext != ".json" && ext != ".vti") return badInput("-o " + out + ": the output must be a .json (raw + sidecar) or .vti path");
   const fs::path outDir = fs::path(out).parent_path();
-  if (!outDir.empty() && !fs::is_directory(outDir)) return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
+  if (!outDir.empty() && !isDirectory(outDir)) return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
   {
     std::error_code ec;
     if (fs::absolute(out) == fs::absolute(args.source) || fs::equivalent(out, args.source, ec))

@@ -1,4 +1,5 @@
 #include "cli/gen_command.h"
+#include "core/paths.h"
 
 #include <cerrno>
 #include <chrono>
@@ -94,7 +95,7 @@ int runGen(const GenArgs& args) {
   if (ext != ".json" && ext != ".vti")
     return badInput("-o " + args.output + ": the output must be a .json (raw + sidecar) or .vti path");
   const fs::path outDir = fs::path(args.output).parent_path();
-  if (!outDir.empty() && !fs::is_directory(outDir))
+  if (!outDir.empty() && !isDirectory(outDir))
     return badInput("-o " + args.output + ": directory " + outDir.string() + " does not exist");
   if (args.small && !args.dims.empty()) return badInput("gen: give --dims or --small, not both");
 

@@ -1,4 +1,5 @@
 #include "cli/histogram_command.h"
+#include "core/paths.h"
 
 #include "cli/report.h"
 
@@ -49,7 +50,7 @@ int runHistogram(const HistogramArgs& args) {
   const std::string ext = fs::path(out).extension().string();
   if (ext != ".exr" && ext != ".png") return badInput("-o " + out + ": the output must be an .exr or .png path");
   const fs::path outDir = fs::path(out).parent_path();
-  if (!outDir.empty() && !fs::is_directory(outDir))
+  if (!outDir.empty() && !isDirectory(outDir))
     return badInput("-o " + out + ": directory " + outDir.string() + " does not exist");
   {
     std::error_code ec;

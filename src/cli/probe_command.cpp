@@ -1,4 +1,5 @@
 #include "cli/probe_command.h"
+#include "core/paths.h"
 
 #include <cmath>
 #include <filesystem>
@@ -35,7 +36,7 @@ int runProbe(const ProbeArgs& args) {
   const bool isDemo = args.scene.empty();
   if (args.output) {
     const fs::path outDir = fs::path(*args.output).parent_path();
-    if (!outDir.empty() && !fs::is_directory(outDir))
+    if (!outDir.empty() && !isDirectory(outDir))
       return badInput("-o " + *args.output + ": directory " + outDir.string() + " does not exist");
     std::error_code ec;
     if (!isDemo && (fs::absolute(*args.output) == fs::absolute(args.scene) || fs::equivalent(*args.output, args.scene, ec)))

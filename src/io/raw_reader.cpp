@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/memory_budget.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "core/json_reader.h"
 #include "io/volume_io.h"
@@ -216,7 +217,7 @@ Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, cons
 Expected<Volume> readVolume(const std::string& path, const std::vector<std::string>& channels,
                             const std::string& where) {
   const std::string ext = lowerExtension(path);
-  if (!fs::exists(path)) return Status::badInput(where + ": " + path + ": no such file");
+  if (!pathExists(path)) return Status::badInput(where + ": " + path + ": no such file");
   Expected<Volume> v = Status::badInput("");
   if (ext == ".json") {
     v = readRawVolume(path, channels, where);

@@ -134,6 +134,25 @@ def scene_corpus(scenes):
         c.add(f"{name}_negative_dt", compact(d))
     c.add("not_object", "[1,2,3]")
     c.add("empty", "")
+    # #24: the mistakes users make, accepted with a word or refused naming the field.
+    demo = {"peakcast": 1, "volume": {"generator": "marschner-lobb", "dims": [12, 12, 12]},
+            "tf_space": [{"channel": "value", "range": [0, 1]}],
+            "transfer_function": {"type": "piecewise-linear", "resolution": 32,
+                                  "points": [[0, 0, [1, 1, 1]], [0.7, 0.8, [1, 0, 0]], [0.3, 0.2, [0, 1, 0]], [1, 0, [1, 1, 1]]]},
+            "camera": {"eye": [30, 25, 20], "size": [4, 4]}}
+    c.add("pwl_out_of_order", compact(demo))
+    typo = copy.deepcopy(demo)
+    typo["render"] = {"shading": {"model": "blinn-phong", "gradient": "valeu"}}
+    c.add("shading_channel_typo", compact(typo))
+    typo = copy.deepcopy(demo)
+    typo["tf_space"][0]["channel"] = "valeu"
+    c.add("tf_space_channel_typo", compact(typo))
+    typo = copy.deepcopy(demo)
+    typo["transfer_fucntion"] = typo.pop("transfer_function")
+    c.add("top_level_key_typo", compact(typo))
+    tiny = copy.deepcopy(demo)
+    tiny["render"] = {"dt": 1e-6}
+    c.add("dt_1e-6", compact(tiny))
     c.add("raw_volume", compact({"peakcast": 1, "volume": {"file": "vol.json", "channels": ["value", "second"]},
                                  "tf_space": [{"channel": "value"}, {"gradient_magnitude_of": "second"}],
                                  "transfer_function": {"type": "gaussian", "lobes": [{"mean": [0.5, 0.5], "sigma": [0.1, 0.2]}]},
@@ -200,6 +219,7 @@ def raw_corpus():
     add("offset", {**base, "dims": [4, 4, 4], "channels": [{"name": "v", "file": "fuzz.raw", "offset": 448}]}, data8)
     add("trailing", {**base, "dims": [4, 4, 4], "allow_trailing": True}, data8)
     add("truncated_data", base, data8[:300])
+    add("header_not_skipped", base, bytes(64) + data8)  # #24: the hint names offset 64
     add("two_channels", {**base, "dims": [4, 4, 4], "allow_trailing": True,
                          "channels": [{"name": "a", "file": "fuzz.raw"}, {"name": "b", "file": "fuzz.raw", "offset": 64}]}, data8)
     add("duplicate_channel", {**base, "channels": [{"name": "a", "file": "fuzz.raw"}, {"name": "a", "file": "vol.raw"}]}, data8)
@@ -232,6 +252,13 @@ def nrrd_corpus():
     c.add("detached", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\ndata file: vol.raw\n\n".encode())
     c.add("no_final_newline", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw".encode())
     c.add("truncated_data", (head + "\n").encode() + data8[:100])
+    # #24: gzip data, whole and cut (the length is checked by inflating before VTK reads it).
+    gz_head = head.replace("encoding: raw", "encoding: gzip")
+    co = zlib.compressobj(6, zlib.DEFLATED, 31)  # the gzip format, as teem writes it
+    gz = co.compress(data8) + co.flush()
+    c.add("gzip", (gz_head + "\n").encode() + gz)
+    c.add("gzip_truncated", (gz_head + "\n").encode() + gz[: len(gz) // 2])
+    c.add("byte_skip_truncated", (head + "byte skip: 400\n\n").encode() + data8)
     c.add("huge_sizes", "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\n".encode())
     c.add("dimension_2", "NRRD0004\ntype: uint8\ndimension: 2\nsizes: 8 8\nencoding: raw\n\n".encode() + data8[:64])
     c.add("bad_numbers", "NRRD0004\ntype: uint8\ndimension: x\nsizes: 8 y 8\nspacings: nan 1 1\nencoding: raw\n\n".encode() + data8)
@@ -285,6 +312,7 @@ def sweep_corpus():
     c.add("gpu_backend", compact({**base, "backend": ["cpu", "gpu"], "precision": ["float"]}))
     c.add("raw_as_scene", compact({**base, "scenes": ["vol.json"]}))
     c.add("missing_scene", compact({**base, "scenes": ["nope.json"]}))
+    c.add("scene_name_too_long", compact({**base, "scenes": ["p" * 300 + ".json"]}))  # ENAMETOOLONG threw
     c.add("bad_mode", compact({**base, "modes": ["isosurface-mesh"]}))
     c.add("ground_truth", compact({**base, "ground_truth": {"dt0": 0.5, "tolerance": 0.01, "max_levels": 2, "cache": "gt"}}))
     return c

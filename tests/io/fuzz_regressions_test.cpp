@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/memory_budget.h"
+#include "eval/sweep/sweep.h"
 #include "io/image_io.h"
 #include "io/volume_io.h"
 #include "test_util.h"
@@ -176,6 +177,22 @@ TEST(FuzzRegressions, ExrAttributeLargerThanTheFileIsRefused) {
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("corrupt OpenEXR header"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir.file("o.exr")));
+}
+
+// A sweep spec naming a scene whose file name is longer than the system allows (NAME_MAX):
+// std::filesystem::exists threw ("File name too long") and the sweep loader terminated. Now the
+// scene simply does not exist: bad input naming `scenes`, the CLI's exit 2.
+TEST(FuzzRegressions, SceneNameTooLongIsBadInput) {
+  const std::string spec = kRegressions + "/sweep/scene_name_too_long.json";
+  Expected<eval::SweepSpec> s = eval::loadSweepSpec(spec);
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.status().code(), ErrorCode::kBadInput);
+  EXPECT_NE(s.status().message().find("scenes"), std::string::npos) << s.status().message();
+  EXPECT_NE(s.status().message().find("does not exist"), std::string::npos) << s.status().message();
+  test::TempDir dir;
+  const test::CliResult r = test::runCli("sweep " + spec + " -o " + dir.file("out") + " -q");
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("out")));
 }
 
 }  // namespace
