@@ -297,6 +297,38 @@ TEST(Sweep, AdaptiveGroundTruthCertifiesItsBound) {
   EXPECT_LE(worst, 1e-4 + 1e-6 + 1e-6);  // halving's tolerance, the bound, float storage
 }
 
+// The ground truth is its own announced step (#24): a progress line names it before it starts
+// and after it ends (converged or not), before the first row's; a second run reads it from the
+// cache and says so; rows whose truth is done do not announce it again.
+TEST(Sweep, TheGroundTruthIsAnnouncedAsItsOwnStep) {
+  test::TempDir dir;
+  auto spec = loadSweepSpec(writeSpec(dir));
+  ASSERT_TRUE(spec.hasValue()) << spec.status().message();
+  for (int run = 0; run < 2; ++run) {
+    std::vector<std::string> said;
+    SweepRunOptions o;
+    o.progress = [&](const SweepProgress& p) { said.push_back(p.what); };
+    const std::string out = dir.file(run == 0 ? "a" : "b");
+    auto r = runSweep(*spec, out, o);
+    ASSERT_TRUE(r.hasValue()) << r.status().message();
+    std::size_t starts = 0, ends = 0, firstStart = said.size(), firstEnd = said.size();
+    for (std::size_t i = 0; i < said.size(); ++i) {
+      if (said[i].rfind("ground truth: ", 0) != 0) continue;
+      const bool end = said[i].find(" in ") != std::string::npos && said[i].find(" s") != std::string::npos &&
+                       (said[i].find(" done") != std::string::npos || said[i].find("read from the cache") != std::string::npos);
+      (end ? ends : starts) += 1;
+      (end ? firstEnd : firstStart) = std::min(end ? firstEnd : firstStart, i);
+    }
+    EXPECT_EQ(starts, 1u) << run;  // one scene at one size and W: one truth
+    EXPECT_EQ(ends, 1u) << run;
+    EXPECT_LT(firstStart, firstEnd);
+    ASSERT_LT(firstStart, said.size());
+    EXPECT_NE(said[firstStart].find("adaptive, bound 1e-05"), std::string::npos) << said[firstStart];
+    EXPECT_EQ(said[firstEnd].find("read from the cache") != std::string::npos, false) << "a fresh output folder";
+    EXPECT_NE(std::find(said.begin(), said.end(), "done"), said.end());
+  }
+}
+
 std::vector<ResultRow> runAndRead(const std::string& spec, const std::string& out, long long stopAfter = -1) {
   auto s = loadSweepSpec(spec);
   EXPECT_TRUE(s.hasValue()) << s.status().message();
