@@ -1,6 +1,8 @@
 // peakcast — the march loop, written once for every mode and lane (docs/algorithms.md §1.4–§1.6).
 #pragma once
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -8,7 +10,9 @@
 
 #include "core/interrupt.h"
 #include "glsl_shared/pc_shared.h"
+#include "integrators/postclass.h"
 #include "integrators/segment.h"
+#include "tf/classify_packet.h"
 #include "peakcast/image.h"
 #include "peakcast/probe.h"
 #include "peakcast/render_options.h"
@@ -96,6 +100,99 @@ struct PixelResult {
   bool terminatedEarly = false;
 };
 
+/// Whether marchRay takes marchPostclassPackets where it applies (default on). A switch for
+/// the test that holds it to the generic loop bit for bit, and for A/B timing; never a pixel.
+inline std::atomic<bool>& fusedPostclass() {
+  static std::atomic<bool> on{true};
+  return on;
+}
+
+/// The packet lane's postclass under packet_math `simd` (#19): marchRay's loop fused for the
+/// one mode and TF kind the SIMD classifier serves (Postclass, tag rule `back`, a texture TF,
+/// not adaptive, no probe). Per packet of breakpoints b_i … b_{i+w−1} — the same packets
+/// BreakpointCache::fillPacket forms — one evalPacket and one classifyTexturePacket, then the
+/// segments composited in order, with the same float operations as Postclass::integrate's simd
+/// branch and marchRay's compositing, so every pixel is the same bits as through the generic
+/// loop (tests/render/packet_math_test.cpp checks it); only the cache and segment bookkeeping
+/// per breakpoint is gone. Empty-space skipping and the interrupt poll per
+/// kInterruptPollSegments segments as marchRay's.
+template <class L, class Tf>
+PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double tOut, double dt, const Vec3<L>& background,
+                                     RaySkip* skip) {
+  static_assert(std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>);
+  PixelResult<L> px;
+  std::int64_t kFirst, kLast;
+  latticeRange(tIn, tOut, dt, kFirst, kLast);
+  const std::int64_t n = kLast >= kFirst ? kLast - kFirst + 2 : 1;  // segments; breakpoints 0 … n
+  px.hit = true;
+  const auto tAt = [&](std::int64_t i) {  // BreakpointCache::t
+    if (i == 0) return L(tIn);
+    if (i == n) return L(tOut);
+    return L(double(kFirst + i - 1) * dt);
+  };
+  const int width = std::clamp(ctx.packetWidth, 1, kPacketWidth);
+  Vec3<L> C(L(0));
+  L T = L(1);
+  float ts[kPacketWidth], ell[kPacketWidth], alpha[kPacketWidth], rgb[3 * kPacketWidth];
+  float u[kPacketWidth][kMaxTfDims];
+  bool skipped[kPacketWidth];
+  const L ert = L(ctx.options.ert);
+  L tPrev = tAt(0);
+  for (std::int64_t i0 = 0; i0 < n; i0 += width) {
+    const int count = int(std::min<std::int64_t>(width, n - i0));
+    // marchRay polls before each segment i with i ≡ K − 1 (mod K): here once per packet that
+    // holds such an i (a packet is shorter than K), so the polls are as many.
+    if ((i0 + count) / kInterruptPollSegments != i0 / kInterruptPollSegments && pollInterrupt()) [[unlikely]]
+      break;
+    // Segment i0 + j = [b_{i0+j}, b_{i0+j+1}], classified at its back breakpoint.
+    int live = 0;
+    for (int j = 0; j < count; ++j) {
+      const L t1 = tAt(i0 + j + 1);
+      ts[j] = t1;
+      ell[j] = t1 - tPrev;
+      skipped[j] = skip != nullptr && skip->skips(double(tPrev), double(t1));
+      live += skipped[j] ? 0 : 1;
+      tPrev = t1;
+    }
+    if (live == 0) {  // the whole packet in empty runs: nothing evaluated, as marchRay
+      skip->skippedEmpty += std::uint64_t(count);
+      px.segments += std::uint64_t(count);
+      continue;
+    }
+    ctx.sampler.evalPacket(ctx.origin, ctx.dir, ts, count, u);
+    classifyTexturePacket(ctx.tf, ctx.law, ctx.texScale, &u[0][0], ell, count, alpha, rgb);
+    for (int j = 0; j < count; ++j) {
+      ++px.segments;
+      if (skipped[j]) {
+        ++skip->skippedEmpty;
+        continue;
+      }
+      ++ctx.samples;
+      const L a = alpha[j];
+      if (a == L(0)) continue;  // α_seg = 0 is an exact no-op (§1.5)
+      const L t1 = ts[j];
+      const Vec3<L> color = ctx.shade(t1, u[j], Vec3<L>(rgb[3 * j], rgb[3 * j + 1], rgb[3 * j + 2])) * a;
+      if (px.depth == std::numeric_limits<L>::infinity()) px.depth = t1;
+      C = C + color * T;
+      T = T * (L(1) - a);
+      if (px.depthHit == std::numeric_limits<L>::infinity() && L(1) - T >= L(kHitAlpha)) px.depthHit = t1;
+      if (T <= ert) {
+        px.terminatedEarly = i0 + j + 1 != n;
+        px.rgb = C + background * T;
+        px.alpha = L(1) - T;
+        px.samples = ctx.samples;
+        if (skip != nullptr) px.skippedEmpty = skip->skippedEmpty;
+        return px;
+      }
+    }
+  }
+  px.rgb = C + background * T;
+  px.alpha = L(1) - T;
+  px.samples = ctx.samples;
+  if (skip != nullptr) px.skippedEmpty = skip->skippedEmpty;
+  return px;
+}
+
 /// Marches one ray through [t_in, t_out] segment by segment and composites front to back
 /// (S3): C ← C + T·C_seg, T ← T·(1 − α_seg); α_seg = 0 is an exact no-op; stops when T ≤ ε_ert
 /// and still adds T·B. With `probe` set, every segment is also recorded there (probePixel);
@@ -107,6 +204,10 @@ template <class ModeT, class L, class Tf>
 PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& tables, double tIn,
                         double tOut, double dt, const Vec3<L>& background, ProbeResult* probe = nullptr,
                         RaySkip* skip = nullptr) {
+  if constexpr (std::is_same_v<ModeT, Postclass> && std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>) {
+    if (ctx.simdClassify && probe == nullptr && !tables.adaptive && fusedPostclass().load(std::memory_order_relaxed))
+      return marchPostclassPackets(ctx, tIn, tOut, dt, background, skip);
+  }
   PixelResult<L> px;
   std::int64_t kFirst, kLast;
   latticeRange(tIn, tOut, dt, kFirst, kLast);

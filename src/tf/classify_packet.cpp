@@ -173,19 +173,48 @@ HWY_INLINE void TextureLookup(DF df, const TextureTf& tf, const float* HWY_RESTR
   }
 }
 
+/// The segment length at which a law's correction is the identity on a stored opacity x
+/// (α = x in exact arithmetic): native exact/pow at ℓ = dt_ref (α = 1 − (1 − x)^{ℓ/dt_ref}),
+/// native `none` at any ℓ > 0, VTK at ℓ = unit distance (α = 1 − (1 − x)^{ℓ/d} for x > 10⁻⁴,
+/// else x). 0 when there is none (OSPRay, Voreen, Inviwo scale by texScale or density), −1
+/// for any ℓ > 0.
+float identityLength(const OpacityLaw& law) {
+  if (law.kind == OpacityLawKind::kNative)
+    return law.correction == OpacityCorrection::kNone ? -1.0f : float(law.dtRef);
+  if (law.kind == OpacityLawKind::kVtk) return float(law.unitDistance);
+  return 0.0f;
+}
+
 void ClassifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float texScale, const float* HWY_RESTRICT u,
                            const float* HWY_RESTRICT ell, int n, float* HWY_RESTRICT alphaOut,
                            float* HWY_RESTRICT rgbOut) {
   const DF df;
   const int lanes = int(hn::Lanes(df));
   HWY_ALIGN float buf[kPacketWidth];
+  // packet_math simd (#19): where the correction is the identity (every interior segment when
+  // Δt = dt_ref, the common case), α = x without the log1p/expm1 round trip — within a few
+  // float ulps of it, inside the lane's stated tolerance (tests/render/packet_math_test.cpp).
+  const float unitEll = tf.alpha == AlphaMeaning::kOpacity ? identityLength(law) : 0.0f;
   for (int j0 = 0; j0 < n; j0 += lanes) {
     const int active = std::min(lanes, n - j0);
     VF acc[4];
     TextureLookup(df, tf, u, j0, active, buf, acc);
-    const VF kappa = KappaFromStored(df, acc[3], tf.alpha);
-    StoreActive(df, LawAlpha(df, law, kappa, LoadRepeat(df, ell, 1, j0, active, buf), texScale), alphaOut, 1, j0,
-                active, buf);
+    const VF ellV = LoadRepeat(df, ell, 1, j0, active, buf);
+    // Per lane, so a breakpoint's α never depends on which packet it was classified in (the
+    // packets shift with skipping, I7): identity lanes take x (ℓ = 0, no segment, 0; x ≥ 1
+    // opaque, 1), the others the law; the law is evaluated only when some lane needs it.
+    const auto zeroEll = hn::Eq(ellV, hn::Zero(df));
+    const auto identity = unitEll == 0.0f ? hn::FirstN(df, 0)
+                          : unitEll < 0.0f ? hn::Not(zeroEll)
+                                           : hn::Eq(ellV, hn::Set(df, unitEll));
+    const VF x = hn::IfThenZeroElse(zeroEll, hn::Min(acc[3], hn::Set(df, 1.0f)));
+    if (hn::AllTrue(df, hn::Or(identity, zeroEll))) {
+      StoreActive(df, x, alphaOut, 1, j0, active, buf);
+    } else {
+      const VF kappa = KappaFromStored(df, acc[3], tf.alpha);
+      StoreActive(df, hn::IfThenElse(identity, x, LawAlpha(df, law, kappa, ellV, texScale)), alphaOut, 1, j0, active,
+                  buf);
+    }
     StoreColor(df, acc, acc[3], rgbOut, j0, active, buf);
   }
 }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "core/opacity.h"
 #include "io/scene_io.h"
 #include "peakcast/renderer.h"
+#include "render/march.h"
 #include "render/render_helpers.h"
 #include "test_util.h"
 #include "tf/classify_packet.h"
@@ -179,6 +181,84 @@ TEST(PacketMath, PostclassRendersHeldToFloat) {
       }
     }
   }
+}
+
+// The fused postclass march (render/march.h marchPostclassPackets, #19) is the generic loop
+// made shorter, not a new approximation: on every postclass texture scene of the conformance
+// suite, shaded or not, at Δt = dt_ref (the identity correction) and off it, with skipping on
+// and off, at packet widths 8 and 3, its pixels, depths and counts are the generic loop's bit
+// for bit.
+TEST(PacketMath, FusedPostclassIsTheGenericLoopBitForBit) {
+  const std::string dir = std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance/scenes/";
+  int compared = 0;
+  for (const char* scene : {"postclass_1d_pwl_shaded", "postclass_1d_u8_vtk_law_ortho", "postclass_2d_nearest_texture"}) {
+    const std::string file = dir + scene + ".json";
+    if (!std::filesystem::exists(file)) continue;
+    for (const char* dt : {"ref", "0.37"})
+      for (bool skip : {false, true})
+        for (int width : {8, 3}) {
+          Json o{{"render", {{"precision", "packet"}, {"packet_math", "simd"}, {"packet_width", width},
+                             {"skipping", {{"empty", skip}, {"monotonic", skip}}}}}};
+          if (std::string(dt) != "ref") o["render"]["dt"] = std::stod(dt);
+          fusedPostclass() = true;
+          const Rendered fused = renderWith(file, o);
+          fusedPostclass() = false;
+          const Rendered generic = renderWith(file, o);
+          fusedPostclass() = true;
+          const std::string where = std::string(scene) + ", dt " + dt + ", skipping " + (skip ? "on" : "off") +
+                                    ", width " + std::to_string(width);
+          ASSERT_FALSE(fused.film.rgba.empty()) << where;
+          EXPECT_TRUE(fused.stats.simdClassify) << where;
+          EXPECT_EQ(test::filmBitDifferences(fused.film, generic.film), 0) << where;
+          EXPECT_EQ(fused.film.depthHit, generic.film.depthHit) << where;
+          EXPECT_EQ(fused.stats.segments, generic.stats.segments) << where;
+          EXPECT_EQ(fused.stats.samples, generic.stats.samples) << where;
+          EXPECT_EQ(fused.stats.segmentsSkippedEmpty, generic.stats.segmentsSkippedEmpty) << where;
+          EXPECT_EQ(fused.stats.terminatedEarly, generic.stats.terminatedEarly) << where;
+          ++compared;
+        }
+  }
+  EXPECT_GE(compared, 16);
+}
+
+// The identity correction (α = x where ℓ = dt_ref, native exact/pow; any ℓ for `none`; ℓ = the
+// unit distance for vtk), lane by lane: within the lane's tolerance of the libm law, and a
+// breakpoint's α the same whatever the other lanes of its packet are (so packets that shift
+// with skipping change nothing, I7).
+TEST(PacketMath, IdentityCorrectionLanes) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  const TextureTf tf = randomTexture(1, TfFilter::kLinear, AlphaMeaning::kOpacity, rng);
+  for (OpacityLawKind kind : {OpacityLawKind::kNative, OpacityLawKind::kVtk})
+    for (OpacityCorrection correction : {OpacityCorrection::kExact, OpacityCorrection::kPow, OpacityCorrection::kNone}) {
+      if (kind == OpacityLawKind::kVtk && correction != OpacityCorrection::kExact) continue;
+      OpacityLaw law;
+      law.kind = kind;
+      law.correction = correction;
+      law.dtRef = 0.7;
+      law.unitDistance = 1.3;
+      const float unit = kind == OpacityLawKind::kVtk ? 1.3f : 0.7f;
+      float u[kPacketWidth][kMaxTfDims] = {}, ell[kPacketWidth], alpha[kPacketWidth], rgb[3 * kPacketWidth];
+      for (int j = 0; j < kPacketWidth; ++j) {
+        u[j][0] = uni(rng);
+        ell[j] = unit;
+      }
+      classifyTexturePacket(tf, law, 1.0f, &u[0][0], ell, kPacketWidth, alpha, rgb);
+      // One lane off the unit length: the others keep their α bit for bit.
+      float mixedEll[kPacketWidth], mixed[kPacketWidth];
+      std::copy(ell, ell + kPacketWidth, mixedEll);
+      mixedEll[3] = 0.25f;
+      classifyTexturePacket(tf, law, 1.0f, &u[0][0], mixedEll, kPacketWidth, mixed, rgb);
+      for (int j = 0; j < kPacketWidth; ++j) {
+        const TfSample<float> smp = evalTf<float>(tf, u[j]);
+        const float ref = law.alpha<float>(smp.kappa, ell[j], 1.0f);
+        EXPECT_LE(std::fabs(double(alpha[j]) - double(ref)), std::max(1e-6, 1e-5 * double(ref)))
+            << opacityLawName(kind) << " " << j;
+        if (j != 3) EXPECT_TRUE(sameBits(alpha[j], mixed[j])) << opacityLawName(kind) << " lane " << j;
+        const float refOff = law.alpha<float>(smp.kappa, mixedEll[j], 1.0f);
+        if (j == 3) EXPECT_LE(std::fabs(double(mixed[j]) - double(refOff)), std::max(1e-6, 1e-5 * double(refOff)));
+      }
+    }
 }
 
 // The packet lane's peak search (integrators/peak_chord.h peakSearchPacket): on a texture TF
