@@ -210,6 +210,19 @@ void ClassifyTexturePacket(const TextureTf& tf, const OpacityLaw& law, float tex
     const VF x = hn::IfThenZeroElse(zeroEll, hn::Min(acc[3], hn::Set(df, 1.0f)));
     if (hn::AllTrue(df, hn::Or(identity, zeroEll))) {
       StoreActive(df, x, alphaOut, 1, j0, active, buf);
+    } else if (unitEll > 0.0f && law.correction != OpacityCorrection::kNone) {
+      // Off the unit length the same algebra: a = 1 − e^{−κ} = x with κ = −log1p(−x), so
+      // native exact and pow and vtk all are α = 1 − (1 − x)^r = −expm1(r·log1p(−x)), r = ℓ/dt_ref
+      // (native) or ℓ/d (vtk; x ≤ 10⁻⁴ keeps α = x): two transcendentals instead of up to four.
+      const VF one = hn::Set(df, 1.0f);
+      const auto opaque = hn::Ge(acc[3], one);
+      const VF r = hn::Div(ellV, hn::Set(df, unitEll));
+      const VF logT = hn::Log1p(df, hn::Neg(hn::IfThenZeroElse(opaque, acc[3])));  // ln(1 − x) ≤ 0
+      VF a = hn::Neg(hn::Expm1(df, hn::Max(hn::Mul(r, logT), hn::Set(df, -88.0f))));
+      a = hn::IfThenElse(opaque, one, a);
+      if (law.kind == OpacityLawKind::kVtk) a = hn::IfThenElse(hn::Gt(acc[3], hn::Set(df, 1e-4f)), a, x);
+      StoreActive(df, hn::IfThenElse(identity, x, hn::IfThenZeroElse(hn::Or(zeroEll, hn::Eq(acc[3], hn::Zero(df))), a)),
+                  alphaOut, 1, j0, active, buf);
     } else {
       const VF kappa = KappaFromStored(df, acc[3], tf.alpha);
       StoreActive(df, hn::IfThenElse(identity, x, LawAlpha(df, law, kappa, ellV, texScale)), alphaOut, 1, j0, active,
