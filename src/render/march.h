@@ -138,7 +138,37 @@ PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double 
   bool skipped[kPacketWidth];
   const L ert = L(ctx.options.ert);
   L tPrev = tAt(0);
-  for (std::int64_t i0 = 0; i0 < n; i0 += width) {
+  // The first breakpoint index k ≥ from with t_k > b (n + 1 when none): t_k never decreases
+  // in k, so a guess from k·Δt ≈ b is walked to the exact place.
+  const auto firstAbove = [&](double b, std::int64_t from) {
+    double guess = std::floor(b / dt) - double(kFirst) + 2.0;
+    std::int64_t k = guess < double(from) ? from : guess > double(n) ? n : std::int64_t(guess);
+    while (k > from && double(tAt(k - 1)) > b) --k;
+    while (k <= n && double(tAt(k)) <= b) ++k;
+    return k;
+  };
+  std::int64_t i0 = 0;
+  while (i0 < n) {
+    // An empty run (render/skipping.h) is passed over in one step: the segments whose footprint
+    // [b_i, b_{i+1}] it holds are exactly those up to the first b_{i+1} past its end (the
+    // segment-by-segment test of marchRay, counted, not looped).
+    if (skip != nullptr) {
+      const L t1 = tAt(i0 + 1);
+      if (skip->skips(double(tPrev), double(t1))) {
+        // Segments i0 … end − 1; one that starts at the run's end (b_j = b_{j+1} = end, a
+        // zero-length segment) is tested against the next run, as marchRay does.
+        std::int64_t end = std::min(firstAbove(skip->runB, i0 + 2) - 1, n);
+        while (end - 1 > i0 && double(tAt(end - 1)) >= skip->runB) --end;
+        const std::int64_t count = end - i0;
+        skip->skippedEmpty += std::uint64_t(count);
+        px.segments += std::uint64_t(count);
+        if ((i0 + count) / kInterruptPollSegments != i0 / kInterruptPollSegments && pollInterrupt()) [[unlikely]]
+          break;
+        i0 = end;
+        tPrev = tAt(i0);
+        continue;
+      }
+    }
     const int count = int(std::min<std::int64_t>(width, n - i0));
     // marchRay polls before each segment i with i ≡ K − 1 (mod K): here once per packet that
     // holds such an i (a packet is shorter than K), so the polls are as many.
@@ -154,6 +184,7 @@ PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double 
       live += skipped[j] ? 0 : 1;
       tPrev = t1;
     }
+    i0 += count;
     if (live == 0) {  // the whole packet in empty runs: nothing evaluated, as marchRay
       skip->skippedEmpty += std::uint64_t(count);
       px.segments += std::uint64_t(count);
@@ -177,7 +208,7 @@ PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double 
       T = T * (L(1) - a);
       if (px.depthHit == std::numeric_limits<L>::infinity() && L(1) - T >= L(kHitAlpha)) px.depthHit = t1;
       if (T <= ert) {
-        px.terminatedEarly = i0 + j + 1 != n;
+        px.terminatedEarly = i0 - count + j + 1 != n;
         px.rgb = C + background * T;
         px.alpha = L(1) - T;
         px.samples = ctx.samples;

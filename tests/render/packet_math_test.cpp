@@ -219,6 +219,32 @@ TEST(PacketMath, FusedPostclassIsTheGenericLoopBitForBit) {
         }
   }
   EXPECT_GE(compared, 16);
+  // The band TF of the VTK perf preset on a 64³ grid: most segments lie in empty runs, which
+  // the fused march passes over a run at a time; the same pixels and counts.
+  test::TempDir tmp;
+  test::writeText(tmp.file("band.json"), R"({"peakcast": 1,
+    "volume": {"generator": "marschner-lobb", "dims": [64, 64, 64], "sampled": true},
+    "tf_space": [{"channel": "value", "range": [0, 1]}],
+    "transfer_function": {"type": "piecewise-linear", "alpha": "opacity", "resolution": 1024, "filter": "linear",
+      "points": [[0.0, 0.0, [0.2, 0.3, 0.9]], [0.45, 0.0, [0.2, 0.3, 0.9]], [0.5, 0.7, [1.0, 0.8, 0.3]],
+                 [0.55, 0.0, [0.9, 0.2, 0.1]], [1.0, 0.0, [0.9, 0.2, 0.1]]]},
+    "camera": {"projection": "perspective", "eye": [153, 121, 137], "target": [31.5, 31.5, 31.5], "up": [0, 0, 1],
+               "fov_deg": 30, "size": [40, 36]},
+    "render": {"mode": "postclass", "opacity_law": "vtk", "ert": 0.0078, "shading": {"model": "none"}}})");
+  for (double dt : {1.0, 0.3, 0.07}) {
+    Json o{{"render", {{"precision", "packet"}, {"packet_math", "simd"}, {"dt", dt}}}};
+    fusedPostclass() = true;
+    const Rendered fused = renderWith(tmp.file("band.json"), o);
+    fusedPostclass() = false;
+    const Rendered generic = renderWith(tmp.file("band.json"), o);
+    fusedPostclass() = true;
+    EXPECT_GT(fused.stats.segmentsSkippedEmpty, fused.stats.segments / 4) << dt;
+    EXPECT_EQ(test::filmBitDifferences(fused.film, generic.film), 0) << dt;
+    EXPECT_EQ(fused.stats.segments, generic.stats.segments) << dt;
+    EXPECT_EQ(fused.stats.samples, generic.stats.samples) << dt;
+    EXPECT_EQ(fused.stats.segmentsSkippedEmpty, generic.stats.segmentsSkippedEmpty) << dt;
+    EXPECT_EQ(fused.stats.terminatedEarly, generic.stats.terminatedEarly) << dt;
+  }
 }
 
 // The identity correction (α = x where ℓ = dt_ref, native exact/pow; any ℓ for `none`; ℓ = the
