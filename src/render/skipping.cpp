@@ -13,7 +13,7 @@ SkipContext::SkipContext(const Scene& scene, const SkipPolicy& policy, bool empt
     : policy_(policy),
       emptyOn_(emptyOn && policy.empty),
       monotonicOn_(monotonicOn && policy.monotonic),
-      bound_(scene.tf),
+      bound_(scene.tf, scene.render.precision == Precision::kDouble),
       origin_(scene.volume->origin),
       invSpacing_(1.0 / scene.volume->spacing) {
   if (!emptyOn_) return;

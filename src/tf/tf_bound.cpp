@@ -102,7 +102,7 @@ float TfBound::Mip::maxOver(const int* a, const int* b) const {
   return best;
 }
 
-TfBound::TfBound(const TransferFunction& tf) : dims_(tfDims(tf)) {
+TfBound::TfBound(const TransferFunction& tf, bool doubleLane) : dims_(tfDims(tf)), doubleLane_(doubleLane) {
   auto add = [this](std::vector<int> axes, const auto& t) {
     Part p;
     p.axes = std::move(axes);
@@ -162,7 +162,7 @@ double TfBound::factorBound(const Part& p, const double* lo, const double* hi, T
           // The double lane evaluates an exact piecewise-linear TF at the point (C7): its
           // maximum over the box is at an end or a control point inside, which may lie between
           // texel centres above both neighbouring texels.
-          if (footprint == TfFootprint::kFilter && tf.exactInDouble())
+          if (doubleLane_ && footprint == TfFootprint::kFilter && tf.exactInDouble())
             x = std::max(x, piecewiseLinearMax(tf.controlPoints, l[0] - kBoxWiden, h[0] + kBoxWiden));
           return opacityOf(x, tf.alpha);
         } else if constexpr (std::is_same_v<T, const LobesTf*>) {

@@ -1,8 +1,8 @@
 // peakcast — upper bounds of a transfer function's opacity over a box of TF space, for exact
 // empty-space and monotonic-segment skipping (docs/algorithms.md §14.4).
 //
-// maxOpacity(box) bounds the reference opacity a = 1 − e^{−κ} that either lane can compute at
-// any point of the box, through the lookup rule the mode uses (the texture's own filter,
+// maxOpacity(box) bounds the reference opacity a = 1 − e^{−κ} that the lanes it was built for
+// can compute at any point of the box, through the lookup rule the mode uses (the texture's own filter,
 // nearest texels, or nearest texels widened by one for a scan that visits the texels
 // straddling the line). Textures keep a max-mipmap of their alpha; a query takes at most 2^M
 // entries of the level where the box spans two entries per axis, so it is conservative (never
@@ -33,7 +33,11 @@ inline constexpr double kBoundBoxMargin = 1e-6;
 
 class TfBound {
  public:
-  explicit TfBound(const TransferFunction& tf);
+  /// `doubleLane`: the bound also covers the double lane's exact piecewise-linear evaluation
+  /// (C7 at the point, whose maximum may lie between texel centres); false for a render in the
+  /// float lanes, which read the raster only, so the texels' maximum is already exact (#19: the
+  /// control-point scan was a fifth of a band render's skipping cost there).
+  explicit TfBound(const TransferFunction& tf, bool doubleLane = true);
   TfBound(const TfBound&) = delete;
   TfBound& operator=(const TfBound&) = delete;
   ~TfBound();
@@ -68,6 +72,7 @@ class TfBound {
 
   int dims_ = 1;
   bool product_ = false;
+  bool doubleLane_ = true;
   std::vector<Part> parts_;
 };
 
