@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "core/opacity.h"
+#include "eval/conformance/conformance.h"
 #include "io/scene_io.h"
 #include "peakcast/renderer.h"
 #include "render/march.h"
@@ -329,6 +330,46 @@ TEST(PacketMath, PeakSearchHeldToFloat) {
     EXPECT_LE(double(moved), 0.01 * double(p.film.pixelCount())) << scene;
     EXPECT_LE(std::sqrt(sq / double(4 * p.film.pixelCount())), 1e-4) << scene;
   }
+}
+
+// The packet lane as users get it (packet_math `simd`, the default) on every conformance
+// scene: held to the float lane — at most 1 % of the pixels beyond 1e-5 and RMSE ≤ 1e-4 (a
+// peak search's near-tie may pick a neighbouring sample), and within 1e-5 everywhere where the
+// mode composites every breakpoint (postclass) — with the float lane's segment and sample
+// counts; and within the lane bit for bit across packet width, threads, tiles and skipping
+// (I7, I8).
+TEST(PacketMath, EveryConformanceSceneHeldToFloat) {
+  Expected<eval::ConformanceSuite> suite = eval::loadConformanceSuite(std::string(PEAKCAST_SOURCE_DIR) + "/eval/conformance");
+  ASSERT_TRUE(suite) << suite.status().message();
+  int scenes = 0;
+  for (const eval::ConformanceScene& c : suite->scenes) {
+    const Rendered flt = renderWith(c.sceneFile, Json{{"render", {{"precision", "float"}}}});
+    const Rendered p = renderWith(c.sceneFile, Json{{"render", {{"precision", "packet"}}}});
+    ASSERT_EQ(p.film.rgba.size(), flt.film.rgba.size()) << c.name;
+    EXPECT_EQ(p.stats.segments, flt.stats.segments) << c.name;
+    EXPECT_EQ(p.stats.samples, flt.stats.samples) << c.name;
+    std::size_t moved = 0;
+    double sq = 0.0, worst = 0.0;
+    for (std::size_t k = 0; k < p.film.pixelCount(); ++k) {
+      double w = 0.0;
+      for (int ch = 0; ch < 4; ++ch) {
+        const double d = p.film.rgba[4 * k + ch] - flt.film.rgba[4 * k + ch];
+        w = std::max(w, std::fabs(d));
+        sq += d * d;
+      }
+      worst = std::max(worst, w);
+      moved += w > 1e-5;
+    }
+    EXPECT_LE(double(moved), 0.01 * double(p.film.pixelCount())) << c.name;
+    EXPECT_LE(std::sqrt(sq / double(4 * p.film.pixelCount())), 1e-4) << c.name;
+    if (p.stats.simdClassify) EXPECT_LE(worst, 1e-5) << c.name;
+    // Within the lane: another width, one thread, tiles of 5, skipping off.
+    const Rendered q = renderWith(c.sceneFile, Json{{"render", {{"precision", "packet"}, {"packet_width", 3}, {"threads", 1},
+                                                                {"tile", 5}, {"skipping", {{"empty", false}, {"monotonic", false}}}}}});
+    EXPECT_EQ(test::filmBitDifferences(p.film, q.film), 0) << c.name;
+    ++scenes;
+  }
+  EXPECT_EQ(scenes, int(suite->scenes.size()));
 }
 
 // Where SIMD classification does not apply — tag rule mid, a non-texture TF, another mode —
