@@ -1,5 +1,4 @@
 #include "eval/conformance/conformance.h"
-#include "core/paths.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/probe_json.h"

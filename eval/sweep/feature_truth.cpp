@@ -1,11 +1,11 @@
 #include "eval/sweep/feature_truth.h"
-#include "core/paths.h"
 
 #include <algorithm>
 #include <filesystem>
 #include <sstream>
 
 #include "core/format.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 

@@ -1,5 +1,4 @@
 #include "eval/sweep/figure.h"
-#include "core/paths.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +15,7 @@
 #include <OpenImageIO/imagebufalgo.h>
 
 #include "core/interrupt.h"
+#include "core/paths.h"
 #include "eval/sweep/mosaic.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"

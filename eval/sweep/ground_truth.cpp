@@ -1,5 +1,4 @@
 #include "eval/sweep/ground_truth.h"
-#include "core/paths.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,6 +9,7 @@
 #include <sstream>
 
 #include "core/format.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "peakcast/metrics.h"

@@ -1,5 +1,4 @@
 #include "eval/sweep/results_table.h"
-#include "core/paths.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -12,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/paths.h"
 #include "io/atomic_file.h"
 
 namespace peakcast::eval {

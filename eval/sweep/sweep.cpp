@@ -1,5 +1,4 @@
 #include "eval/sweep/sweep.h"
-#include "core/paths.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -19,6 +18,7 @@
 
 #include "core/format.h"
 #include "core/interrupt.h"
+#include "core/paths.h"
 #include "eval/sweep/claims.h"
 #include "eval/sweep/feature_truth.h"
 #include "eval/sweep/figure.h"
@@ -43,13 +43,6 @@ using io::Json;
 using io::JsonObject;
 
 namespace {
-
-/// A short number for progress lines ("%.3g").
-std::string shortNumber(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", x);
-  return b;
-}
 
 /// A list key that may also be given as a single value.
 Json listOf(JsonObject& o, const std::string& key, const Json& fallback) {
@@ -509,7 +502,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       const auto truthStart = std::chrono::steady_clock::now();
       if (options.progress) {  // announced: a truth can take most of a small sweep (#24)
         progress.what = "ground truth: " + c.sceneName + " (" + std::string(enumName(gtOptions.method)) +
-                        (gtOptions.method == GtMethod::kAdaptive ? ", bound " + shortNumber(gtOptions.bound) : std::string()) +
+                        (gtOptions.method == GtMethod::kAdaptive ? ", bound " + threeDigits(gtOptions.bound) : std::string()) +
                         "; read from " + gtOptions.cacheDir + " if rendered before)";
         options.progress(progress);
       }
@@ -518,7 +511,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       truthSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - truthStart).count();
       if (options.progress) {
         progress.what = "ground truth: " + c.sceneName + (gt->cached ? " read from the cache" : " done") + " in " +
-                        shortNumber(std::chrono::duration<double>(std::chrono::steady_clock::now() - truthStart).count()) + " s" +
+                        threeDigits(truthSeconds) + " s" +
                         (gt->converged ? std::string() : ", NOT converged (verdicts on it carry a caveat)");
         options.progress(progress);
         progress.what = c.key();

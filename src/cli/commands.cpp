@@ -1,5 +1,4 @@
 #include "cli/commands.h"
-#include "core/paths.h"
 
 #include "cli/backend.h"
 
@@ -18,6 +17,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/format.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "volume/sampler_packet.h"
 #include "io/image_io.h"
@@ -25,7 +26,6 @@
 #include "io/volume_io.h"
 #include "peakcast/renderer.h"
 #include "render/work_estimate.h"
-#include "core/format.h"
 
 namespace peakcast::cli {
 
@@ -188,32 +188,26 @@ Status blameOverrides(const Status& s, const RenderOverrides& o) {
 
 namespace {
 
-std::string approx(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3g", x);
-  return b;
-}
-
 /// The work estimate as `--dry-run` prints it, one "key: value" per line.
 void printEstimate(const Scene& scene, const WorkEstimate& e) {
   std::cout << "scene: " << scene.sourcePath << "\n"
             << "mode: " << modeName(scene.render.mode) << ", precision " << precisionName(scene.render.precision)
             << ", dt " << scene.render.dt << ", image " << scene.camera.width << "x" << scene.camera.height << "\n"
-            << "rays: " << e.rays << " (" << approx(e.raysHit) << " cross the box)\n"
-            << "segments: " << approx(e.segments) << (e.exact ? " (every ray traced)" : "") << "\n"
-            << "tf_samples: " << approx(e.tfSamples) << " (estimate)\n"
+            << "rays: " << e.rays << " (" << threeDigits(e.raysHit) << " cross the box)\n"
+            << "segments: " << threeDigits(e.segments) << (e.exact ? " (every ray traced)" : "") << "\n"
+            << "tf_samples: " << threeDigits(e.tfSamples) << " (estimate)\n"
             << "sampled_rays: " << e.sampledRays << "\n"
             << "threads: " << e.threads << "\n"
-            << "seconds: " << approx(e.seconds()) << " (about " << clockTime(e.seconds()) << " at the reference rate of "
-            << approx(WorkEstimate::kReferenceSamplesPerSecond) << " TF samples/s per thread; modes run 0.3-3x it)\n";
+            << "seconds: " << threeDigits(e.seconds()) << " (about " << clockTime(e.seconds()) << " at the reference rate of "
+            << threeDigits(WorkEstimate::kReferenceSamplesPerSecond) << " TF samples/s per thread; modes run 0.3-3x it)\n";
 }
 
 /// What the estimate says, in words: "an estimated 3.1e+11 segments and 3.1e+11 TF samples
 /// on 4096 rays, about 2:10:00 on 2 threads".
 std::string estimateWords(const WorkEstimate& e) {
-  return "an estimated " + approx(e.segments) + " segments and " + approx(e.tfSamples) + " TF samples on " +
+  return "an estimated " + threeDigits(e.segments) + " segments and " + threeDigits(e.tfSamples) + " TF samples on " +
          std::to_string(e.rays) + " rays, about " + clockTime(e.seconds()) + " on " + std::to_string(e.threads) +
-         " threads at the reference rate of " + approx(WorkEstimate::kReferenceSamplesPerSecond) + " TF samples/s per thread";
+         " threads at the reference rate of " + threeDigits(WorkEstimate::kReferenceSamplesPerSecond) + " TF samples/s per thread";
 }
 
 }  // namespace
@@ -274,9 +268,9 @@ int runRender(const RenderArgs& args) {
     if (args.backend == "cpu" && args.maxWork > 0.0 && estimate->work() > args.maxWork)
       return fail(blameOverrides(
           Status::badInput((isDemo ? std::string("<embedded demo scene>") : args.scene) + ": render.dt = " +
-                           approx(scene.render.dt) + ", camera.size = " + std::to_string(scene.camera.width) + "x" +
+                           threeDigits(scene.render.dt) + ", camera.size = " + std::to_string(scene.camera.width) + "x" +
                            std::to_string(scene.camera.height) + ": " + estimateWords(*estimate) + "; above --max-work " +
-                           approx(args.maxWork) + " (raise it, 0 for no limit, or render a larger dt or a smaller size; "
+                           threeDigits(args.maxWork) + " (raise it, 0 for no limit, or render a larger dt or a smaller size; "
                            "--dry-run prints the estimate)"),
           args.overrides));
     if (args.backend == "cpu" && !args.quiet && estimate->seconds() > RenderArgs::kWarnSeconds)

@@ -1,5 +1,4 @@
 #include "cli/compare_command.h"
-#include "core/paths.h"
 
 #include <cmath>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/report.h"
+#include "core/paths.h"
 #include "eval/sweep/flip.h"
 #include "oracle/feature_oracle.h"
 #include "io/atomic_file.h"

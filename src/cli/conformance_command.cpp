@@ -1,5 +1,4 @@
 #include "cli/conformance_command.h"
-#include "core/paths.h"
 
 #include <filesystem>
 #include <iostream>
@@ -8,6 +7,7 @@
 
 #include "cli/backend.h"
 #include "cli/report.h"
+#include "core/paths.h"
 #include "eval/conformance/conformance.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"

@@ -1,5 +1,4 @@
 #include "cli/convert_command.h"
-#include "core/paths.h"
 
 #include <chrono>
 #include <cmath>
@@ -12,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/report.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "io/convert.h"
 #include "io/sha256.h"

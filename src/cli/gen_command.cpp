@@ -1,5 +1,4 @@
 #include "cli/gen_command.h"
-#include "core/paths.h"
 
 #include <cerrno>
 #include <chrono>
@@ -12,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/report.h"
+#include "core/paths.h"
 #include "data_gen/generator.h"
 #include "io/volume_writer.h"
 

@@ -1,5 +1,4 @@
 #include "cli/histogram_command.h"
-#include "core/paths.h"
 
 #include "cli/report.h"
 
@@ -10,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/format.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "io/histogram.h"
 #include "io/scene_io.h"

@@ -1,5 +1,4 @@
 #include "cli/probe_command.h"
-#include "core/paths.h"
 
 #include <cmath>
 #include <filesystem>
@@ -10,6 +9,7 @@
 
 #include "cli/backend.h"
 #include "cli/report.h"
+#include "core/paths.h"
 #include "io/atomic_file.h"
 #include "io/probe_json.h"
 #include "io/scene_io.h"

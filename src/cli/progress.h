@@ -7,13 +7,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
-#include <algorithm>
 
 #include "peakcast/renderer.h"
 

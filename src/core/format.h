@@ -2,6 +2,7 @@
 // hashes and records that must not depend on how a value was printed.
 #pragma once
 
+#include <cstdio>
 #include <sstream>
 #include <string>
 
@@ -24,6 +25,13 @@ inline std::string shortestNumber(double x) {
     if (std::stod(s.str()) == x) return s.str();
   }
   return exactNumber(x);
+}
+
+/// Three significant digits ("%.3g": 1.64e+13, 0.42), for estimates and progress lines.
+inline std::string threeDigits(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
 }
 
 }  // namespace peakcast

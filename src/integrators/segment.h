@@ -145,6 +145,15 @@ struct NoTables {
 /// for; in the packet lane the first request for b_k reconstructs b_k … b_{k+w−1} (those not
 /// yet held, up to b_n) in one SIMD call. A breakpoint's value depends on its t alone, so
 /// when it is computed never changes it: packet and float renders are bit-identical.
+/// Breakpoint b_i of a ray of n segments: t_in, (k_first + i − 1)·Δt (a product, §1.3), t_out;
+/// rounded once to L.
+template <class L>
+inline L breakpointT(std::int64_t i, std::int64_t n, double tIn, double tOut, std::int64_t kFirst, double dt) {
+  if (i == 0) return L(tIn);
+  if (i == n) return L(tOut);
+  return L(double(kFirst + i - 1) * dt);
+}
+
 template <class L, class Tf>
 class BreakpointCache {
  public:
@@ -160,11 +169,7 @@ class BreakpointCache {
     for (std::int64_t& k : classKey_) k = -1;
   }
 
-  L t(std::int64_t i) const {
-    if (i == 0) return L(tIn_);
-    if (i == n_) return L(tOut_);
-    return L(double(kFirst_ + i - 1) * dt_);
-  }
+  L t(std::int64_t i) const { return breakpointT<L>(i, n_, tIn_, tOut_, kFirst_, dt_); }
   std::int64_t segments() const { return n_; }
 
   /// Installs a precomputed f(R(b_i)) (the segment benchmark, which times integrators on

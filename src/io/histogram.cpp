@@ -63,6 +63,30 @@ std::array<int, 2> defaultHistogramResolution(const Scene& scene, int axisA, int
   return {256, 256};
 }
 
+/// Bins every grid node of `v` by `binOf(u)` of its TF-space point u (the renderer's sampler at
+/// the node's world position) into `counts`: batched and parallel, the counts independent of
+/// the thread count.
+template <class BinOf>
+void countNodes(const Volume& v, const TfSpace& space, std::vector<std::uint64_t>& counts, const BinOf& binOf) {
+  const TfSpaceSampler sampler(v, space);
+  const std::uint64_t nodes = v.nodeCount();
+  const std::uint64_t nx = std::uint64_t(v.dims.x), nxy = nx * std::uint64_t(v.dims.y);
+  std::vector<std::uint32_t> bins(std::size_t(std::min(nodes, kNodesPerBatch)));
+  for (std::uint64_t first = 0; first < nodes; first += kNodesPerBatch) {
+    const std::uint64_t n = std::min(kNodesPerBatch, nodes - first);
+    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 4096), [&](const tbb::blocked_range<std::uint64_t>& r) {
+      double u[kMaxTfDims];
+      for (std::uint64_t q = r.begin(); q != r.end(); ++q) {
+        const std::uint64_t node = first + q;
+        const glm::dvec3 ijk(double(node % nx), double((node % nxy) / nx), double(node / nxy));
+        sampler.eval(Vec3<double>::from(v.origin + ijk * v.spacing), u);
+        bins[q] = binOf(u);
+      }
+    });
+    for (std::uint64_t q = 0; q < n; ++q) ++counts[bins[q]];
+  }
+}
+
 Expected<JointHistogram> computeJointHistogram(const Scene& scene, int axisA, int axisB, std::array<int, 2> res) {
   if (!scene.volume) return Status::badInput("histogram: the scene has no volume");
   const int M = scene.tfSpace.dims();
@@ -76,32 +100,16 @@ Expected<JointHistogram> computeJointHistogram(const Scene& scene, int axisA, in
     return Status::badInput("histogram: " + std::to_string(res[0]) + " × " + std::to_string(res[1]) +
                             " bins exceed the limit of 2^26");
 
-  const Volume& v = *scene.volume;
-  const TfSpaceSampler sampler(v, scene.tfSpace);
   JointHistogram h;
   h.axisA = axisA;
   h.axisB = axisB;
   h.res = res;
   h.counts.assign(std::size_t(res[0]) * res[1], 0);
-
-  const std::uint64_t nodes = v.nodeCount();
-  const std::uint64_t nx = std::uint64_t(v.dims.x), nxy = nx * std::uint64_t(v.dims.y);
-  std::vector<std::uint32_t> bins(std::size_t(std::min(nodes, kNodesPerBatch)));
-  for (std::uint64_t first = 0; first < nodes; first += kNodesPerBatch) {
-    const std::uint64_t n = std::min(kNodesPerBatch, nodes - first);
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 4096), [&](const tbb::blocked_range<std::uint64_t>& r) {
-      double u[kMaxTfDims];
-      for (std::uint64_t q = r.begin(); q != r.end(); ++q) {
-        const std::uint64_t node = first + q;
-        const glm::dvec3 ijk(double(node % nx), double((node % nxy) / nx), double(node / nxy));
-        sampler.eval(Vec3<double>::from(v.origin + ijk * v.spacing), u);
-        const int i = histogramBin(u[axisA], res[0]), j = histogramBin(u[axisB], res[1]);
-        bins[q] = std::uint32_t(std::size_t(j) * res[0] + i);
-      }
-    });
-    for (std::uint64_t q = 0; q < n; ++q) ++h.counts[bins[q]];
-  }
-  h.total = nodes;
+  countNodes(*scene.volume, scene.tfSpace, h.counts, [&](const double* u) {
+    const int i = histogramBin(u[axisA], res[0]), j = histogramBin(u[axisB], res[1]);
+    return std::uint32_t(std::size_t(j) * res[0] + i);
+  });
+  h.total = scene.volume->nodeCount();
   h.maxCount = *std::max_element(h.counts.begin(), h.counts.end());
   return h;
 }
@@ -111,25 +119,9 @@ Expected<AxisSpread> axisSpread(const Scene& scene, int axis, double quantileLo,
   if (axis < 0 || axis >= scene.tfSpace.dims())
     return Status::badInput("histogram: axis " + std::to_string(axis) + " is out of range");
   constexpr int kBins = 1 << 16;
-  const Volume& v = *scene.volume;
-  const TfSpaceSampler sampler(v, scene.tfSpace);
   std::vector<std::uint64_t> counts(kBins, 0);
-  const std::uint64_t nodes = v.nodeCount();
-  const std::uint64_t nx = std::uint64_t(v.dims.x), nxy = nx * std::uint64_t(v.dims.y);
-  std::vector<std::uint32_t> bins(std::size_t(std::min(nodes, kNodesPerBatch)));
-  for (std::uint64_t first = 0; first < nodes; first += kNodesPerBatch) {
-    const std::uint64_t n = std::min(kNodesPerBatch, nodes - first);
-    tbb::parallel_for(tbb::blocked_range<std::uint64_t>(0, n, 4096), [&](const tbb::blocked_range<std::uint64_t>& r) {
-      double u[kMaxTfDims];
-      for (std::uint64_t q = r.begin(); q != r.end(); ++q) {
-        const std::uint64_t node = first + q;
-        const glm::dvec3 ijk(double(node % nx), double((node % nxy) / nx), double(node / nxy));
-        sampler.eval(Vec3<double>::from(v.origin + ijk * v.spacing), u);
-        bins[q] = std::uint32_t(histogramBin(u[axis], kBins));
-      }
-    });
-    for (std::uint64_t q = 0; q < n; ++q) ++counts[bins[q]];
-  }
+  countNodes(*scene.volume, scene.tfSpace, counts, [&](const double* u) { return std::uint32_t(histogramBin(u[axis], kBins)); });
+  const std::uint64_t nodes = scene.volume->nodeCount();
   const TfAxis& a = scene.tfSpace.axes[std::size_t(axis)];
   AxisSpread s;
   s.rangeLo = a.lo;

@@ -125,11 +125,7 @@ PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double 
   latticeRange(tIn, tOut, dt, kFirst, kLast);
   const std::int64_t n = kLast >= kFirst ? kLast - kFirst + 2 : 1;  // segments; breakpoints 0 … n
   px.hit = true;
-  const auto tAt = [&](std::int64_t i) {  // BreakpointCache::t
-    if (i == 0) return L(tIn);
-    if (i == n) return L(tOut);
-    return L(double(kFirst + i - 1) * dt);
-  };
+  const auto tAt = [&](std::int64_t i) { return breakpointT<L>(i, n, tIn, tOut, kFirst, dt); };
   const int width = std::clamp(ctx.packetWidth, 1, kPacketWidth);
   Vec3<L> C(L(0));
   L T = L(1);

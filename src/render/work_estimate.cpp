@@ -47,6 +47,9 @@ WorkEstimate estimateWork(const Scene& scene) {
 
   const int tilesX = (width + e.tileSize - 1) / e.tileSize, tilesY = (height + e.tileSize - 1) / e.tileSize;
   std::vector<double> sampleWork(std::size_t(sx) * std::size_t(sy), 0.0);
+  // Each tile's work: the sampled rays in it (the rest below).
+  e.tileWork.assign(std::size_t(tilesX) * std::size_t(tilesY), 0.0);
+  std::vector<int> count(e.tileWork.size(), 0);
   double hit = 0.0, segments = 0.0, samples = 0.0;
   double u0[kMaxTfDims], u1[kMaxTfDims];
   for (int j = 0; j < sy; ++j)
@@ -85,6 +88,9 @@ WorkEstimate estimateWork(const Scene& scene) {
         work = std::max(n, tf);
       }
       sampleWork[std::size_t(j) * std::size_t(sx) + std::size_t(i)] = work;
+      const std::size_t t = std::size_t(q / e.tileSize) * std::size_t(tilesX) + std::size_t(p / e.tileSize);
+      e.tileWork[t] += work;
+      ++count[t];
     }
   const double scale = double(e.rays) / (double(sx) * double(sy));
   e.sampledRays = std::uint64_t(sx) * std::uint64_t(sy);
@@ -92,17 +98,7 @@ WorkEstimate estimateWork(const Scene& scene) {
   e.segments = segments * scale;
   e.tfSamples = samples * scale;
 
-  // Each tile: the sampled rays in it, or the one nearest its centre when it holds none.
-  e.tileWork.assign(std::size_t(tilesX) * std::size_t(tilesY), 0.0);
-  std::vector<int> count(e.tileWork.size(), 0);
-  for (int j = 0; j < sy; ++j)
-    for (int i = 0; i < sx; ++i) {
-      const int p = int((std::int64_t(2 * i + 1) * width) / (2 * sx));
-      const int q = int((std::int64_t(2 * j + 1) * height) / (2 * sy));
-      const std::size_t t = std::size_t(q / e.tileSize) * std::size_t(tilesX) + std::size_t(p / e.tileSize);
-      e.tileWork[t] += sampleWork[std::size_t(j) * std::size_t(sx) + std::size_t(i)];
-      ++count[t];
-    }
+  // A tile that holds no sampled ray takes the one nearest its centre.
   for (int ty = 0; ty < tilesY; ++ty)
     for (int tx = 0; tx < tilesX; ++tx) {
       const std::size_t t = std::size_t(ty) * std::size_t(tilesX) + std::size_t(tx);

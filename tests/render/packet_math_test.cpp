@@ -132,6 +132,29 @@ TEST(PacketMath, KernelMatchesScalarFloatClassification) {
   RecordProperty("worst_abs_alpha_difference", std::to_string(worstAbs));
 }
 
+/// How far film a departs from b over RGBA: pixels with some value beyond 1e-5, the RMSE and
+/// the largest difference (the simd lane's tolerance, docs/performance.md).
+struct FilmDeparture {
+  std::size_t moved = 0;
+  double rmse = 0.0, maxAbs = 0.0;
+};
+FilmDeparture departure(const Film& a, const Film& b) {
+  FilmDeparture dep;
+  double sq = 0.0;
+  for (std::size_t k = 0; k < a.pixelCount(); ++k) {
+    double w = 0.0;
+    for (int c = 0; c < 4; ++c) {
+      const double d = a.rgba[4 * k + c] - b.rgba[4 * k + c];
+      w = std::max(w, std::fabs(d));
+      sq += d * d;
+    }
+    dep.maxAbs = std::max(dep.maxAbs, w);
+    dep.moved += w > 1e-5;
+  }
+  dep.rmse = std::sqrt(sq / double(4 * a.pixelCount()));
+  return dep;
+}
+
 double maxAbsDifference(const Film& a, const Film& b) {
   double d = 0.0;
   for (std::size_t i = 0; i < a.rgba.size() && i < b.rgba.size(); ++i) d = std::max(d, std::fabs(a.rgba[i] - b.rgba[i]));
@@ -316,19 +339,9 @@ TEST(PacketMath, PeakSearchHeldToFloat) {
       EXPECT_EQ(test::filmBitDifferences(p.film, flt.film), 0) << scene;
       continue;
     }
-    std::size_t moved = 0;
-    double sq = 0.0;
-    for (std::size_t k = 0; k < p.film.pixelCount(); ++k) {
-      double worst = 0.0;
-      for (int c = 0; c < 4; ++c) {
-        const double d = p.film.rgba[4 * k + c] - flt.film.rgba[4 * k + c];
-        worst = std::max(worst, std::fabs(d));
-        sq += d * d;
-      }
-      moved += worst > 1e-5;
-    }
-    EXPECT_LE(double(moved), 0.01 * double(p.film.pixelCount())) << scene;
-    EXPECT_LE(std::sqrt(sq / double(4 * p.film.pixelCount())), 1e-4) << scene;
+    const FilmDeparture dep = departure(p.film, flt.film);
+    EXPECT_LE(double(dep.moved), 0.01 * double(p.film.pixelCount())) << scene;
+    EXPECT_LE(dep.rmse, 1e-4) << scene;
   }
 }
 
@@ -348,21 +361,10 @@ TEST(PacketMath, EveryConformanceSceneHeldToFloat) {
     ASSERT_EQ(p.film.rgba.size(), flt.film.rgba.size()) << c.name;
     EXPECT_EQ(p.stats.segments, flt.stats.segments) << c.name;
     EXPECT_EQ(p.stats.samples, flt.stats.samples) << c.name;
-    std::size_t moved = 0;
-    double sq = 0.0, worst = 0.0;
-    for (std::size_t k = 0; k < p.film.pixelCount(); ++k) {
-      double w = 0.0;
-      for (int ch = 0; ch < 4; ++ch) {
-        const double d = p.film.rgba[4 * k + ch] - flt.film.rgba[4 * k + ch];
-        w = std::max(w, std::fabs(d));
-        sq += d * d;
-      }
-      worst = std::max(worst, w);
-      moved += w > 1e-5;
-    }
-    EXPECT_LE(double(moved), 0.01 * double(p.film.pixelCount())) << c.name;
-    EXPECT_LE(std::sqrt(sq / double(4 * p.film.pixelCount())), 1e-4) << c.name;
-    if (p.stats.simdClassify) EXPECT_LE(worst, 1e-5) << c.name;
+    const FilmDeparture dep = departure(p.film, flt.film);
+    EXPECT_LE(double(dep.moved), 0.01 * double(p.film.pixelCount())) << c.name;
+    EXPECT_LE(dep.rmse, 1e-4) << c.name;
+    if (p.stats.simdClassify) EXPECT_LE(dep.maxAbs, 1e-5) << c.name;
     // Within the lane: another width, one thread, tiles of 5, skipping off.
     const Rendered q = renderWith(c.sceneFile, Json{{"render", {{"precision", "packet"}, {"packet_width", 3}, {"threads", 1},
                                                                 {"tile", 5}, {"skipping", {{"empty", false}, {"monotonic", false}}}}}});
