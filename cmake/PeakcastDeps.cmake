@@ -27,6 +27,21 @@ if(PEAKCAST_BUILD_BENCH)
   peakcast_require(benchmark libbenchmark-dev)
 endif()
 
+# MPI (#22: sharded sweeps, distributed rendering) is optional: Debian's OpenMPI
+# (openmpi-bin, libopenmpi-dev). Without it everything builds, `sweep --shard` still works
+# (shards are processes you start), and `render --distributed` exits 2 naming the packages.
+option(PEAKCAST_BUILD_MPI "Use MPI when it is found (src/dist)" ON)
+set(PEAKCAST_MPI OFF)
+if(PEAKCAST_BUILD_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    set(PEAKCAST_MPI ON)
+    message(STATUS "peakcast: MPI on (${MPI_CXX_LIBRARY_VERSION_STRING})")
+  else()
+    message(STATUS "peakcast: MPI off (apt-get install openmpi-bin libopenmpi-dev)")
+  endif()
+endif()
+
 # The GLSL path (gpu/) is optional: it needs the GL and EGL headers to build and opens
 # libOSMesa / libEGL at run time. Built when the headers and at least one library are found.
 find_library(PEAKCAST_OSMESA_LIB OSMesa)

@@ -9,6 +9,8 @@ packages=(
   libtbb-dev libhwy-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libgtest-dev libosmesa6-dev libegl-dev
   # zlib: the length of a gzip NRRD payload, checked before VTK reads it (a truncated file).
   zlib1g-dev
+  # MPI (#22): sharded sweeps under mpirun and distributed rendering (src/dist).
+  openmpi-bin libopenmpi-dev
   # Sweep plots (eval/plot_sweep.py).
   python3 python3-matplotlib
   # Perceptual error (eval/flip/): a venv for the PyPI package flip-evaluator, below.

@@ -57,12 +57,20 @@ target_link_libraries(peakcast_io PUBLIC peakcast_core peakcast_datagen nlohmann
   OpenImageIO::OpenImageIO OpenEXR::OpenEXR
   PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore ZLIB::ZLIB)
 
+# peakcast_dist (src/dist, #22): the MPI communicator, rank 0 of 1 without MPI.
+add_library(peakcast_dist STATIC dist/comm.cpp)
+target_link_libraries(peakcast_dist PUBLIC peakcast_core)
+if(PEAKCAST_MPI)
+  target_compile_definitions(peakcast_dist PRIVATE PEAKCAST_HAVE_MPI=1)
+  target_link_libraries(peakcast_dist PRIVATE MPI::MPI_CXX)
+endif()
+
 # peakcast_oracle (src/oracle): VTK + Embree.
 add_subdirectory(oracle)
 
 add_executable(peakcast cli/main.cpp cli/backend.cpp cli/commands.cpp cli/histogram_command.cpp cli/probe_command.cpp
   cli/convert_command.cpp)
-target_link_libraries(peakcast PRIVATE peakcast_io CLI11::CLI11)
+target_link_libraries(peakcast PRIVATE peakcast_io peakcast_dist CLI11::CLI11)
 # The isosurface-mesh oracle in `peakcast render` (mode isosurface-mesh, --compare-oracle).
 target_sources(peakcast PRIVATE cli/oracle_report.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_oracle)

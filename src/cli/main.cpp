@@ -15,6 +15,7 @@
 #include "cli/report.h"
 #include "cli/sweep_command.h"
 #include "core/interrupt.h"
+#include "dist/comm.h"
 #include "core/memory_budget.h"
 #include "volume/sampler_packet.h"
 #include "peakcast/modes.h"
@@ -61,6 +62,11 @@ void addMaxMemory(CLI::App* cmd, std::optional<std::string>& size) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun / srun (#22): MPI starts here, before anything reads argv; otherwise nothing.
+  if (peakcast::Status s = peakcast::dist::initialize(&argc, &argv); !s) {
+    std::cerr << "peakcast: " << s.message() << "\n";
+    return 1;
+  }
   CLI::App app{"peakcast: a reference volume renderer for multidimensional peak finding.\n"
                "Exit codes: 0 success, 2 bad input (scene, volume, options, memory budget), 1 any other failure, "
                "130 / 143 interrupted by SIGINT / SIGTERM (nothing written)."};
