@@ -12,6 +12,7 @@ below it, never above):
   src/tf             transfer functions and their tables
   src/integrators    one file per mode, shading
   src/render         the march loop, skipping, the renderer
+  src/dist           the MPI communicator and the slab cut of distributed renders
   data_gen           the synthetic generators (the scene loader finds them here)
   src/io             scene, volume and image files
   src/oracle         the isosurface-mesh and feature oracles
@@ -37,6 +38,7 @@ LAYERS = [
     ['src/tf'],
     ['src/integrators'],
     ['src/render'],
+    ['src/dist'],
     ['data_gen'],
     ['src/io'],
     ['src/oracle'],

@@ -58,7 +58,7 @@ target_link_libraries(peakcast_io PUBLIC peakcast_core peakcast_datagen nlohmann
   PRIVATE VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::FiltersCore VTK::CommonDataModel VTK::CommonCore ZLIB::ZLIB)
 
 # peakcast_dist (src/dist, #22): the MPI communicator, rank 0 of 1 without MPI.
-add_library(peakcast_dist STATIC dist/comm.cpp)
+add_library(peakcast_dist STATIC dist/comm.cpp dist/distributed.cpp)
 target_link_libraries(peakcast_dist PUBLIC peakcast_core)
 if(PEAKCAST_MPI)
   target_compile_definitions(peakcast_dist PRIVATE PEAKCAST_HAVE_MPI=1)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -282,5 +283,14 @@ Status validateOptions(const RenderOptions& options, const std::string& where);
 inline std::string_view renderModeName(const RenderOptions& o) {
   return o.isosurfaceMesh ? kIsosurfaceMeshName : modeName(o.mode);
 }
+
+/// A distributed rank's share of every ray (#22, src/dist/distributed.h): the segments whose
+/// front point R(t0) has zLo ≤ z < zHi (world z, computed in double from the ray's origin and
+/// direction; ±∞ at the outermost slabs). Each segment has exactly one owner; R(t0)'s z is
+/// monotone along a ray, so a rank's segments of a ray are one contiguous run, never split.
+struct SegmentOwner {
+  double zLo = -std::numeric_limits<double>::infinity();
+  double zHi = std::numeric_limits<double>::infinity();
+};
 
 }  // namespace peakcast

@@ -69,4 +69,12 @@ struct RenderProgress {
 /// render fails with kInterrupted.
 Expected<Film> render(const Scene& scene, RenderStats* stats = nullptr, const RenderProgress* progress = nullptr);
 
+/// A distributed rank's partial image (#22, src/dist/distributed.h): only the segments
+/// `owner` owns, composited front to back from T = 1 with no background. RGB is the
+/// premultiplied colour C of the rank's run, A holds its transmittance T (not 1 − T); depth is
+/// the first contribution within the run; there is no Z_hit AOV. ε_ert applies to the run's
+/// own T. dist::compositeSlabs joins the ranks' partials in visibility order.
+Expected<Film> renderPartial(const Scene& scene, const SegmentOwner& owner, RenderStats* stats = nullptr,
+                             const RenderProgress* progress = nullptr);
+
 }  // namespace peakcast

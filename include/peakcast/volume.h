@@ -54,14 +54,29 @@ inline const char* channelLayoutName(ChannelLayout layout) { return enumName(lay
 /// off_m(i) = (i >> shift)·outer[m] + (i & mask)·inner[m]. Linear is shift 0, mask 0 and
 /// outer = (1, N_x, N_x·N_y); bricked8 is shift 3, mask 7, inner = (1, 8, 64) and outer the
 /// brick strides. Separable, so a cell's eight corners are base + {0, dx} + {0, dy} + {0, dz}.
+/// `bias` is the offset of the first stored node: 0 for a whole volume; for a z slab
+/// (Volume::slab, #22) the offset node (0, 0, z0) would have, so the slab's nodes keep their
+/// global indices and every reader the same arithmetic.
 struct NodeAddressing {
   int shift = 0;
   std::int64_t mask = 0;
   std::int64_t outer[3] = {1, 0, 0}, inner[3] = {0, 0, 0};
+  std::int64_t bias = 0;
   std::int64_t axis(int m, std::int64_t i) const { return (i >> shift) * outer[m] + (i & mask) * inner[m]; }
   std::int64_t operator()(std::int64_t x, std::int64_t y, std::int64_t z) const {
-    return axis(0, x) + axis(1, y) + axis(2, z);
+    return axis(0, x) + axis(1, y) + axis(2, z) - bias;
   }
+};
+
+/// The z slab of nodes a distributed rank holds (#22, src/dist/distributed.h): nodes
+/// z ∈ [storedBegin, storedEnd) are stored (its own nodes plus ghost layers), and it answers
+/// for nodes [ownBegin, ownEnd) (reductions over nodes, e.g. g_norm, count each node once).
+/// The volume keeps its global dims, origin and box; a channel's data holds only the stored
+/// slab, linear. storedEnd == 0: the whole volume.
+struct NodeSlab {
+  int storedBegin = 0, storedEnd = 0;
+  int ownBegin = 0, ownEnd = 0;
+  bool whole() const { return storedEnd == 0; }
 };
 
 /// Parameters of the analytic fields (ignored for kGrid).
@@ -102,6 +117,15 @@ struct Volume {
   /// The order of every grid channel's values; readers fill linear volumes, and
   /// setChannelLayout() reorders them.
   ChannelLayout layout = ChannelLayout::kLinear;
+  /// The stored z slab (#22); whole() for every volume outside a distributed render.
+  NodeSlab slab;
+
+  /// Stored z nodes [zBegin(), zEnd()): the slab's, or all.
+  int zBegin() const { return slab.whole() ? 0 : slab.storedBegin; }
+  int zEnd() const { return slab.whole() ? dims.z : slab.storedEnd; }
+  /// Nodes this volume answers for in reductions: the slab's own nodes, or all.
+  int ownZBegin() const { return slab.whole() ? 0 : slab.ownBegin; }
+  int ownZEnd() const { return slab.whole() ? dims.z : slab.ownEnd; }
 
   glm::dvec3 boxLo() const { return origin; }
   glm::dvec3 boxHi() const { return origin + glm::dvec3(dims - 1) * spacing; }
@@ -134,8 +158,15 @@ Status validateGeometry(const glm::ivec3& dims, const glm::dvec3& spacing,
 /// values; all non-finite → constant 0), fills channel.lo/hi and channel.sanitized.
 void sanitizeChannel(Channel& channel);
 
+/// The same with the finite range given (a slab's, #22: the whole volume's range reduced over
+/// the ranks; lo > hi: no finite value anywhere, so every value becomes 0).
+void sanitizeChannel(Channel& channel, double lo, double hi);
+
+/// [lo, hi] of the finite values (lo = +∞, hi = −∞ when there is none).
+void finiteRange(const std::vector<float>& data, double& lo, double& hi);
+
 /// Reorders every grid channel of `volume` into `layout` (one channel at a time, so the peak
-/// is one channel's extra copy); a no-op when it is already so. Padding nodes repeat the last
+/// is one channel's extra copy); a no-op when it is already so, and for a slab (kept linear). Padding nodes repeat the last
 /// node of their axis, so a min/max over the stored values is the min/max over the nodes.
 void setChannelLayout(Volume& volume, ChannelLayout layout);
 
@@ -149,6 +180,10 @@ ChannelLayout autoChannelLayout(const Volume& volume);
 /// A grid channel's node values in linear order (x fastest), whatever the volume's layout:
 /// for writers, the GL upload, histograms and peers.
 std::vector<float> linearValues(const Volume& volume, const Channel& channel);
+
+/// Keeps nodes z ∈ [slab.storedBegin, slab.storedEnd) of every grid channel of a whole, linear
+/// volume and records the slab (#22: a generated or VTK-read volume, cut after reading).
+void cropToSlab(Volume& volume, const NodeSlab& slab);
 
 /// Makes an analytic channel over the volume's box; lo/hi are its exact range [0, 1].
 Channel makeAnalyticChannel(const std::string& name, FieldKind kind, const AnalyticParams& params);

@@ -52,7 +52,11 @@ struct Preclass {
     t.nodes.resize(v.storageCount() * 4);  // in the channels' layout, so a cell's corners are theirs
     const TfSpaceSampler sampler(v, scene.tfSpace, scene.render.volumeBox);  // derived axes' stencils
     const int nx = v.dims.x, ny = v.dims.y;
-    tbb::parallel_for(tbb::blocked_range<int>(0, v.dims.z), [&](const tbb::blocked_range<int>& r) {
+    // A slab (#22) fills its stored nodes but the outermost ghost layer, whose derived-axis
+    // stencils would leave the slab (never read: the ghosts are wider than a cell).
+    const int z0 = v.slab.whole() ? 0 : std::max(0, v.zBegin() + (v.zBegin() > 0 ? 1 : 0));
+    const int z1 = v.slab.whole() ? v.dims.z : v.zEnd() - (v.zEnd() < v.dims.z ? 1 : 0);
+    tbb::parallel_for(tbb::blocked_range<int>(z0, z1), [&](const tbb::blocked_range<int>& r) {
       double u[kMaxTfDims];
       for (int k = r.begin(); k != r.end(); ++k)
         for (int j = 0; j < ny; ++j)

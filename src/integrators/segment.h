@@ -62,6 +62,8 @@ struct RayContext {
   /// `packetWidth` at a time by TfSpaceSampler::evalPacket (BreakpointCache).
   bool packet = false;
   int packetWidth = kPacketWidth;
+  /// A distributed rank's share (#22): marchRay integrates only the segments it owns.
+  const SegmentOwner* owner = nullptr;
   /// packet_math `simd` (tf/classify_packet.h; postclass with tag rule `back` on a texture
   /// TF, in the packet lane): each packet of breakpoints is also classified in SIMD, and
   /// postclass reads BreakpointCache::classified() instead of classifying one by one.

@@ -14,6 +14,8 @@
 #include "core/json_reader.h"
 #include "io/volume_io.h"
 
+#include "io/scene_io.h"
+
 namespace peakcast::io {
 
 namespace fs = std::filesystem;
@@ -56,7 +58,7 @@ void convert(const std::vector<unsigned char>& bytes, const std::string& dtype, 
 }  // namespace
 
 Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector<std::string>& wanted,
-                               const std::string& where) {
+                               const std::string& where, const SlabRequest* slabRequest) {
   try {
     const Json doc = parseJsonFile(sidecarPath);
     JsonObject o(doc, sidecarPath, "", nullptr);
@@ -89,6 +91,12 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
     o.finish();
 
     const std::uint64_t count = v.nodeCount();
+    // A distributed rank (#22) reads only its slab's z planes: `stored` values from byte
+    // offset + z0·N_x·N_y·size.
+    const NodeSlab slab = slabRequest != nullptr ? slabRequest->slabOf(v.dims, v.spacing, slabRequest->dt) : NodeSlab{};
+    const std::uint64_t plane = std::uint64_t(v.dims.x) * std::uint64_t(v.dims.y);
+    const std::uint64_t stored = slab.whole() ? count : plane * std::uint64_t(slab.storedEnd - slab.storedBegin);
+    const std::uint64_t skip = slab.whole() ? 0 : plane * std::uint64_t(slab.storedBegin) * std::uint64_t(size);
     std::vector<std::string> present;
     for (std::size_t c = 0; c < channels.size(); ++c) {
       JsonObject ch(channels[c], sidecarPath, "channels[" + std::to_string(c) + "]", nullptr);
@@ -125,24 +133,34 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
       // already loaded, against the memory budget.
       std::uint64_t loaded = 0;
       for (const Channel& l : v.channels) loaded += l.data.size() * sizeof(float);
-      if (Status s = memory::check(memory::checkedAdd(loaded, memory::checkedMul(count, std::uint64_t(size) + sizeof(float))
+      if (Status s = memory::check(memory::checkedAdd(loaded, memory::checkedMul(stored, std::uint64_t(size) + sizeof(float))
                                                                   .value_or(~std::uint64_t(0))),
                                    ch.where("file") + ": channel '" + name + "' (dims " + std::to_string(v.dims.x) +
                                        "×" + std::to_string(v.dims.y) + "×" + std::to_string(v.dims.z) + " of " +
-                                       dtype + ")");
+                                       dtype +
+                                       (slab.whole() ? std::string(")")
+                                                     : ", z slab [" + std::to_string(slab.storedBegin) + ", " +
+                                                           std::to_string(slab.storedEnd) + ") of it)"));
           !s)
         return s;
-      std::vector<unsigned char> bytes(count * size);
+      std::vector<unsigned char> bytes(stored * size);
       std::ifstream in(dataPath, std::ios::binary);
-      in.seekg(offset);
+      in.seekg(std::streamoff(std::uint64_t(offset) + skip));
       in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
       if (!in) return Status::failure(dataPath.string() + ": read failed");
       Channel channel;
       channel.name = name;
       channel.kind = FieldKind::kGrid;
-      channel.data.resize(count);
+      channel.data.resize(stored);
       convert(bytes, dtype, swap, channel.data);
-      sanitizeChannel(channel);
+      if (slab.whole()) {
+        sanitizeChannel(channel);
+      } else {  // §1.2 with the whole volume's finite range, so every rank replaces alike
+        double lo = 0.0, hi = 0.0;
+        finiteRange(channel.data, lo, hi);
+        slabRequest->minMax("channel " + name, lo, hi);
+        sanitizeChannel(channel, lo, hi);
+      }
       v.channels.push_back(std::move(channel));
     }
     for (const std::string& w : wanted) {
@@ -153,6 +171,7 @@ Expected<Volume> readRawVolume(const std::string& sidecarPath, const std::vector
       }
     }
     v.source = sidecarPath;
+    v.slab = slab;
     return v;
   } catch (const InputError& e) {
     return Status::badInput(e.message);
@@ -215,12 +234,12 @@ Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, cons
 }
 
 Expected<Volume> readVolume(const std::string& path, const std::vector<std::string>& channels,
-                            const std::string& where) {
+                            const std::string& where, const SlabRequest* slab) {
   const std::string ext = lowerExtension(path);
   if (!pathExists(path)) return Status::badInput(where + ": " + path + ": no such file");
   Expected<Volume> v = Status::badInput("");
   if (ext == ".json") {
-    v = readRawVolume(path, channels, where);
+    v = readRawVolume(path, channels, where, slab);
   } else if (ext == ".vti" || ext == ".vtk" || ext == ".nrrd" || ext == ".nhdr" || ext == ".mha" || ext == ".mhd") {
     v = readVtkVolume(path, channels, where);
   } else {

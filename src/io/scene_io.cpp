@@ -71,7 +71,7 @@ std::string fnvHex(const std::string& text, const Volume& v) {
 }  // namespace
 
 Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name, const std::string& baseDir,
-                                    const Json& overrides, VolumeCache* cache) {
+                                    const Json& overrides, VolumeCache* cache, const SlabRequest* slab) {
   const auto start = std::chrono::steady_clock::now();
   try {
     Json doc = parseJsonText(text, name);
@@ -90,7 +90,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       throwInput(name + ": not a scene file (no 'peakcast' or 'volume' key): " + what);
     }
     top.integer("peakcast", std::nullopt, 1, 1);
-    SceneParser p{name, baseDir, {}};
+    SceneParser p{name, baseDir, {}, {}};
     if (top.has("figure")) p.figure(top.object("figure"));
 
     // Render options first: they decide which channels and tables are needed.
@@ -98,6 +98,12 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     if (!doc.contains("render")) top.resolve("render", Json::object());
     RenderOptions ropt = doc.contains("render") ? p.render(top.object("render"))
                                                 : p.render(JsonObject(renderDoc, name, "render", &res["render"]));
+    SlabRequest slabAtDt;  // a distributed rank's slab (#22), its ghosts sized by render.dt
+    if (slab != nullptr) {
+      slabAtDt = *slab;
+      slabAtDt.dt = ropt.dt;
+      p.slab = &slabAtDt;
+    }
 
     // TF space: which channels are loaded.
     const Json& axes = top.raw("tf_space");
@@ -158,7 +164,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
 
     std::shared_ptr<Volume> volume;
     std::string cacheKey;
-    if (cache != nullptr && doc.contains("volume")) {
+    if (cache != nullptr && doc.contains("volume") && slab == nullptr) {
       cacheKey = doc["volume"].dump() + "\n" + baseDir + "\n";
       for (const std::string& n : needed) cacheKey += n + "\n";
       cacheKey += std::string("layout ") + (ropt.channelLayout ? channelLayoutName(*ropt.channelLayout) : "auto") + "\n";
@@ -181,6 +187,10 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
         }
         throw;
       }
+      // A distributed rank (#22): a source read whole is cut to the rank's slab (its ranges
+      // are the whole volume's already); a raw sidecar read only the slab.
+      if (slab != nullptr && volume->slab.whole())
+        cropToSlab(*volume, slabAtDt.slabOf(volume->dims, volume->spacing, slabAtDt.dt));
       // Readers fill linear channels; reordering holds one channel twice while it runs. Under
       // `auto` a volume whose copy would not fit the budget stays linear.
       ChannelLayout layout = ropt.channelLayout.value_or(autoChannelLayout(*volume));
@@ -238,7 +248,10 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
       const auto key = std::make_tuple(a.channelIndex, a.baseLo, a.baseHi);
       auto it = gNorms.find(key);
       if (it == gNorms.end())
-        it = gNorms.emplace(key, maxNodeGradientMagnitude(*volume, a.channelIndex, a.baseLo, a.baseHi)).first;
+        it = gNorms.emplace(key, slab != nullptr ? slab->max("g_norm of " + a.channel,
+                                                             maxNodeGradientMagnitude(*volume, a.channelIndex, a.baseLo, a.baseHi))
+                                                 : maxNodeGradientMagnitude(*volume, a.channelIndex, a.baseLo, a.baseHi))
+                 .first;
       a.gNorm = it->second;
       a.rangeFromData = !ranges[m];
       a.lo = ranges[m] ? (*ranges[m])[0] : 0.0;
@@ -288,12 +301,13 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
   }
 }
 
-Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides, VolumeCache* cache) {
+Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides, VolumeCache* cache,
+                                const SlabRequest* slab) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::badInput(path + ": cannot open the scene file (no such file or not readable)");
   std::stringstream ss;
   ss << in.rdbuf();
-  return loadSceneText(ss.str(), path, fs::path(path).parent_path().string(), overrides, cache);
+  return loadSceneText(ss.str(), path, fs::path(path).parent_path().string(), overrides, cache, slab);
 }
 
 const std::string& demoSceneJson() {

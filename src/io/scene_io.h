@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -34,15 +35,34 @@ struct VolumeCache {
   std::map<std::string, Entry> entries;
 };
 
+/// A distributed rank's part of the scene's volume (#22, src/dist/distributed.h): which z slab
+/// it keeps, and how its own values become the whole volume's (MPI reductions over the ranks,
+/// or a test's known answers). Every rank loads the same scene, so the calls come in the same
+/// order on every rank.
+struct SlabRequest {
+  /// The slab to keep of a volume with these dims and spacing, for the scene's render.dt
+  /// (the ghost layers' width): once, after the volume's header is read.
+  std::function<NodeSlab(const glm::ivec3& dims, const glm::dvec3& spacing, double dt)> slabOf;
+  /// [lo, hi] over every rank's finite values of channel `what`; each passes its own.
+  std::function<void(const std::string& what, double& lo, double& hi)> minMax;
+  /// The largest of every rank's `v` (g_norm over each rank's own nodes).
+  std::function<double(const std::string& what, double v)> max;
+  /// render.dt as parsed (the loader fills it before the volume is read).
+  double dt = 0.0;
+};
+
 /// Loads a scene file. `overrides` (a JSON object, may be null) is merged into the document
 /// (RFC 7386 merge patch) before parsing; the CLI uses it for --dt, --mode, etc. Relative
 /// volume and TF paths are relative to the scene file's directory.
-Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides = Json(), VolumeCache* cache = nullptr);
+/// With `slab`, only its z slab of the volume is kept (raw sidecars read only those bytes;
+/// other sources are read whole and cut); channel ranges and g_norm are the whole volume's.
+Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides = Json(), VolumeCache* cache = nullptr,
+                                const SlabRequest* slab = nullptr);
 
 /// Same, from text; `name` is used in messages, `baseDir` resolves relative paths.
 Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name,
                                     const std::string& baseDir, const Json& overrides = Json(),
-                                    VolumeCache* cache = nullptr);
+                                    VolumeCache* cache = nullptr, const SlabRequest* slab = nullptr);
 
 /// The embedded default scene of `peakcast demo`: an analytic Marschner–Lobb volume with a
 /// sharp 1-D TF, shaded.

@@ -16,6 +16,10 @@
 #include "data_gen/generator.h"
 #include "peakcast/scene.h"
 
+namespace peakcast::io {
+struct SlabRequest;
+}  // namespace peakcast::io
+
 namespace peakcast::io::detail {
 
 /// A relative path of the scene resolved against the scene file's folder.
@@ -31,6 +35,8 @@ struct SceneParser {
   std::string isoOnlyChannel;
   /// Things accepted but worth a word (LoadedScene::warnings).
   std::vector<std::string> warnings;
+  /// A distributed rank's slab (#22); null: the whole volume.
+  const io::SlabRequest* slab = nullptr;
 
   [[noreturn]] void failIsoChannel(const std::string& n) const {
     throwInput(file + ": render.isosurface.channel: '" + n + "' is not a channel of the volume");

@@ -116,7 +116,7 @@ std::shared_ptr<Volume> SceneParser::volume(JsonObject o, const std::set<std::st
       }
     o.finish();
     Expected<Volume> r = readVolume(path, std::vector<std::string>(needed.begin(), needed.end()),
-                                    o.where("file"));
+                                    o.where("file"), slab);
     if (!r) throwInput(r.status().message());
     *v = std::move(r.value());
     return v;

@@ -15,8 +15,12 @@ namespace peakcast::io {
 /// `.vtk`, `.nrrd`/`.nhdr`, `.mha`/`.mhd`. Only the channels named in `channels` are loaded
 /// (all when empty); a missing channel is kBadInput naming it and listing those present.
 /// Every loaded channel is sanitised (§1.2). `where` prefixes messages (scene file + field).
+/// With `slab` (a distributed rank, #22): a raw sidecar reads only the slab's bytes (its
+/// channel ranges reduced over the ranks before sanitising); other formats are read whole
+/// (the scene loader cuts them).
+struct SlabRequest;
 Expected<Volume> readVolume(const std::string& path, const std::vector<std::string>& channels,
-                            const std::string& where);
+                            const std::string& where, const SlabRequest* slab = nullptr);
 
 /// Raw volume described by a JSON sidecar:
 ///   {"peakcast_raw": 1, "dims": [X,Y,Z], "dtype": "uint8|uint16|int16|float32|float64",
@@ -27,7 +31,8 @@ Expected<Volume> readVolume(const std::string& path, const std::vector<std::stri
 /// unless "allow_trailing": true. An optional "provenance" object (written by `peakcast
 /// convert`: source, licence, checksums) is accepted and not used.
 Expected<Volume> readRawVolume(const std::string& sidecarPath,
-                               const std::vector<std::string>& channels, const std::string& where);
+                               const std::vector<std::string>& channels, const std::string& where,
+                               const SlabRequest* slab = nullptr);
 
 /// Writes every grid channel of `volume` as raw files beside `sidecarPath` (named
 /// <stem>.<channel>.raw, native byte order, recorded) plus the sidecar. Atomic: all files or

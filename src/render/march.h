@@ -96,6 +96,7 @@ struct PixelResult {
   std::uint64_t skippedMonotonic = 0;  ///< peak searches replaced by their first sample
   double errorEstimate = 0.0;          ///< adaptive postclass: Σ of its pieces' error estimates
   std::uint64_t piecesAtMinimum = 0;   ///< adaptive postclass: pieces stopped at min_piece
+  L transmittance = L(1);              ///< T at the end (a distributed rank's partial, #22)
   bool hit = false;
   bool terminatedEarly = false;
 };
@@ -207,6 +208,7 @@ PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double 
         px.terminatedEarly = i0 - count + j + 1 != n;
         px.rgb = C + background * T;
         px.alpha = L(1) - T;
+        px.transmittance = T;
         px.samples = ctx.samples;
         if (skip != nullptr) px.skippedEmpty = skip->skippedEmpty;
         return px;
@@ -215,9 +217,43 @@ PixelResult<L> marchPostclassPackets(RayContext<L, Tf>& ctx, double tIn, double 
   }
   px.rgb = C + background * T;
   px.alpha = L(1) - T;
+  px.transmittance = T;
   px.samples = ctx.samples;
   if (skip != nullptr) px.skippedEmpty = skip->skippedEmpty;
   return px;
+}
+
+/// The segments [begin, end) of a ray that `owner` owns (#22): those whose front breakpoint
+/// t0 = b_i has zLo ≤ o_z + b_i·d_z < zHi, in double. b_i never decreases in i, so z(b_i) is
+/// monotone and each bound is one binary search; d_z = 0 gives all or none.
+template <class L, class Tf>
+void ownedSegments(const RayContext<L, Tf>& ctx, double tIn, double tOut, double dt, std::int64_t kFirst,
+                   std::int64_t n, std::int64_t& begin, std::int64_t& end) {
+  const SegmentOwner& own = *ctx.owner;
+  const double oz = double(ctx.origin.z), dz = double(ctx.dir.z);
+  const auto z = [&](std::int64_t i) { return oz + double(breakpointT<L>(i, n, tIn, tOut, kFirst, dt)) * dz; };
+  // The first i in [0, n) where pred turns true (pred monotone false → true), else n.
+  const auto firstTrue = [&](auto&& pred) {
+    std::int64_t lo = 0, hi = n;
+    while (lo < hi) {
+      const std::int64_t mid = lo + (hi - lo) / 2;
+      if (pred(mid)) hi = mid;
+      else lo = mid + 1;
+    }
+    return lo;
+  };
+  if (dz > 0.0) {
+    begin = firstTrue([&](std::int64_t i) { return z(i) >= own.zLo; });
+    end = firstTrue([&](std::int64_t i) { return z(i) >= own.zHi; });
+  } else if (dz < 0.0) {
+    begin = firstTrue([&](std::int64_t i) { return z(i) < own.zHi; });
+    end = firstTrue([&](std::int64_t i) { return z(i) < own.zLo; });
+  } else {
+    const bool mine = oz >= own.zLo && oz < own.zHi;
+    begin = 0;
+    end = mine ? n : 0;
+  }
+  end = std::max(begin, end);
 }
 
 /// Marches one ray through [t_in, t_out] segment by segment and composites front to back
@@ -232,7 +268,8 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
                         double tOut, double dt, const Vec3<L>& background, ProbeResult* probe = nullptr,
                         RaySkip* skip = nullptr) {
   if constexpr (std::is_same_v<ModeT, Postclass> && std::is_same_v<L, float> && std::is_same_v<Tf, TextureTf>) {
-    if (ctx.simdClassify && probe == nullptr && !tables.adaptive && fusedPostclass().load(std::memory_order_relaxed))
+    if (ctx.simdClassify && probe == nullptr && ctx.owner == nullptr && !tables.adaptive &&
+        fusedPostclass().load(std::memory_order_relaxed))
       return marchPostclassPackets(ctx, tIn, tOut, dt, background, skip);
   }
   PixelResult<L> px;
@@ -246,7 +283,10 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   // Breakpoint values, shared by the segments (and spline stencils, §9) that touch each
   // breakpoint (§1.6); a value is computed only when a mode asks for it.
   BreakpointCache<L, Tf> cache(ctx, tIn, tOut, dt, kFirst, nSegments);
-  for (std::int64_t i = 0; i < nSegments; ++i) {
+  // A distributed rank (#22) integrates its own run of segments, from T = 1.
+  std::int64_t iBegin = 0, iEnd = nSegments;
+  if (ctx.owner != nullptr) ownedSegments(ctx, tIn, tOut, dt, kFirst, nSegments, iBegin, iEnd);
+  for (std::int64_t i = iBegin; i < iEnd; ++i) {
     // A long ray polls the interrupt flag (#24); once set the film is discarded, so leaving
     // the ray unfinished changes no pixel that is kept.
     if ((i & (kInterruptPollSegments - 1)) == kInterruptPollSegments - 1 && pollInterrupt()) [[unlikely]]
@@ -301,6 +341,7 @@ PixelResult<L> marchRay(RayContext<L, Tf>& ctx, const typename ModeT::Tables& ta
   }
   px.rgb = C + background * T;
   px.alpha = L(1) - T;
+  px.transmittance = T;
   px.samples = ctx.samples;
   px.capHits = ctx.capHits;
   px.solverIterations = ctx.solverIterations;

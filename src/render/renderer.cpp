@@ -50,6 +50,9 @@ struct RenderSetup {
   glm::dvec3 texExtent;  ///< N ⊙ h: the peers' texture space (opacity laws voreen, inviwo)
   const SkipContext* skip = nullptr;  ///< §14.4; set per mode once its policy is known
   bool packet = false;  ///< precision `packet` and a grid channel to run it on
+  /// A distributed rank's share (#22, renderPartial): its segments only, no background, and
+  /// the film's A holds the transmittance T.
+  const SegmentOwner* owner = nullptr;
 };
 
 /// packet_math `simd` applies (integrators/segment.h).
@@ -64,7 +67,8 @@ PixelResult<L> tracePixel(const RenderSetup& s, const Tf& tf, const typename Mod
                           ProbeResult* probe) {
   const Camera& cam = s.scene.camera;
   const RenderOptions& opt = s.scene.render;
-  const Vec3<L> background = Vec3<L>::from(opt.background);
+  // A partial (#22) composites no background: the ranks' runs are joined, then B·T added once.
+  const Vec3<L> background = s.owner != nullptr ? Vec3<L>(L(0)) : Vec3<L>::from(opt.background);
   glm::dvec3 o, d;
   cam.ray(p, q, o, d);
   double tIn, tOut;
@@ -89,6 +93,7 @@ PixelResult<L> tracePixel(const RenderSetup& s, const Tf& tf, const typename Mod
       ctx.packetWidth = opt.packetWidth;
       ctx.simdClassify = simdClassifies<ModeT>(s, tf);
     }
+    ctx.owner = s.owner;
     // Skipping (§14.4) never changes a pixel (I7); a probe skips exactly as the render does
     // and marks the segments it skipped, so its counts are the render's.
     const SkipContext* sk = s.skip;
@@ -140,9 +145,9 @@ void renderTile(const RenderSetup& s, const Tf& tf, const typename ModeT::Tables
       out[0] = double(px.rgb.x);
       out[1] = double(px.rgb.y);
       out[2] = double(px.rgb.z);
-      out[3] = double(px.alpha);
+      out[3] = s.owner != nullptr ? double(px.transmittance) : double(px.alpha);
       film.depth[idx] = double(px.depth);
-      film.depthHit[idx] = double(px.depthHit);
+      if (!film.depthHit.empty()) film.depthHit[idx] = double(px.depthHit);
       film.samples[idx] = std::uint32_t(std::min<std::uint64_t>(px.samples, 0xffffffffu));
     }
   }
@@ -312,7 +317,10 @@ Status withRenderSetup(const Scene& scene, double* tableSeconds, std::uint64_t f
 
 }  // namespace
 
-Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgress* progress) {
+namespace {
+
+Expected<Film> renderImpl(const Scene& scene, const SegmentOwner* owner, RenderStats* stats,
+                          const RenderProgress* progress) {
   const RenderOptions& opt = scene.render;
   Film film;
   std::vector<TileCounters> tiles;
@@ -325,11 +333,16 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
   arena.execute([&] {
     const std::uint64_t pixels = std::uint64_t(std::max(0, scene.camera.width)) * std::uint64_t(std::max(0, scene.camera.height));
     status = withRenderSetup(scene, &tableSeconds, pixels,
-                             [&]<class ModeT, class L, class Tf>(const RenderSetup& setup, const Tf& tf,
+                             [&]<class ModeT, class L, class Tf>(const RenderSetup& rendered, const Tf& tf,
                                                                  const typename ModeT::Tables& tables) {
+                               RenderSetup setup = rendered;
+                               setup.owner = owner;
                                // Allocated only once the scene validated (camera size included).
+                               // A partial has no Z_hit: it reads the transmittance of the
+                               // ranks in front (src/dist/distributed.h).
                                film.resize(scene.camera.width, scene.camera.height);
-                               film.depthHit.assign(film.pixelCount(), std::numeric_limits<double>::infinity());
+                               if (owner == nullptr)
+                                 film.depthHit.assign(film.pixelCount(), std::numeric_limits<double>::infinity());
                                const int tile = opt.tileSize;
                                const int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
                                tiles.assign(std::size_t(tilesX) * tilesY, TileCounters{});
@@ -382,6 +395,17 @@ Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgre
     *stats = st;
   }
   return film;
+}
+
+}  // namespace
+
+Expected<Film> render(const Scene& scene, RenderStats* stats, const RenderProgress* progress) {
+  return renderImpl(scene, nullptr, stats, progress);
+}
+
+Expected<Film> renderPartial(const Scene& scene, const SegmentOwner& owner, RenderStats* stats,
+                             const RenderProgress* progress) {
+  return renderImpl(scene, &owner, stats, progress);
 }
 
 Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::vector<std::array<int, 2>>& pixels) {

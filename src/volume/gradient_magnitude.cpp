@@ -13,10 +13,12 @@ namespace peakcast {
 namespace {
 
 /// max over nodes of ‖Δf‖², Δ_m the node-centred difference quotient in index units.
+/// Nodes z ∈ [z0, z1) (a slab's own nodes, #22: each node counted by one rank; their
+/// neighbours are stored ghosts).
 template <class ValueAt>
-double maxSquaredNodeDifference(const glm::ivec3& n, const ValueAt& value) {
+double maxSquaredNodeDifference(const glm::ivec3& n, int z0, int z1, const ValueAt& value) {
   return tbb::parallel_reduce(
-      tbb::blocked_range<int>(0, n.z), 0.0,
+      tbb::blocked_range<int>(z0, z1), 0.0,
       [&](const tbb::blocked_range<int>& r, double best) {
         for (int k = r.begin(); k != r.end(); ++k)
           for (int j = 0; j < n.y; ++j)
@@ -47,10 +49,10 @@ double maxNodeGradientMagnitude(const Volume& volume, int channelIndex, double l
   if (ch.kind == FieldKind::kGrid) {
     const float* d = ch.data.data();
     const NodeAddressing at = volume.addressing();
-    g2 = maxSquaredNodeDifference(n, [&](int i, int j, int k) { return double(d[at(i, j, k)]); });
+    g2 = maxSquaredNodeDifference(n, volume.ownZBegin(), volume.ownZEnd(), [&](int i, int j, int k) { return double(d[at(i, j, k)]); });
   } else {
     const AnalyticField f(volume, ch);
-    g2 = maxSquaredNodeDifference(n, [&](int i, int j, int k) {
+    g2 = maxSquaredNodeDifference(n, volume.ownZBegin(), volume.ownZEnd(), [&](int i, int j, int k) {
       const glm::dvec3 w = volume.origin + glm::dvec3(i, j, k) * volume.spacing;
       return f.eval(Vec3<double>::from(w));
     });

@@ -19,19 +19,20 @@ struct ChannelRanges {
   std::vector<float> mn, mx;
 };
 
-ChannelRanges channelRanges(const float* data, const NodeAddressing& at, const glm::ivec3& n, const glm::ivec3& c,
-                            int B, int apron) {
+ChannelRanges channelRanges(const float* data, const NodeAddressing& at, const glm::ivec3& n, int z0, int z1,
+                            const glm::ivec3& c, int B, int apron) {
   auto window = [&](int cell, int axisN, int& first, int& last) {
     first = std::max(0, cell * B - apron);
     last = std::min(axisN - 1, (cell + 1) * B + apron);
   };
   const std::int64_t ny = n.y, nz = n.z;
   // Pass x: per node row (y, z) and macrocell column cx.
+  // Only the stored nodes z ∈ [z0, z1) are read (a slab, #22; the whole grid otherwise).
   std::vector<float> xmn(std::size_t(ny * nz * c.x)), xmx(xmn.size());
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nz), [&](const tbb::blocked_range<std::int64_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(z0, z1), [&](const tbb::blocked_range<std::int64_t>& r) {
     for (std::int64_t z = r.begin(); z != r.end(); ++z)
       for (std::int64_t y = 0; y < ny; ++y) {
-        const float* row = data + at.axis(1, y) + at.axis(2, z);  // the channel's layout
+        const float* row = data + (at.axis(1, y) + at.axis(2, z) - at.bias);  // the channel's layout (a slab: biased)
         for (int cx = 0; cx < c.x; ++cx) {
           int a, b;
           window(cx, n.x, a, b);
@@ -49,7 +50,7 @@ ChannelRanges channelRanges(const float* data, const NodeAddressing& at, const g
   });
   // Pass y: per node slab z, macrocell (cx, cy).
   std::vector<float> ymn(std::size_t(nz * c.y * c.x)), ymx(ymn.size());
-  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, nz), [&](const tbb::blocked_range<std::int64_t>& r) {
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(z0, z1), [&](const tbb::blocked_range<std::int64_t>& r) {
     for (std::int64_t z = r.begin(); z != r.end(); ++z)
       for (int cy = 0; cy < c.y; ++cy) {
         int a, b;
@@ -75,9 +76,17 @@ ChannelRanges channelRanges(const float* data, const NodeAddressing& at, const g
     for (int cz = r.begin(); cz != r.end(); ++cz) {
       int a, b;
       window(cz, n.z, a, b);
+      // A macrocell reaching past the stored slab is unknown: the whole real line, never empty.
+      const bool unknown = a < z0 || b >= z1;
       for (int cy = 0; cy < c.y; ++cy)
         for (int cx = 0; cx < c.x; ++cx) {
           float lo = FLT_MAX, hi = -FLT_MAX;
+          if (unknown) {
+            const std::size_t o = std::size_t((std::int64_t(cz) * c.y + cy) * c.x + cx);
+            out.mn[o] = -FLT_MAX;
+            out.mx[o] = FLT_MAX;
+            continue;
+          }
           for (int k = a; k <= b; ++k) {
             const std::size_t o = std::size_t((std::int64_t(k) * c.y + cy) * c.x + cx);
             lo = std::min(lo, ymn[o]);
@@ -114,7 +123,7 @@ MacrocellGrid::MacrocellGrid(const Volume& volume, const TfSpace& space, int siz
     auto key = std::make_pair(channel, apron);
     auto it = cache.find(key);
     if (it == cache.end())
-      it = cache.emplace(key, channelRanges(volume.channels[channel].data.data(), volume.addressing(), n, count_, size_, apron)).first;
+      it = cache.emplace(key, channelRanges(volume.channels[channel].data.data(), volume.addressing(), n, volume.zBegin(), volume.zEnd(), count_, size_, apron)).first;
     return it->second;
   };
 

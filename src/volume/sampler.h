@@ -56,7 +56,7 @@ struct GridView {
 inline bool packetGridOf(const GridView& g, PacketGrid& out) {
   // The largest offset, the last node's, bounds every other one (each axis term grows with i).
   const std::int64_t last = g.address(g.dims.x - 1, g.dims.y - 1, g.dims.z - 1);
-  if (last >= (std::int64_t(1) << 31) - 1) return false;
+  if (last >= (std::int64_t(1) << 31) - 1 || g.address.bias >= (std::int64_t(1) << 31)) return false;
   for (int m = 0; m < 3; ++m) {
     out.origin[m] = float(g.origin[m]);
     out.invSpacing[m] = float(g.invSpacing[m]);
@@ -70,6 +70,7 @@ inline bool packetGridOf(const GridView& g, PacketGrid& out) {
   }
   out.shift = g.address.shift;
   out.mask = std::int32_t(g.address.mask);
+  out.bias = std::int32_t(g.address.bias);
   out.nAxes = 0;
   return true;
 }
@@ -98,7 +99,7 @@ struct TrilinearCell {
     const std::int64_t iz = axis(p.z, g.origin.z, g.invSpacing.z, g.dims.z, wz);
     const NodeAddressing& a = g.address;
     const std::int64_t ox = a.axis(0, ix), oy = a.axis(1, iy), oz = a.axis(2, iz);
-    base = ox + oy + oz;
+    base = ox + oy + oz - a.bias;
     dx = a.axis(0, ix + 1) - ox;
     dy = a.axis(1, iy + 1) - oy;
     dz = a.axis(2, iz + 1) - oz;

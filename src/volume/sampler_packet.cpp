@@ -32,7 +32,7 @@ HWY_INLINE void evalChunk(DF df, const PacketGrid& g, const VF p[3], int active,
   const hn::RebindToSigned<DF> di;
   using VI = hn::Vec<decltype(di)>;
   VF w[3];
-  VI base = hn::Zero(di), step[3];
+  VI base = hn::Set(di, -g.bias), step[3];
   // off_m(i) = (i >> shift)·outer + (i & mask)·inner (NodeAddressing; inner = 2^innerShift
   // or 0). The corners of a cell are base + {0, step_x} + {0, step_y} + {0, step_z}, with
   // step = off_m(i0 + 1) − off_m(i0): inner inside a brick, outer − mask·inner when i0 is the

@@ -45,6 +45,7 @@ struct PacketGrid {
   int innerShift[3] = {0, 0, 0};  ///< log2 inner[m] (inner is a power of two or 0)
   int shift = 0;
   std::int32_t mask = 0;
+  std::int32_t bias = 0;  ///< NodeAddressing::bias (a slab's first stored node)
   int nAxes = 0;
   PacketAxis axes[kMaxTfDims];
 };

@@ -79,20 +79,39 @@ std::vector<float> reorder(const glm::ivec3& dims, const std::vector<float>& dat
 }  // namespace
 
 std::uint64_t Volume::storageCount() const {
+  if (!slab.whole()) return std::uint64_t(dims.x) * std::uint64_t(dims.y) * std::uint64_t(zEnd() - zBegin());
   const glm::i64vec3 e = storedExtent(dims, layout);
   return std::uint64_t(e.x) * std::uint64_t(e.y) * std::uint64_t(e.z);
 }
 
-NodeAddressing Volume::addressing() const { return addressingOf(dims, layout); }
+NodeAddressing Volume::addressing() const {
+  NodeAddressing a = addressingOf(dims, layout);
+  if (!slab.whole()) a.bias = a.axis(2, slab.storedBegin);  // linear: z0·N_x·N_y
+  return a;
+}
+
+void cropToSlab(Volume& volume, const NodeSlab& slab) {
+  if (slab.whole()) return;
+  setChannelLayout(volume, ChannelLayout::kLinear);
+  const std::size_t plane = std::size_t(volume.dims.x) * std::size_t(volume.dims.y);
+  for (Channel& c : volume.channels)
+    if (c.kind == FieldKind::kGrid) {
+      std::vector<float> kept(c.data.begin() + std::ptrdiff_t(plane * std::size_t(slab.storedBegin)),
+                              c.data.begin() + std::ptrdiff_t(plane * std::size_t(slab.storedEnd)));
+      c.data.swap(kept);
+    }
+  volume.slab = slab;
+}
 
 void setChannelLayout(Volume& volume, ChannelLayout layout) {
-  if (volume.layout == layout) return;
+  if (volume.layout == layout || !volume.slab.whole()) return;
   for (Channel& c : volume.channels)
     if (c.kind == FieldKind::kGrid) c.data = reorder(volume.dims, c.data, volume.layout, layout);
   volume.layout = layout;
 }
 
 ChannelLayout autoChannelLayout(const Volume& volume) {
+  if (!volume.slab.whole()) return ChannelLayout::kLinear;
   if (volume.allAnalytic() || volume.nodeCount() < (std::uint64_t(1) << 21)) return ChannelLayout::kLinear;
   const glm::i64vec3 e = storedExtent(volume.dims, ChannelLayout::kBricked8);
   const std::uint64_t stored = std::uint64_t(e.x) * std::uint64_t(e.y) * std::uint64_t(e.z);
@@ -146,15 +165,29 @@ Status validateGeometry(const glm::ivec3& dims, const glm::dvec3& spacing,
   return Status::ok();
 }
 
-void sanitizeChannel(Channel& channel) {
-  if (channel.kind != FieldKind::kGrid) return;
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = -lo;
-  SanitizeReport report;
-  for (float v : channel.data) {
+void finiteRange(const std::vector<float>& data, double& lo, double& hi) {
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  for (float v : data)
     if (std::isfinite(v)) {
       lo = std::min(lo, double(v));
       hi = std::max(hi, double(v));
+    }
+}
+
+void sanitizeChannel(Channel& channel) {
+  if (channel.kind != FieldKind::kGrid) return;
+  double lo = 0.0, hi = 0.0;
+  finiteRange(channel.data, lo, hi);
+  sanitizeChannel(channel, lo, hi);
+}
+
+void sanitizeChannel(Channel& channel, double lo, double hi) {
+  if (channel.kind != FieldKind::kGrid) return;
+  SanitizeReport report;
+  for (float v : channel.data) {
+    if (std::isfinite(v)) {
+      continue;
     } else if (std::isnan(v)) {
       ++report.nan;
     } else if (v < 0) {
