@@ -1,5 +1,7 @@
 #include "cli/commands.h"
 
+#include <sys/resource.h>
+
 #include "cli/backend.h"
 
 #include "cli/oracle_report.h"
@@ -18,7 +20,10 @@
 #include <sstream>
 
 #include "core/format.h"
+#include "core/memory_budget.h"
 #include "core/paths.h"
+#include "dist/comm.h"
+#include "dist/distributed.h"
 #include "io/atomic_file.h"
 #include "volume/sampler_packet.h"
 #include "io/image_io.h"
@@ -154,6 +159,217 @@ void warnSanitized(const Volume& v) {
   }
 }
 
+/// `render --distributed` (#22): every rank loads its z slab of the volume (src/dist), renders
+/// the segments it owns, and the partials are composited sort-last by direct send — rank b
+/// joins row band b of every rank's partial — then gathered on rank 0, which alone writes the
+/// outputs. Collectives run in the same order on every rank; a failure on any rank ends all
+/// with the largest exit code, the message printed once by the lowest failing rank.
+int runDistributedRender(const RenderArgs& args, const Json& patch, const std::function<Status(const Status&)>& blame) {
+  using Clock = std::chrono::steady_clock;
+  if (!dist::built())
+    return badInput("--distributed: this peakcast was built without MPI; install it (apt-get install openmpi-bin "
+                    "libopenmpi-dev), configure and build again, then run it under mpirun -n K");
+  if (args.backend != "cpu") return badInput("--distributed: renders on the CPU reference only (--backend cpu)");
+  if (args.compareOracle) return badInput("--distributed: --compare-oracle is not available with --distributed");
+  const int rank = dist::rank(), ranks = dist::size();
+  // Every rank agrees on failure: the lowest failing rank prints, every rank returns the worst code.
+  const auto agree = [&](const Status& s) -> int {
+    const int mine = s ? 0 : (s.code() == ErrorCode::kInterrupted ? interruptExitCode() : s.exitCode());
+    const int worst = int(dist::allMax((long long)mine));
+    if (worst == 0) return 0;
+    const int reporter = int(-dist::allMax(mine ? -(long long)rank : -(long long)ranks));
+    if (mine != 0 && rank == reporter) {
+      if (ranks > 1) std::cerr << "peakcast: rank " << rank << " of " << ranks << ":\n";
+      fail(s);
+    }
+    return worst;
+  };
+  const bool isDemo = args.scene.empty();
+  int ghost = 0;
+  io::SlabRequest q;
+  q.slabOf = [&](const glm::ivec3& dims, const glm::dvec3& spacing, double dt) {
+    ghost = dist::ghostLayers(dt, 1.0, spacing.z);
+    return dist::slabOf(dist::slabBounds(dims.z, ranks), dims.z, rank, ghost);
+  };
+  q.minMax = [](const std::string&, double& lo, double& hi) {
+    lo = -dist::allMax(-lo);
+    hi = dist::allMax(hi);
+  };
+  q.max = [](const std::string&, double v) { return dist::allMax(v); };
+  const auto loadStart = Clock::now();
+  Expected<io::LoadedScene> loaded =
+      isDemo ? io::loadSceneText(io::demoSceneJson(), "<embedded demo scene>", "", patch, nullptr, &q)
+             : io::loadScene(args.scene, patch, nullptr, &q);
+  Status status = loaded ? Status::ok() : blame(loaded.status());
+  if (loaded) {
+    const Scene& sc = loaded->scene;
+    const double dirLength = dist::maxDirectionLength(sc.camera);
+    if (sc.render.isosurfaceMesh)
+      status = Status::badInput("--distributed: mode isosurface-mesh is the oracle, not a DVR mode");
+    else if (!sc.volume->allAnalytic() && dist::ghostLayers(sc.render.dt, dirLength, sc.volume->spacing.z) > ghost)
+      status = Status::badInput("--distributed: camera.basis.forward has length " + threeDigits(dirLength) +
+                                "; give a unit forward vector (the ghost layers assume rays of unit speed)");
+  }
+  if (int code = agree(status)) return code;
+  const double loadSeconds = std::chrono::duration<double>(Clock::now() - loadStart).count();
+  const Scene& scene = loaded->scene;
+  const Volume& vol = *scene.volume;
+  if (rank == 0 && !args.quiet) {
+    for (const std::string& w : loaded->warnings) std::cerr << "peakcast: warning: " << w << "\n";
+    if (scene.render.ert > 0.0)
+      std::cerr << "peakcast: warning: render.ert = " << scene.render.ert
+                << ": with --distributed each rank terminates on its own transmittance, so the image may differ "
+                   "from one process by up to ε_ert per value (exact at ert 0)\n";
+  }
+  warnSanitized(vol);
+
+  // Render this rank's segments.
+  const std::vector<int> bounds = dist::slabBounds(vol.dims.z, ranks);
+  const SegmentOwner owner = dist::ownerOf(bounds, vol.origin.z, vol.spacing.z, rank);
+  RenderStats stats;
+  Expected<Film> partial = renderPartial(scene, owner, &stats);
+  if (int code = agree(partial ? Status::ok() : blame(partial.status()))) return code;
+
+  // Direct send: row band b of every partial to rank b, joined there in slab (rank) order.
+  const auto compStart = Clock::now();
+  const int W = scene.camera.width, H = scene.camera.height;
+  const std::size_t rankCount = std::size_t(ranks);
+  std::vector<std::vector<std::uint8_t>> send(rankCount);
+  for (int b = 0; b < ranks; ++b) {
+    int y0, y1;
+    dist::rowBand(H, ranks, b, y0, y1);
+    send[std::size_t(b)] = dist::packRows(*partial, y0, y1);
+  }
+  double bytesSent = 0.0;
+  for (int b = 0; b < ranks; ++b)
+    if (b != rank) bytesSent += double(send[std::size_t(b)].size());
+  std::vector<std::vector<std::uint8_t>> got = dist::allToAll(send);
+  send.clear();
+  int my0, my1;
+  dist::rowBand(H, ranks, rank, my0, my1);
+  std::vector<Film> parts(rankCount);
+  std::vector<const Film*> views;
+  for (int r = 0; r < ranks; ++r) {
+    parts[std::size_t(r)].resize(W, H);
+    dist::unpackRows(got[std::size_t(r)], parts[std::size_t(r)], my0, my1);
+    views.push_back(&parts[std::size_t(r)]);
+  }
+  got.clear();
+  const Film band = dist::compositeSlabs(scene, views, my0, my1);
+  parts.clear();
+  std::vector<std::vector<std::uint8_t>> bands = dist::gather(dist::packRows(band, my0, my1), 0);
+  const double compositeSeconds = std::chrono::duration<double>(Clock::now() - compStart).count();
+  if (rank != 0) bytesSent += double(std::size_t(my1 - my0) * std::size_t(W) * 44);
+
+  // Each rank's share, for the record: its slab, memory and times.
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  std::uint64_t volumeBytes = 0;
+  for (const Channel& c : vol.channels) volumeBytes += c.data.size() * sizeof(float);
+  const Json mine{{"rank", rank},
+                  {"stored_z", {vol.zBegin(), vol.zEnd()}},
+                  {"own_z", {vol.ownZBegin(), vol.ownZEnd()}},
+                  {"owned_z_world", {std::isfinite(owner.zLo) ? Json(owner.zLo) : Json("-inf"),
+                                     std::isfinite(owner.zHi) ? Json(owner.zHi) : Json("inf")}},
+                  {"volume_bytes", volumeBytes},
+                  {"max_rss_bytes", std::uint64_t(usage.ru_maxrss) * 1024},
+                  {"load_seconds", loadSeconds},
+                  {"render_seconds", stats.wallSeconds},
+                  {"composite_seconds", compositeSeconds},
+                  {"bytes_sent", bytesSent},
+                  {"segments", stats.segments},
+                  {"samples", stats.samples}};
+  const std::string mineText = mine.dump();
+  std::vector<std::vector<std::uint8_t>> records =
+      dist::gather(std::vector<std::uint8_t>(mineText.begin(), mineText.end()), 0);
+  RenderStats total = stats;  // counts summed over ranks, times the slowest rank's
+  total.rays = std::uint64_t(dist::allMax(double(stats.rays)));
+  total.raysHit = std::uint64_t(dist::allMax(double(stats.raysHit)));
+  total.segments = std::uint64_t(dist::allSum(double(stats.segments)));
+  total.samples = std::uint64_t(dist::allSum(double(stats.samples)));
+  total.segmentsSkippedEmpty = std::uint64_t(dist::allSum(double(stats.segmentsSkippedEmpty)));
+  total.segmentsSkippedMonotonic = std::uint64_t(dist::allSum(double(stats.segmentsSkippedMonotonic)));
+  total.terminatedEarly = std::uint64_t(dist::allSum(double(stats.terminatedEarly)));
+  total.tfSampleCapHits = std::uint64_t(dist::allSum(double(stats.tfSampleCapHits)));
+  total.wallSeconds = dist::allMax(stats.wallSeconds);
+  total.tableSeconds = dist::allMax(stats.tableSeconds);
+  total.samplesPerSecond = total.wallSeconds > 0.0 ? double(total.samples) / total.wallSeconds : 0.0;
+  if (rank != 0) return 0;
+
+  Film film;
+  film.resize(W, H);
+  for (int b = 0; b < ranks; ++b) {
+    int y0, y1;
+    dist::rowBand(H, ranks, b, y0, y1);
+    dist::unpackRows(bands[std::size_t(b)], film, y0, y1);
+  }
+  // The record: as a one-process render's, plus "distributed".
+  const std::string out = args.output;
+  const std::string png = args.noPng ? std::string() : (args.png ? *args.png : withExtension(out, ".png"));
+  const std::string side = withExtension(out, ".json");
+  Json perRank = Json::array();
+  double bytesTotal = 0.0, rssMax = 0.0;
+  for (const auto& r : records) {
+    Json j = Json::parse(std::string(r.begin(), r.end()));
+    bytesTotal += j.value("bytes_sent", 0.0);
+    rssMax = std::max(rssMax, j.value("max_rss_bytes", 0.0));
+    perRank.push_back(std::move(j));
+  }
+  Json record;
+  record["peakcast_version"] = PEAKCAST_VERSION;
+  record["scene_file"] = scene.sourcePath;
+  record["scene_hash"] = loaded->hash;
+  record["scene"] = loaded->resolved;
+  record["backend"] = "cpu";
+  record["stats"] = statsJson(total);
+  record["timings"] = {{"load_seconds", loadSeconds}, {"table_seconds", total.tableSeconds},
+                       {"render_seconds", total.wallSeconds}, {"composite_seconds", compositeSeconds}};
+  record["distributed"] = {{"ranks", ranks},
+                           {"mpi", dist::libraryVersion()},
+                           {"decomposition", "z slabs at node planes (src/dist/distributed.h)"},
+                           {"slab_bounds_z_nodes", bounds},
+                           {"ghost_layers", ghost},
+                           {"compositing", "direct send of row bands, then gathered on rank 0"},
+                           {"ert", scene.render.ert > 0.0 ? "per rank, on its own transmittance (within ert of one process)"
+                                                          : "off"},
+                           {"bytes_moved", bytesTotal},
+                           {"max_rss_bytes_per_rank", rssMax},
+                           {"scene_hash_note", "rank 0's (its slab's node values)"},
+                           {"per_rank", perRank}};
+  record["sanitized_voxels"] = sanitizeJson(vol);
+  record["outputs"] = {{"exr", out}, {"png", png.empty() ? Json() : Json(png)}, {"stats", side}};
+  record["aovs"] = {{"Z", "ray parameter t (world units from the ray origin) of the first contribution; +inf where none"},
+                    {"samples", "TF classifications per pixel (summed over ranks)"}};
+  std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
+                                          {"scene_hash", loaded->hash},
+                                          {"version", PEAKCAST_VERSION},
+                                          {"mode", std::string(renderModeName(scene.render))},
+                                          {"stats", record["stats"].dump()},
+                                          {"timings", record["timings"].dump()},
+                                          {"backend", "cpu"},
+                                          {"distributed", std::to_string(ranks) + " ranks"}};
+  io::AtomicOutputs outputs;
+  if (Status s = io::writeExr(film, outputs.add(out), meta); !s) return fail(s);
+  if (!png.empty())
+    if (Status s = io::writePng(film, outputs.add(png)); !s) return fail(s);
+  {
+    const std::string temp = outputs.add(side);
+    std::ofstream f(temp, std::ios::binary);
+    f << record.dump(2) << "\n";
+    f.close();
+    if (!f) return fail(Status::failure(side + ": cannot write"));
+  }
+  if (int code = 0; interruptedBeforeCommit(code)) return code;
+  if (Status s = outputs.commit(); !s) return fail(s);
+  if (!args.quiet) {
+    std::cout << "image: " << fs::absolute(out).string() << "\nstats: " << side << "\n"
+              << "time: " << threeDigits(total.wallSeconds) << " s render (slowest of " << ranks << " ranks), "
+              << threeDigits(compositeSeconds) << " s compositing, " << threeDigits(bytesTotal) << " bytes moved\n"
+              << "memory: at most " << memory::formatBytes(std::uint64_t(rssMax)) << " resident per rank\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 Status blameOverrides(const Status& s, const RenderOverrides& o) {
@@ -246,6 +462,10 @@ int runRender(const RenderArgs& args) {
   Expected<Json> patch = overridesToPatch(args.overrides);
   if (!patch) return fail(patch.status());
   if (Status s = addOracleOverrides(args, *patch); !s) return fail(s);
+  if (args.distributed) {
+    if (args.dryRun) return badInput("--distributed: --dry-run estimates one process; run it without --distributed");
+    return runDistributedRender(args, *patch, [&](const Status& s) { return blameOverrides(s, args.overrides); });
+  }
 
   Expected<io::LoadedScene> loaded = isDemo ? io::loadSceneText(io::demoSceneJson(), "<embedded demo scene>", "", *patch)
                                             : io::loadScene(args.scene, *patch);

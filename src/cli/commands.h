@@ -49,6 +49,9 @@ struct RenderArgs {
   std::string glPlatform = "auto";
   /// `--backend gpu`: reconstruct with texelFetch and the CPU's lerp order instead of GL_LINEAR.
   bool gpuExactTrilinear = false;
+  /// --distributed (#22): under mpirun, each rank renders one z slab of the volume and rank 0
+  /// writes the sort-last composite (src/dist/distributed.h).
+  bool distributed = false;
   /// --dry-run: print the work estimate (render/work_estimate.h) and exit 0, rendering nothing.
   bool dryRun = false;
   /// --max-work: refuse (exit 2) a render estimated above this many TF samples; 0: no limit.

@@ -83,6 +83,10 @@ int main(int argc, char** argv) {
   r->add_flag("--progress", render.progress,
               "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(r, render.overrides);
+  r->add_flag("--distributed", render.distributed,
+              "Under mpirun -n K: each rank reads and renders one z slab of the volume (plus ghost layers); rank 0 "
+              "writes the sort-last composite, equal to the one-process image up to the over operator's rounding "
+              "(docs/distributed.md). Exit 2 when peakcast was built without MPI");
   r->add_flag("--dry-run", render.dryRun,
               "Print the work estimate (rays, segments, TF samples, time at the reference rate) and exit; renders nothing");
   r->add_option("--max-work", render.maxWork,
