@@ -81,6 +81,8 @@ target_link_libraries(peakcast PRIVATE peakcast_datagen)
 target_sources(peakcast PRIVATE cli/sweep_command.cpp)
 # `peakcast figure` (eval/sweep/figure.h).
 target_sources(peakcast PRIVATE cli/figure_command.cpp)
+# `peakcast demo` (the reference, postclass and peak-chord side by side; eval/sweep/mosaic.h).
+target_sources(peakcast PRIVATE cli/demo_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_eval)
 # `peakcast compare` (image-quality metrics, heat map).
 target_sources(peakcast PRIVATE cli/compare_command.cpp)

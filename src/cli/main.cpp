@@ -8,6 +8,7 @@
 #include "cli/compare_command.h"
 #include "cli/conformance_command.h"
 #include "cli/convert_command.h"
+#include "cli/demo_command.h"
 #include "cli/figure_command.h"
 #include "cli/gen_command.h"
 #include "cli/histogram_command.h"
@@ -110,17 +111,24 @@ int main(int argc, char** argv) {
   r->add_option("--oracle-value", render.oracleValue,
                 "Iso value of the oracle, channel units (default: render.isosurface.value, else the Dirac-like TF's)");
 
-  RenderArgs demo;
+  DemoArgs demoArgs;
+  RenderArgs& demo = demoArgs.render;
   demo.output = "peakcast_demo.exr";
-  CLI::App* d = app.add_subcommand("demo", "Render the embedded default scene (Marschner–Lobb, sharp 1-D TF); no files needed");
-  d->add_option("-o,--output", demo.output, "Output EXR path (default: peakcast_demo.exr)");
-  d->add_option("--png", demo.png, "PNG preview path (default: OUT with .png)");
+  CLI::App* d = app.add_subcommand(
+      "demo", "The trade peakcast measures, on the embedded scene (Marschner–Lobb, sharp 1-D TF; no files needed): a "
+              "converged reference, postclass and peak-chord at the same dt, side by side with their times and errors");
+  d->add_option("-o,--output", demo.output,
+                "Output EXR path (default: peakcast_demo.exr): the three panels side by side (with --single: the one image)");
+  d->add_option("--png", demo.png, "Labelled PNG preview path (default: OUT with .png)");
   d->add_flag("--no-png", demo.noPng, "Do not write the PNG preview");
   d->add_flag("-q,--quiet", demo.quiet, "Print only errors");
   d->add_flag("--progress", demo.progress,
               "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(d, demo.overrides);
   d->add_flag("--dry-run", demo.dryRun, "Print the work estimate and exit; renders nothing");
+  d->add_flag("--single", demoArgs.single, "One image of the embedded scene as it is (postclass), as `render` writes it");
+  d->add_option("--reference-bound", demoArgs.bound,
+                "Per-pixel error bound of the reference (adaptive postclass, docs/sweeps.md; default 1e-2)");
 
   InfoArgs info;
   CLI::App* i = app.add_subcommand("info", "Describe a scene's volume or a volume file: dims, channels, ranges, histogram");
@@ -186,7 +194,7 @@ int main(int argc, char** argv) {
   peakcast::installInterruptHandlers(polls);
   try {
     if (r->parsed()) return runRender(render);
-    if (d->parsed()) return runRender(demo);
+    if (d->parsed()) return runDemo(demoArgs);
     if (i->parsed()) return runInfo(info);
     if (h->parsed()) return runHistogram(histogram);
     if (cv->parsed()) return runConvert(convert);
