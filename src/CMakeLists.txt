@@ -83,6 +83,8 @@ target_sources(peakcast PRIVATE cli/sweep_command.cpp)
 target_sources(peakcast PRIVATE cli/figure_command.cpp)
 # `peakcast demo` (the reference, postclass and peak-chord side by side; eval/sweep/mosaic.h).
 target_sources(peakcast PRIVATE cli/demo_command.cpp)
+# `peakcast tune` (eval/sweep/tune.h).
+target_sources(peakcast PRIVATE cli/tune_command.cpp)
 target_link_libraries(peakcast PRIVATE peakcast_eval)
 # `peakcast compare` (image-quality metrics, heat map).
 target_sources(peakcast PRIVATE cli/compare_command.cpp)

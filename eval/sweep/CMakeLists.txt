@@ -1,6 +1,7 @@
 # peakcast_eval: sweeps, ground truth, results tables and reports (DESIGN.md "eval/").
 add_library(peakcast_eval STATIC
   sweep.cpp
+  tune.cpp
   ground_truth.cpp
   results_table.cpp
   report.cpp

@@ -15,6 +15,7 @@
 #include "cli/probe_command.h"
 #include "cli/report.h"
 #include "cli/sweep_command.h"
+#include "cli/tune_command.h"
 #include "core/interrupt.h"
 #include "dist/comm.h"
 #include "core/memory_budget.h"
@@ -158,6 +159,8 @@ int main(int argc, char** argv) {
   CLI::App* sw = addSweepCommand(app, sweep);
   FigureArgs figure;
   CLI::App* fg = addFigureCommand(app, figure);
+  TuneArgs tune;
+  CLI::App* tn = addTuneCommand(app, tune);
 
   HistogramArgs histogram;
   CLI::App* h = addHistogramCommand(app, histogram);
@@ -190,7 +193,8 @@ int main(int argc, char** argv) {
   }
   // SIGINT/SIGTERM: the commands that poll the flag stop cleanly and write nothing (exit 130 /
   // 143); the others die at once, after their temporary files are unlinked.
-  const bool polls = r->parsed() || d->parsed() || pr->parsed() || sw->parsed() || fg->parsed() || h->parsed() || conf.render->parsed();
+  const bool polls = r->parsed() || d->parsed() || pr->parsed() || sw->parsed() || fg->parsed() || h->parsed() ||
+                     tn->parsed() || conf.render->parsed();
   peakcast::installInterruptHandlers(polls);
   try {
     if (r->parsed()) return runRender(render);
@@ -203,6 +207,7 @@ int main(int argc, char** argv) {
     if (cmp->parsed()) return runCompare(compare);
     if (sw->parsed()) return runSweep(sweep);
     if (fg->parsed()) return runFigure(figure);
+    if (tn->parsed()) return runTune(tune);
     if (conf.check->parsed()) return runConformanceCheck(conformance);
     if (conf.render->parsed()) return runConformanceRender(conformance);
     if (conf.list->parsed()) return runConformanceList(conformance);
