@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "cli/progress.h"
 #include "cli/report.h"
 #include "core/format.h"
 #include "core/paths.h"
@@ -19,6 +20,7 @@
 #include "peakcast/metrics.h"
 #include "peakcast/modes.h"
 #include "peakcast/renderer.h"
+#include "render/work_estimate.h"
 
 namespace peakcast::cli {
 
@@ -107,9 +109,28 @@ int runDemo(const DemoArgs& args) {
   panels[2].name = std::string(modeName(compared));
   panels[2].scene = base;
   panels[2].scene.render.mode = compared;
+  // The work estimate of the three (#24): above --max-work refused before any ray. The
+  // reference's counts its δ0 lattice; its refinement adds to that.
+  double estimated = 0.0, seconds = 0.0;
+  for (const Panel& p : panels) {
+    const WorkEstimate e = estimateWork(p.scene);
+    estimated += e.work();
+    seconds += e.seconds();
+  }
+  if (ra.maxWork > 0.0 && estimated > ra.maxWork)
+    return fail(blameOverrides(
+        Status::badInput("<embedded demo scene>: render.dt = " + threeDigits(base.render.dt) + ", camera.size = " +
+                         std::to_string(base.camera.width) + "x" + std::to_string(base.camera.height) +
+                         ": the demo's three panels are an estimated " + threeDigits(estimated) + " TF samples, about " +
+                         threeDigits(seconds) + " s at the reference rate; above --max-work " + threeDigits(ra.maxWork) +
+                         " (raise it, 0 for no limit, or a larger dt or smaller size)"),
+        ra.overrides));
   for (Panel& p : panels) {
-    if (!ra.quiet) std::cerr << "peakcast demo: rendering " << p.name << "…\n";
-    Expected<Film> f = render(p.scene, &p.stats);
+    if (!ra.quiet && !ra.progress) std::cerr << "peakcast demo: rendering " << p.name << "…\n";
+    ProgressLine line("demo " + p.name, ra.progress, ra.quiet);
+    const WorkEstimate e = estimateWork(p.scene);
+    const RenderProgress progress = line.renderProgress(e.tileWork, e.seconds());
+    Expected<Film> f = render(p.scene, &p.stats, &progress);
     if (!f) return fail(blameOverrides(f.status(), ra.overrides));
     p.film = std::move(*f);
   }

@@ -127,6 +127,9 @@ int main(int argc, char** argv) {
               "Progress with an ETA on stderr (default: only when stderr is a terminal and the render runs over 2 s)");
   addOverrides(d, demo.overrides);
   d->add_flag("--dry-run", demo.dryRun, "Print the work estimate and exit; renders nothing");
+  d->add_option("--max-work", demo.maxWork,
+                "Refuse (exit 2) when the panels are estimated above this many TF samples (default 1e12; 0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   d->add_flag("--single", demoArgs.single, "One image of the embedded scene as it is (postclass), as `render` writes it");
   d->add_option("--reference-bound", demoArgs.bound,
                 "Per-pixel error bound of the reference (adaptive postclass, docs/sweeps.md; default 1e-2)");

@@ -241,7 +241,7 @@ Expected<Volume> readVolume(const std::string& path, const std::vector<std::stri
   if (ext == ".json") {
     v = readRawVolume(path, channels, where, slab);
   } else if (ext == ".vti" || ext == ".vtk" || ext == ".nrrd" || ext == ".nhdr" || ext == ".mha" || ext == ".mhd") {
-    v = readVtkVolume(path, channels, where);
+    v = readVtkVolume(path, channels, where, slab);
   } else {
     // NIfTI, NetCDF and .vtu are read by `peakcast convert` (#24): say so.
     const std::string name = fs::path(path).filename().string();

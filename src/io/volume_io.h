@@ -46,6 +46,6 @@ Status writeRawVolume(const Volume& volume, const std::string& sidecarPath, cons
 /// points / image data), .nrrd/.nhdr, .mha/.mhd. Point-data arrays become channels (an
 /// n-component array "v" becomes "v[0]".."v[n-1]"); values are converted to float32.
 Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::string>& channels,
-                               const std::string& where);
+                               const std::string& where, const SlabRequest* slab = nullptr);
 
 }  // namespace peakcast::io

@@ -57,6 +57,7 @@
 #include "io/axis_alignment.h"
 #include "io/vtk_capture.h"
 #include "io/volume_io.h"
+#include "io/scene_io.h"
 #include "peakcast/status.h"
 #include "peakcast/volume.h"
 
@@ -598,8 +599,20 @@ enum class Format { kXml, kLegacy, kNrrd, kMeta };
 
 namespace peakcast::io {
 
+/// The header's `encoding` is raw (the default when absent).
+bool nrrdRawEncoding(const std::string& header) {
+  std::istringstream in(header);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line) && !line.empty() && line != "\r") {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.rfind("encoding: ", 0) == 0) return lower(trimmed(line.substr(10))) == "raw";
+  }
+  return true;
+}
+
 Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::string>& channels,
-                               const std::string& where) {
+                               const std::string& where, const SlabRequest* slabRequest) {
   namespace fs = std::filesystem;
   const std::string ext = lower(fs::path(path).extension().string());
   Format format;
@@ -633,6 +646,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
   // Formats without array names: the readers invent one ("ImageFile", "MetaImage"); such
   // arrays are named as unnamed ones are ("value").
   bool formatHasNames = true;
+  bool nrrdRaw = false;
 
   switch (format) {
     case Format::kXml: {
@@ -688,6 +702,7 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
       r->SetFileName(path.c_str());
       reader = r;
       formatHasNames = false;
+      nrrdRaw = nrrdRawEncoding(header);
       break;
     }
     case Format::kMeta: {
@@ -705,10 +720,42 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
 
   // The header's extent against the memory budget, before VTK allocates the arrays.
   reader->UpdateInformation();
+  // A distributed rank (#22): a raw NRRD of scalars whose axes need no flip or permutation is
+  // read as its z slab only (VTK's image reader seeks to the update extent's slices); any
+  // other file is read whole and cut by the scene loader.
+  std::optional<NodeSlab> slab;
+  int wholeExtent[6] = {0, 0, 0, 0, 0, 0};
+  if (vtkInformation* info = reader->GetOutputInformation(0);
+      slabRequest != nullptr && nrrdRaw && info != nullptr && info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT())) {
+    info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), wholeExtent);
+    const glm::ivec3 d(wholeExtent[1] - wholeExtent[0] + 1, wholeExtent[3] - wholeExtent[2] + 1,
+                       wholeExtent[5] - wholeExtent[4] + 1);
+    int components = 1;
+    if (vtkInformation* field = vtkDataObject::GetActiveFieldInformation(
+            info, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+        field != nullptr && field->Has(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS()))
+      components = field->Get(vtkDataObject::FIELD_NUMBER_OF_COMPONENTS());
+    double sp[3] = {1.0, 1.0, 1.0};
+    if (info->Has(vtkDataObject::SPACING())) info->Get(vtkDataObject::SPACING(), sp);
+    bool plain = components == 1 && d.x >= 2 && d.y >= 2 && d.z >= 2;
+    if (plain) {
+      const HeaderOrientation h = readHeaderOrientation(path, true);
+      if (h.present) {
+        Expected<AxisAlignment> a = alignAxes(h.frame, d, prefixed(where, path));
+        plain = a && a->identity();
+      }
+    }
+    if (plain) slab = slabRequest->slabOf(d, glm::dvec3(sp[0], sp[1], std::fabs(sp[2]) > 0 ? std::fabs(sp[2]) : 1.0),
+                                          slabRequest->dt);
+  }
   if (vtkInformation* info = reader->GetOutputInformation(0);
       info != nullptr && info->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT())) {
     int e[6];
     info->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), e);
+    if (slab) {  // only the slab's planes are read
+      e[4] = wholeExtent[4] + slab->storedBegin;
+      e[5] = wholeExtent[4] + slab->storedEnd - 1;
+    }
     if (e[1] >= e[0] && e[3] >= e[2] && e[5] >= e[4]) {
       // Per node: every component (a NRRD's vector axis, a VTK file's multi-component
       // scalars) in VTK's own array type, plus the float channel peakcast converts each to.
@@ -729,7 +776,13 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
       if (Status st = memory::check(bytes, what); !st) return Status::badInput(prefixed(where, st.message()));
     }
   }
-  reader->Update();
+  if (slab) {
+    int e[6] = {wholeExtent[0], wholeExtent[1], wholeExtent[2], wholeExtent[3], wholeExtent[4] + slab->storedBegin,
+                wholeExtent[4] + slab->storedEnd - 1};
+    reader->UpdateExtent(e);
+  } else {
+    reader->Update();
+  }
   const std::string printed = stdCapture ? stdCapture->firstLine() : std::string();
   const bool metaComplained = stdCapture && stdCapture->complained();
   stdCapture.reset();
@@ -748,6 +801,12 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
 
   int extent[6];
   image->GetExtent(extent);
+  if (slab) {  // the volume's geometry is the whole file's; its channels hold the slab
+    if (extent[4] != wholeExtent[4] + slab->storedBegin || extent[5] != wholeExtent[4] + slab->storedEnd - 1)
+      return readFailure(where, path, "VTK did not read the requested z slab", capture, printed);
+    extent[4] = wholeExtent[4];
+    extent[5] = wholeExtent[5];
+  }
   glm::ivec3 dims(extent[1] - extent[0] + 1, extent[3] - extent[2] + 1,
                   extent[5] - extent[4] + 1);
   double sp[3], org[3];
@@ -882,7 +941,9 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
   volume.origin = origin;
   volume.source = path;
   volume.orientation = orientation;
-  const std::uint64_t n = volume.nodeCount();
+  const std::uint64_t n = slab ? std::uint64_t(dims.x) * std::uint64_t(dims.y) *
+                                     std::uint64_t(slab->storedEnd - slab->storedBegin)
+                              : volume.nodeCount();
   for (const ChannelSource* s : selected) {
     const std::uint64_t have =
         std::uint64_t(s->array->GetNumberOfTuples()) *
@@ -900,9 +961,17 @@ Expected<Volume> readVtkVolume(const std::string& path, const std::vector<std::s
     ch.data.resize(static_cast<std::size_t>(n));
     convertChannel(*s, static_cast<std::size_t>(n), ch.data.data());
     if (align) ch.data = applyAlignment(ch.data, fileDims, *align);
-    sanitizeChannel(ch);
+    if (slab) {  // §1.2 with the whole volume's finite range (reduced over the ranks)
+      double lo = 0.0, hi = 0.0;
+      finiteRange(ch.data, lo, hi);
+      slabRequest->minMax("channel " + ch.name, lo, hi);
+      sanitizeChannel(ch, lo, hi);
+    } else {
+      sanitizeChannel(ch);
+    }
     volume.channels.push_back(std::move(ch));
   }
+  if (slab) volume.slab = *slab;
   return volume;
 }
 

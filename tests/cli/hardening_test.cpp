@@ -179,11 +179,11 @@ TEST(MemoryBudget, CliRefusesBadSizesFilmsTexturesAndVolumes) {
 void interruptRender(int sig, int expectedExit) {
   test::TempDir dir;
   const std::string out = dir.file("out.exr");
-  ASSERT_EQ(test::runCli("demo -q --size 16x16 -o " + out).exitCode, 0);
+  ASSERT_EQ(test::runCli("demo --single -q --size 16x16 -o " + out).exitCode, 0);
   const std::string before = bytesOf(out), pngBefore = bytesOf(dir.file("out.png"));
   ASSERT_FALSE(before.empty());
   // About 2·10^5 segments per ray over 128×128 rays: minutes of work.
-  Child c = spawnPeakcast({"demo", "-q", "--progress", "--size", "128x128", "--dt", "0.0005", "-o", out},
+  Child c = spawnPeakcast({"demo", "--single", "-q", "--progress", "--size", "128x128", "--dt", "0.0005", "-o", out},
                           dir.file("stdout.txt"), dir.file("stderr.txt"));
   ASSERT_GT(c.pid, 0);
   // Once the first tiles are reported the render is under way (and the handlers installed,
@@ -212,13 +212,13 @@ TEST(Interrupt, SigtermStopsARenderWithExit143) { interruptRender(SIGTERM, 143);
 
 TEST(Progress, ShownWithTheFlagAndNotOtherwiseWhenStderrIsAFile) {
   test::TempDir dir;
-  Child c = spawnPeakcast({"demo", "--progress", "--size", "48x48", "-o", dir.file("a.exr")}, dir.file("o1.txt"),
+  Child c = spawnPeakcast({"demo", "--single", "--progress", "--size", "48x48", "-o", dir.file("a.exr")}, dir.file("o1.txt"),
                           dir.file("e1.txt"));
   ASSERT_EQ(waitExit(c.pid), 0);
   const std::string with = bytesOf(dir.file("e1.txt"));
   EXPECT_NE(with.find("peakcast: render 100% (9/9 tiles)"), std::string::npos) << with;
   EXPECT_NE(with.find("ETA"), std::string::npos) << with;
-  c = spawnPeakcast({"demo", "--size", "48x48", "-o", dir.file("b.exr")}, dir.file("o2.txt"), dir.file("e2.txt"));
+  c = spawnPeakcast({"demo", "--single", "--size", "48x48", "-o", dir.file("b.exr")}, dir.file("o2.txt"), dir.file("e2.txt"));
   ASSERT_EQ(waitExit(c.pid), 0);
   const std::string without = bytesOf(dir.file("e2.txt"));
   EXPECT_EQ(without.find('%'), std::string::npos) << without;

@@ -219,5 +219,41 @@ TEST(Distributed, ARankStoresItsSlabAndGhostsOnlyAndFitsABudgetTheWholeVolumeDoe
   EXPECT_TRUE(rank) << rank.status().message();
 }
 
+
+TEST(Distributed, ARawNrrdIsReadAsItsSlabAndRendersAsOneProcess) {
+  TempDir dir;
+  writeVolume(dir);
+  // The same values as a detached raw NRRD (x fastest, little-endian float).
+  test::writeText(dir.file("v.nhdr"), "NRRD0004\ntype: float\ndimension: 3\nsizes: 19 17 64\nencoding: raw\n"
+                                      "endian: little\nspacings: 1.0 1.1 0.9\nspace origin: (-2.0,1.0,0.5)\n"
+                                      "data file: v.raw\n\n");
+  std::string text = sceneText("postclass", kSpace1d, kTf1d);
+  text.replace(text.find("v.json"), 6, "v.nhdr");
+  test::writeText(dir.file("s.json"), text);
+  Expected<io::LoadedScene> one = io::loadScene(dir.file("s.json"));
+  ASSERT_TRUE(one) << one.status().message();
+  Expected<Film> ref = render(one->scene);
+  ASSERT_TRUE(ref);
+  std::vector<std::uint64_t> stored;
+  const Film f = renderAsRanks(dir.file("s.json"), io::Json(), 3, &stored);
+  ASSERT_EQ(f.rgba.size(), ref->rgba.size());
+  EXPECT_LE(maxDifference(f, *ref), 1e-12);
+  // Read as a slab, not read whole and cut: a budget below the whole file's arrays (VTK's
+  // float array plus the float channel) but above one slab's loads the rank.
+  const std::uint64_t whole = std::uint64_t(kNx) * kNy * kNz * 8;
+  struct Restore {
+    std::uint64_t was = memory::budget();
+    ~Restore() { memory::setBudget(was); }
+  } restore;
+  memory::setBudget(whole * 6 / 10);
+  EXPECT_FALSE(io::loadScene(dir.file("s.json")));
+  Reductions none;
+  const io::SlabRequest q = requestFor(3, 1, &none, nullptr);
+  Expected<io::LoadedScene> rank = io::loadScene(dir.file("s.json"), io::Json(), nullptr, &q);
+  ASSERT_TRUE(rank) << rank.status().message();
+  EXPECT_FALSE(rank->scene.volume->slab.whole());
+  EXPECT_LT(rank->scene.volume->channels[0].data.size(), std::size_t(kNx) * kNy * kNz * 6 / 10);
+}
+
 }  // namespace
 }  // namespace peakcast
