@@ -6,6 +6,7 @@ below it, never above):
 
   include/peakcast   public types and API
   src/core           lanes, vectors, opacity laws, JSON reading, interruption, memory budget
+  src/dist           the MPI communicator (rank 0 of 1 without MPI)
   src/glsl_shared    the structs and pure functions compiled as both C++ and GLSL
   src/scene          camera, render options, the isosurface target
   src/volume         grids, analytic fields, samplers
@@ -31,6 +32,7 @@ import sys
 LAYERS = [
     ['include/peakcast'],
     ['src/core'],
+    ['src/dist'],
     ['src/glsl_shared'],
     ['src/scene'],
     ['src/volume'],
