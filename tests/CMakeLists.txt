@@ -3,7 +3,7 @@
 file(GLOB_RECURSE PEAKCAST_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(peakcast_tests ${PEAKCAST_TEST_SOURCES} test_util.cpp)
 target_include_directories(peakcast_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(peakcast_tests PRIVATE peakcast_io peakcast_oracle peakcast_datagen peakcast_eval peakcast_conformance GTest::gtest GTest::gtest_main
+target_link_libraries(peakcast_tests PRIVATE peakcast_io peakcast_oracle peakcast_datagen peakcast_eval peakcast_conformance peakcast_dist GTest::gtest GTest::gtest_main
   VTK::IOXML VTK::IOLegacy VTK::IOImage VTK::CommonDataModel VTK::CommonCore ZLIB::ZLIB)
 # The two paths, in test_util.cpp only (tests/test_paths.h says why).
 target_compile_options(peakcast_tests PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/test_paths.h)

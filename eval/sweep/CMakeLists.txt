@@ -11,6 +11,8 @@ add_library(peakcast_eval STATIC
   feature_truth.cpp
   flip.cpp
   figure.cpp
+  shard.cpp
+  cache_lock.cpp
 )
 target_include_directories(peakcast_eval PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(peakcast_eval PUBLIC peakcast_io peakcast_oracle)

@@ -48,7 +48,7 @@ Json recordOf(const oracle::FeatureTruth& t, const std::string& key) {
 
 Expected<CachedFeatureTruth> featureTruthFor(const std::string& sceneFile, const Json& patch,
                                              const oracle::FeatureOracleOptions& options, const std::string& cacheDir,
-                                             io::VolumeCache* cache) {
+                                             io::VolumeCache* cache, const CacheLockOptions& lockOptions) {
   Expected<io::LoadedScene> loaded = io::loadScene(sceneFile, patch.is_null() ? Json::object() : patch, cache);
   if (!loaded) return loaded.status();
   const Scene& scene = loaded->scene;
@@ -69,24 +69,31 @@ Expected<CachedFeatureTruth> featureTruthFor(const std::string& sceneFile, const
   const std::string imagePath = (dir / ("ft_" + out.key + ".exr")).string();
   const std::string listPath = (dir / ("ft_" + out.key + ".features")).string();
   const std::string recordPath = (dir / ("ft_" + out.key + ".json")).string();
-  if (pathExists(imagePath) && pathExists(listPath) && pathExists(recordPath)) {
+  // The cached entry, if there is a readable one of this size.
+  const auto readCached = [&]() -> bool {
+    if (!pathExists(imagePath) || !pathExists(listPath) || !pathExists(recordPath)) return false;
     int w = 0, h = 0;
     Expected<std::vector<std::vector<oracle::Feature>>> rays = oracle::readFeatureFile(listPath, w, h);
     Expected<Film> image = io::readExr(imagePath);
-    if (rays && image && w == scene.camera.width && h == scene.camera.height) {
-      try {
-        out.record = io::parseJsonFile(recordPath);
-        out.rays = std::move(*rays);
-        out.image = std::move(*image);
-        out.width = w;
-        out.height = h;
-        out.cached = true;
-        return out;
-      } catch (...) {
-        // An unreadable record: recomputed below.
-      }
+    if (!rays || !image || w != scene.camera.width || h != scene.camera.height) return false;
+    try {
+      out.record = io::parseJsonFile(recordPath);
+    } catch (...) {
+      return false;  // an unreadable record: recomputed below
     }
-  }
+    out.rays = std::move(*rays);
+    out.image = std::move(*image);
+    out.width = w;
+    out.height = h;
+    out.cached = true;
+    return true;
+  };
+  if (readCached()) return out;
+  // Computed once among the processes sharing the folder (cache_lock.h).
+  Expected<std::optional<CacheLock>> lock =
+      lockCacheEntry((dir / ("ft_" + out.key + ".lock")).string(), [&] { return readCached(); }, lockOptions);
+  if (!lock) return lock.status();
+  if (!lock->has_value()) return out;
   Expected<oracle::FeatureTruth> truth = oracle::featureTruth(scene, options);
   if (!truth) return truth.status();
   out.record = recordOf(*truth, out.key);

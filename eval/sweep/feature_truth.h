@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/json_reader.h"
+#include "eval/sweep/cache_lock.h"
 #include "io/scene_io.h"
 #include "oracle/feature_oracle.h"
 #include "peakcast/image.h"
@@ -25,9 +26,10 @@ struct CachedFeatureTruth {
 
 /// The truth of `sceneFile` under `patch` (size and W only). Cached in `cacheDir` as
 /// ft_<key>.exr (the feature image), ft_<key>.features (oracle::writeFeatureFile) and
-/// ft_<key>.json (the record); a cache entry of another size is recomputed.
+/// ft_<key>.json (the record); a cache entry of another size is recomputed. Computed once among
+/// processes sharing `cacheDir`, as the ground truth is: under the lock ft_<key>.lock.
 Expected<CachedFeatureTruth> featureTruthFor(const std::string& sceneFile, const io::Json& patch,
                                              const oracle::FeatureOracleOptions& options, const std::string& cacheDir,
-                                             io::VolumeCache* cache);
+                                             io::VolumeCache* cache, const CacheLockOptions& lockOptions = {});
 
 }  // namespace peakcast::eval

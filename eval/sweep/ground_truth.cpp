@@ -10,6 +10,7 @@
 
 #include "core/format.h"
 #include "core/paths.h"
+#include "eval/sweep/cache_lock.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "peakcast/metrics.h"
@@ -75,7 +76,8 @@ Json GroundTruth::record() const {
 }
 
 Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patch, double smallestDt,
-                                  const GroundTruthOptions& options, int threads, io::VolumeCache* cache) {
+                                  const GroundTruthOptions& options, int threads, io::VolumeCache* cache,
+                                  const CacheLockOptions& lockOptions) {
   // The truth's own options: every image-changing render option fixed (§13 step 4).
   Json gtPatch = patch.is_null() ? Json::object() : patch;
   gtPatch["render"]["mode"] = "postclass";
@@ -110,37 +112,47 @@ Expected<GroundTruth> groundTruth(const std::string& sceneFile, const Json& patc
   const std::string dir = options.cacheDir;
   const std::string imagePath = (fs::path(dir) / ("gt_" + gt.key + ".exr")).string();
   const std::string recordPath = (fs::path(dir) / ("gt_" + gt.key + ".json")).string();
-  if (pathExists(imagePath) && pathExists(recordPath)) {
+  const int width = first->scene.camera.width, height = first->scene.camera.height;
+  // The cached entry, if there is a readable one of this size (else gt is left as it was).
+  const auto readCached = [&]() -> bool {
+    if (!pathExists(imagePath) || !pathExists(recordPath)) return false;
     Expected<Film> f = io::readExr(imagePath);
-    if (f) {
-      try {
-        const Json r = io::parseJsonFile(recordPath);
-        gt.image = std::move(*f);
-        gt.cached = true;
-        gt.converged = r.at("converged").get<bool>();
-        gt.finalDt = r.at("final_dt").get<double>();
-        gt.lastDiff = r.at("last_max_abs_diff").get<double>();
-        gt.richardsonMaxAbs = r.at("richardson_max_abs").get<double>();
-        gt.nonConvergedPixels = r.at("non_converged_pixels").get<std::size_t>();
-        gt.method = parseEnumName<GtMethod>(r.value("method", std::string("halving"))).value_or(GtMethod::kHalving);
-        gt.bound = r.value("bound", 0.0);
-        gt.achievedBound = r.value("achieved_bound", 0.0);
-        gt.piecesAtMinimum = r.value("pieces_at_min_piece", std::uint64_t(0));
-        gt.samples = r.value("samples", std::uint64_t(0));
-        for (const Json& l : r.at("levels"))
-          gt.levels.push_back({l.at("dt").get<double>(),
-                               l.at("max_abs_diff_to_previous").is_null() ? std::numeric_limits<double>::quiet_NaN()
-                                                                          : l.at("max_abs_diff_to_previous").get<double>(),
-                               l.at("seconds").get<double>()});
-        if (gt.image.width == first->scene.camera.width && gt.image.height == first->scene.camera.height) return gt;
-      } catch (...) {
-        // An unreadable record is recomputed (and rewritten) below.
-      }
-      const std::string key = gt.key;
-      gt = GroundTruth{};
-      gt.key = key;
+    if (!f) return false;
+    GroundTruth c;
+    c.key = gt.key;
+    try {
+      const Json r = io::parseJsonFile(recordPath);
+      c.image = std::move(*f);
+      c.cached = true;
+      c.converged = r.at("converged").get<bool>();
+      c.finalDt = r.at("final_dt").get<double>();
+      c.lastDiff = r.at("last_max_abs_diff").get<double>();
+      c.richardsonMaxAbs = r.at("richardson_max_abs").get<double>();
+      c.nonConvergedPixels = r.at("non_converged_pixels").get<std::size_t>();
+      c.method = parseEnumName<GtMethod>(r.value("method", std::string("halving"))).value_or(GtMethod::kHalving);
+      c.bound = r.value("bound", 0.0);
+      c.achievedBound = r.value("achieved_bound", 0.0);
+      c.piecesAtMinimum = r.value("pieces_at_min_piece", std::uint64_t(0));
+      c.samples = r.value("samples", std::uint64_t(0));
+      for (const Json& l : r.at("levels"))
+        c.levels.push_back({l.at("dt").get<double>(),
+                            l.at("max_abs_diff_to_previous").is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                                                       : l.at("max_abs_diff_to_previous").get<double>(),
+                            l.at("seconds").get<double>()});
+    } catch (...) {
+      return false;  // an unreadable record is recomputed (and rewritten) below
     }
-  }
+    if (c.image.width != width || c.image.height != height) return false;
+    gt = std::move(c);
+    return true;
+  };
+  if (readCached()) return gt;
+  // Computed once among the processes sharing the folder (cache_lock.h): another's lock is
+  // waited for, then its entry read.
+  Expected<std::optional<CacheLock>> lock = lockCacheEntry(
+      (fs::path(dir) / ("gt_" + gt.key + ".lock")).string(), [&] { return readCached(); }, lockOptions);
+  if (!lock) return lock.status();
+  if (!lock->has_value()) return gt;
 
   Scene scene = first->scene;
   scene.render.threads = threads;

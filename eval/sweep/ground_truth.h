@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "eval/sweep/cache_lock.h"
 #include "eval/sweep/sweep.h"
 #include "core/json_reader.h"
 #include "io/scene_io.h"
@@ -44,7 +45,10 @@ struct GroundTruth {
 /// mode or Δt, which the truth fixes): postclass, rule `mid`, double, ε_ert = 0, Δt halved
 /// from δ0. `smallestDt` is the sweep's smallest Δt (for the default δ0). Cached under
 /// options.cacheDir by key: the image as EXR (float; ε_gt ≫ float rounding) and the record.
+/// Processes sharing the folder compute an entry once: the first takes gt_<key>.lock beside it
+/// (lockCacheEntry, `lockOptions`), the others wait for the entry and read it.
 Expected<GroundTruth> groundTruth(const std::string& sceneFile, const io::Json& patch, double smallestDt,
-                                  const GroundTruthOptions& options, int threads, io::VolumeCache* cache);
+                                  const GroundTruthOptions& options, int threads, io::VolumeCache* cache,
+                                  const CacheLockOptions& lockOptions = {});
 
 }  // namespace peakcast::eval

@@ -277,4 +277,10 @@ Expected<std::vector<ResultRow>> readResults(const std::string& path) {
   return rows;
 }
 
+Status writeResults(const std::string& path, const std::vector<ResultRow>& rows) {
+  std::string text = header() + "\n";
+  for (const ResultRow& r : rows) text += formatRow(r) + "\n";
+  return io::writeFileAtomic(path, text);
+}
+
 }  // namespace peakcast::eval

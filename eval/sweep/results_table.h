@@ -70,4 +70,8 @@ class ResultsTable {
 /// Every row of a results.csv (for the report), in file order.
 Expected<std::vector<ResultRow>> readResults(const std::string& path);
 
+/// Writes `rows` as a whole results.csv (the header, then one line per row, in order),
+/// atomically: the merge of a sharded sweep.
+Status writeResults(const std::string& path, const std::vector<ResultRow>& rows);
+
 }  // namespace peakcast::eval

@@ -29,6 +29,7 @@
 #include "eval/sweep/results_table.h"
 #include "eval/sweep/ambiguity.h"
 #include "eval/sweep/segment_stats.h"
+#include "eval/sweep/shard.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/scene_io.h"
@@ -328,9 +329,7 @@ std::vector<SweepConfig> expandSweep(const SweepSpec& spec) {
   return out;
 }
 
-namespace {
-
-Json configPatch(const SweepSpec& spec, const SweepConfig& c) {
+Json sweepRenderPatch(const SweepSpec& spec, const SweepConfig& c) {
   Json patch = Json::object();
   Json& r = patch["render"];
   r["mode"] = c.mode;
@@ -345,12 +344,18 @@ Json configPatch(const SweepSpec& spec, const SweepConfig& c) {
 }
 
 /// The truth's patch: only what changes the reference image (size, W).
-Json truthPatch(const SweepSpec& spec, const SweepConfig& c) {
+Json sweepTruthPatch(const SweepSpec& spec, const SweepConfig& c) {
   Json patch = Json::object();
   if (c.tfRes && c.truthAtRowTfRes) patch["render"]["tf_res"] = *c.tfRes;
   if (spec.size) patch["camera"]["size"] = {(*spec.size)[0], (*spec.size)[1]};
   return patch;
 }
+
+std::string sweepTruthId(const SweepSpec& spec, const SweepConfig& c) {
+  return c.scene + "|" + sweepTruthPatch(spec, c).dump();
+}
+
+namespace {
 
 /// A file-name-safe id of a row key (FNV-1a 64, hex).
 std::string rowId(const std::string& key) {
@@ -427,23 +432,34 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   fs::create_directories(outDir, ec);
   if (!isDirectory(outDir)) return Status::failure(outDir + ": cannot create the output directory");
   GroundTruthOptions gtOptions = spec.groundTruth;
+  if (!options.gtCache.empty()) gtOptions.cacheDir = options.gtCache;
   if (gtOptions.cacheDir.empty()) gtOptions.cacheDir = (fs::path(outDir) / "gt_cache").string();
   const std::string csvPath = (fs::path(outDir) / "results.csv").string();
+
+  if (std::count(spec.backend.begin(), spec.backend.end(), "gpu") > 0 && !options.gpuRender)
+    return Status::badInput(spec.path + ": backend: \"gpu\" needs the GLSL path, and this peakcast has none (configure "
+                            "with libosmesa6-dev or libegl-dev installed; gpu/README.md)");
+  io::VolumeCache volumes;
+  // A shard runs its share of the expansion (shard.h), recorded in DIR/shard.json.
+  std::vector<SweepConfig> configs = expandSweep(spec);
+  if (options.shard) {
+    Expected<std::vector<SweepConfig>> mine = prepareShard(spec, configs, outDir, options, gtOptions.cacheDir, &volumes);
+    if (!mine) return mine.status();
+    configs = std::move(*mine);
+  } else if (pathExists(fs::path(outDir) / "shard.json")) {
+    return Status::badInput("-o " + outDir + ": holds one shard of a sweep (shard.json); resume it with its --shard "
+                            "I/N, or write the whole sweep to another directory");
+  }
 
   ResultsTable table;
   if (Status s = table.open(csvPath, options.warning); !s) return s;
   if (Status s = io::writeFileAtomic((fs::path(outDir) / "spec.json").string(), spec.document.dump(2) + "\n"); !s) return s;
 
-  const std::vector<SweepConfig> configs = expandSweep(spec);
-  if (std::count(spec.backend.begin(), spec.backend.end(), "gpu") > 0 && !options.gpuRender)
-    return Status::badInput(spec.path + ": backend: \"gpu\" needs the GLSL path, and this peakcast has none (configure "
-                            "with libosmesa6-dev or libegl-dev installed; gpu/README.md)");
   SweepSummary summary;
   summary.rowsTotal = configs.size();
   double smallestDt = *std::min_element(spec.dt.begin(), spec.dt.end());
   for (const auto& [mode, list] : spec.dtByMode) smallestDt = std::min(smallestDt, *std::min_element(list.begin(), list.end()));
 
-  io::VolumeCache volumes;
   Json notApplicable = Json::array();
   std::map<std::string, GroundTruth> truths;  // by truth patch + scene
   std::map<std::string, CachedFeatureTruth> featureTruths;  // the same key
@@ -459,6 +475,14 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   progress.total = configs.size();
   const fs::path gtDir = fs::path(outDir) / "ground_truth";
   fs::create_directories(gtDir, ec);
+  // Waiting for another process's truth (a shard sharing the cache) is announced.
+  CacheLockOptions lockOptions;
+  if (options.progress)
+    lockOptions.note = [&](const std::string& note) {
+      SweepProgress p = progress;
+      p.what = note;
+      options.progress(p);
+    };
 
   for (std::size_t k = 0; k < configs.size(); ++k) {
     if (interruptRequested()) return interruptedStatus();  // every appended row is whole
@@ -477,7 +501,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     progress.etaSeconds = worked > 0 ? workSeconds / double(worked) * double(remaining) : 0.0;
     if (options.progress) options.progress(progress);
 
-    Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
+    Expected<io::LoadedScene> loaded = io::loadScene(c.scene, sweepRenderPatch(spec, c), &volumes);
     const auto renderRow = [&](const Scene& scene, RenderStats* st) -> Expected<Film> {
       return c.backend == "gpu" ? options.gpuRender(scene, st) : render(scene, st);
     };
@@ -486,7 +510,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     if (!film && film.status().code() == ErrorCode::kBadInput) {
       // A mode that cannot render this scene (e.g. peak1d on a 2-D TF) is recorded, not fatal;
       // a scene that is bad whatever the mode is. No truth is computed for such a row.
-      if (Expected<io::LoadedScene> plain = io::loadScene(c.scene, truthPatch(spec, c), &volumes); !plain)
+      if (Expected<io::LoadedScene> plain = io::loadScene(c.scene, sweepTruthPatch(spec, c), &volumes); !plain)
         return plain.status();
       notApplicable.push_back({{"key", c.key()}, {"reason", film.status().message()}});
       ++summary.rowsNotApplicable;
@@ -495,7 +519,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     }
     if (!film) return film.status();
     // Ground truth, once per (scene, size, W); cached on disk by key across runs.
-    const std::string truthId = c.scene + "|" + truthPatch(spec, c).dump();
+    const std::string truthId = sweepTruthId(spec, c);
     auto it = truths.find(truthId);
     double truthSeconds = 0.0;  // a truth's time is its own step, not the row's (the ETA counts rows)
     if (it == truths.end()) {
@@ -506,7 +530,8 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
                         "; read from " + gtOptions.cacheDir + " if rendered before)";
         options.progress(progress);
       }
-      Expected<GroundTruth> gt = groundTruth(c.scene, truthPatch(spec, c), smallestDt, gtOptions, spec.threads, &volumes);
+      Expected<GroundTruth> gt =
+          groundTruth(c.scene, sweepTruthPatch(spec, c), smallestDt, gtOptions, spec.threads, &volumes, lockOptions);
       if (!gt) return gt.status();
       truthSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - truthStart).count();
       if (options.progress) {
@@ -531,7 +556,8 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
         progress.what = "feature truth: " + c.sceneName;
         options.progress(progress);
       }
-      Expected<CachedFeatureTruth> f = featureTruthFor(c.scene, truthPatch(spec, c), ftOptions, gtOptions.cacheDir, &volumes);
+      Expected<CachedFeatureTruth> f =
+          featureTruthFor(c.scene, sweepTruthPatch(spec, c), ftOptions, gtOptions.cacheDir, &volumes, lockOptions);
       if (!f) return f.status();
       if (Status s = io::writeFileAtomic((gtDir / ("ft_" + f->key + ".json")).string(), f->record.dump(2) + "\n"); !s)
         return s;
@@ -653,7 +679,23 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   progress.elapsedSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.etaSeconds = 0.0;
   if (options.progress) options.progress(progress);
+  // A shard's not-applicable configurations, for the merge; the post-row phase is the merge's.
+  if (options.shard) {
+    if (Status s = io::writeFileAtomic((fs::path(outDir) / "not_applicable.json").string(), notApplicable.dump(2) + "\n");
+        !s)
+      return s;
+    return summary;
+  }
+  if (Status s = finishSweep(spec, outDir, notApplicable, options, progress, &volumes); !s) return s;
+  return summary;
+}
 
+Status finishSweep(const SweepSpec& spec, const std::string& outDir, const Json& notApplicable,
+                   const SweepRunOptions& options, SweepProgress progress, io::VolumeCache* volumeCache) {
+  io::VolumeCache ownVolumes;
+  io::VolumeCache& volumes = volumeCache ? *volumeCache : ownVolumes;
+  const std::string csvPath = (fs::path(outDir) / "results.csv").string();
+  const fs::path gtDir = fs::path(outDir) / "ground_truth";
   // The report covers every row in the table (this run's and earlier runs').
   Expected<std::vector<ResultRow>> rows = readResults(csvPath);
   if (!rows) return rows.status();
@@ -666,7 +708,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   for (std::size_t si = 0; hasChord && si < spec.mainScenes; ++si) {
     SweepConfig like;
     like.scene = spec.scenes[si];
-    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], sweepTruthPatch(spec, like), &volumes);
     if (!loaded) continue;  // already reported with the rows
     loaded->scene.render.threads = spec.threads;
     // peak-chord and every scanline mode of the spec.
@@ -710,7 +752,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   for (std::size_t si = 0; inModes("peak-separable") && inModes("peak-chord") && si < spec.mainScenes; ++si) {
     SweepConfig like;
     like.scene = spec.scenes[si];
-    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    Expected<io::LoadedScene> loaded = io::loadScene(spec.scenes[si], sweepTruthPatch(spec, like), &volumes);
     if (!loaded || !std::holds_alternative<SupGaussianTf>(loaded->scene.tf) || loaded->scene.tfSpace.dims() < 2) continue;
     loaded->scene.render.threads = spec.threads;
     const auto dtList = spec.dtByMode.count("peak-separable") ? spec.dtByMode.at("peak-separable") : spec.dt;
@@ -735,7 +777,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
   for (std::size_t si = 0; si < spec.mainScenes; ++si) {
     SweepConfig like;
     like.scene = spec.scenes[si];
-    Expected<io::LoadedScene> base = io::loadScene(spec.scenes[si], truthPatch(spec, like), &volumes);
+    Expected<io::LoadedScene> base = io::loadScene(spec.scenes[si], sweepTruthPatch(spec, like), &volumes);
     if (!base) continue;  // already reported with the rows
     // Δt = twice the distance from the eye to the farthest box corner: no ray has more than one
     // lattice point inside the box.
@@ -753,7 +795,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
       c.dt = 2.0 * reach;
       if (modeUsesDs(mode) && !spec.ds.empty()) c.ds = spec.ds.front();
       if (modeUsesPeakOpacity(mode)) c.peakOpacity = "constant";
-      Expected<io::LoadedScene> loaded = io::loadScene(c.scene, configPatch(spec, c), &volumes);
+      Expected<io::LoadedScene> loaded = io::loadScene(c.scene, sweepRenderPatch(spec, c), &volumes);
       if (!loaded) continue;
       if (options.progress) {
         progress.what = "one-segment cost: " + spec.sceneNames[si] + " " + mode;
@@ -821,15 +863,13 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
     figureEvidence.push_back(std::move(ev));
   }
   // Every truth the table's rows rest on, from its record in DIR/ground_truth (so a resumed
-  // sweep reports the truths of earlier runs too), else this run's.
+  // sweep reports the truths of earlier runs too; every truth a run computes has a row).
   std::vector<Json> records, featureRecords;
   std::set<std::string> gtKeys, ftKeys;
   for (const ResultRow& r : *rows) {
     if (!r.gtKey.empty()) gtKeys.insert(r.gtKey);
     if (!r.ftKey.empty()) ftKeys.insert(r.ftKey);
   }
-  for (const auto& [id, gt] : truths) gtKeys.insert(gt.key);
-  for (const auto& [id, ft] : featureTruths) ftKeys.insert(ft.key);
   const auto readRecord = [&](const fs::path& p) -> std::optional<Json> {
     if (!pathExists(p)) return std::nullopt;
     try {
@@ -871,7 +911,7 @@ Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir
                                      renderReport(spec, *rows, records, notApplicable, featureRecords, oneSegment));
       !s)
     return s;
-  return summary;
+  return Status();
 }
 
 }  // namespace peakcast::eval

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/json_reader.h"
+#include "io/scene_io.h"
 #include "peakcast/enum_names.h"
 #include "oracle/feature_oracle.h"
 #include "peakcast/renderer.h"
@@ -130,6 +131,19 @@ std::vector<SweepConfig> expandSweep(const SweepSpec& spec);
 bool modeUsesDs(const std::string& mode);
 bool modeUsesPeakOpacity(const std::string& mode);
 
+/// The parameter patches a configuration is loaded with (io::loadScene overrides): the row's
+/// render options, and its truths' (only what changes the reference image: size and W).
+io::Json sweepRenderPatch(const SweepSpec& spec, const SweepConfig& c);
+io::Json sweepTruthPatch(const SweepSpec& spec, const SweepConfig& c);
+/// Which truth a configuration is judged against: its scene file and truth patch. Rows with one
+/// id share one ground truth and one feature truth (and so one gt_key and ft_key).
+std::string sweepTruthId(const SweepSpec& spec, const SweepConfig& c);
+
+/// One shard of a sweep (`--shard I/N`, docs/sweeps.md "Sharded sweeps"): index in [1, count].
+struct SweepShard {
+  int index = 1, count = 1;
+};
+
 struct SweepProgress {
   std::size_t done = 0, total = 0, skipped = 0;
   double elapsedSeconds = 0.0, etaSeconds = 0.0;
@@ -145,6 +159,15 @@ struct SweepRunOptions {
   /// Renders a scene on the GLSL path (the CLI sets it when peakcast has one); a spec with
   /// backend "gpu" and no renderer here is bad input.
   std::function<Expected<Film>(const Scene&, RenderStats*)> gpuRender;
+  /// Run only this shard's configurations (eval/sweep/shard.h assignShards) into `outDir`, with
+  /// DIR/shard.json, and skip the post-row phase (finishSweep), which the merge runs.
+  std::optional<SweepShard> shard;
+  /// The truth cache folder, replacing ground_truth.cache and the default DIR/gt_cache
+  /// (`--gt-cache`; shards share one).
+  std::string gtCache;
+  /// The command that resumes this shard, recorded in shard.json (the merge names it when the
+  /// shard is unfinished); default: `peakcast sweep SPEC -o DIR --shard I/N [--gt-cache C]`.
+  std::string resumeCommand;
 };
 
 struct SweepSummary {
@@ -155,7 +178,16 @@ struct SweepSummary {
 /// Runs (or resumes) a sweep into `outDir`: results.csv (one row per configuration, appended
 /// atomically as each finishes), ground_truth/<key>.json convergence records, report.md, and
 /// spec.json (the spec as run). A killed sweep resumes where it stopped; finished rows are
-/// never lost or duplicated.
+/// never lost or duplicated. With options.shard, only the shard's rows (and shard.json,
+/// not_applicable.json); the rest is the merge's (shard.h mergeShards).
 Expected<SweepSummary> runSweep(const SweepSpec& spec, const std::string& outDir, const SweepRunOptions& options);
+
+/// The post-row phase of a sweep, from the rows of DIR/results.csv and the records of
+/// DIR/ground_truth: the mosaics, segment_stats.json, ambiguity.json, one_segment.json, the
+/// figures (spec key "figures"), claims.md, not_applicable.json (`notApplicable`: a JSON list of
+/// {"key", "reason"}) and report.md. runSweep calls it after the rows; a merge of shards once.
+/// `progress` is the state the progress callback continues from; `volumes` may be null.
+Status finishSweep(const SweepSpec& spec, const std::string& outDir, const io::Json& notApplicable,
+                   const SweepRunOptions& options, SweepProgress progress = {}, io::VolumeCache* volumes = nullptr);
 
 }  // namespace peakcast::eval

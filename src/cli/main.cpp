@@ -143,7 +143,8 @@ int main(int argc, char** argv) {
                "With --backend gpu: texelFetch and the CPU's lerp order instead of GL_LINEAR (as for render)");
 
   SweepArgs sweep;
-  CLI::App* sw = addSweepCommand(app, sweep);
+  const SweepCommands swc = addSweepCommand(app, sweep);
+  CLI::App* sw = swc.sweep;
   FigureArgs figure;
   CLI::App* fg = addFigureCommand(app, figure);
 
@@ -156,7 +157,7 @@ int main(int argc, char** argv) {
   ConformanceArgs conformance; const ConformanceCommands conf = addConformanceCommand(app, conformance);
   for (int k = 0; k < argc; ++k) conformance.commandLine += (k ? " " : "") + std::string(argv[k]);
   std::optional<std::string> maxMemory;
-  for (CLI::App* cmd : {r, d, i, pr, sw, fg, h, cv, gn, cmp, conf.check, conf.render})
+  for (CLI::App* cmd : {r, d, i, pr, sw, swc.merge, fg, h, cv, gn, cmp, conf.check, conf.render})
     addMaxMemory(cmd, maxMemory);
 
   try {
@@ -189,6 +190,7 @@ int main(int argc, char** argv) {
     if (gn->parsed()) return runGen(gen);
     if (pr->parsed()) return runProbe(probe);
     if (cmp->parsed()) return runCompare(compare);
+    if (swc.merge->parsed()) return runSweepMerge(sweep);
     if (sw->parsed()) return runSweep(sweep);
     if (fg->parsed()) return runFigure(figure);
     if (conf.check->parsed()) return runConformanceCheck(conformance);
