@@ -34,3 +34,11 @@ target_link_libraries(peakcast_gpu PUBLIC peakcast_core PRIVATE ${CMAKE_DL_LIBS}
 target_link_libraries(peakcast PRIVATE peakcast_gpu)
 set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/cli/backend.cpp
   DIRECTORY ${PROJECT_SOURCE_DIR}/src APPEND PROPERTY COMPILE_DEFINITIONS PEAKCAST_HAVE_GPU=1)
+
+# gpu/device/: the conformance references as PFM for the GPU bundle, and its PFMs back to EXR
+# (gpu/device/README.md; the bundle itself is a project of its own there).
+add_library(peakcast_pfm STATIC device/pfm.cpp)
+target_include_directories(peakcast_pfm PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(peakcast_pfm PUBLIC peakcast_core)
+add_executable(peakcast_pfm_convert device/pfm_convert.cpp)
+target_link_libraries(peakcast_pfm_convert PRIVATE peakcast_pfm peakcast_io)

@@ -23,6 +23,7 @@ add_library(peakcast_core STATIC
   render/skipping.cpp
   render/work_estimate.cpp
   render/renderer.cpp
+  render/probe_pixel.cpp
 )
 target_include_directories(peakcast_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(peakcast_core PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json PRIVATE hwy::hwy)

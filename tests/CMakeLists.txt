@@ -35,3 +35,21 @@ peakcast_add_test_suites(peakcast_tests TIMEOUT 1500 EXCLUDE ${PEAKCAST_TEST_EXC
 add_test(NAME docs.links COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --root ${PROJECT_SOURCE_DIR})
 # The layers (scripts/check_layers.py): no #include reaches a folder above its own.
 add_test(NAME layers.includes COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --root ${PROJECT_SOURCE_DIR})
+# tests/gpu/pfm_test.cpp: the GPU bundle's PFM images (gpu/device/pfm.h), where gpu/ is built.
+if(TARGET peakcast_pfm)
+  target_link_libraries(peakcast_tests PRIVATE peakcast_pfm)
+  set_property(SOURCE gpu/pfm_test.cpp APPEND PROPERTY COMPILE_DEFINITIONS PEAKCAST_HAVE_PFM=1)
+  set_source_files_properties(gpu/pfm_test.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
+# The GPU bundle end to end (gpu/device/README.md): prepare.sh --offline into the build tree,
+# then run_on_node.sh --skip-timings builds peakcast_gpu_bundle as its own project and renders
+# the conformance suite within its tolerances. Opt-in (-DPEAKCAST_TEST_BUNDLE=ON; label
+# bundle): it compiles ~40 files again against the vendored headers, 6 min on 2 shared cores
+# with a cold compiler cache (17 s warm).
+option(PEAKCAST_TEST_BUNDLE "Register the gpu.bundle test (builds the GPU bundle; minutes)" OFF)
+if(PEAKCAST_TEST_BUNDLE AND TARGET peakcast_pfm_convert)
+  set(_bundle ${CMAKE_BINARY_DIR}/gpu_bundle)
+  add_test(NAME gpu.bundle COMMAND bash -c
+    "'${PROJECT_SOURCE_DIR}/gpu/device/prepare.sh' --offline --build '${CMAKE_BINARY_DIR}' --vendor '${_bundle}/vendor' && '${PROJECT_SOURCE_DIR}/gpu/device/run_on_node.sh' --skip-timings --vendor '${_bundle}/vendor' --build-dir '${_bundle}/build' --results '${_bundle}/results'")
+  set_tests_properties(gpu.bundle PROPERTIES LABELS bundle TIMEOUT 900)
+endif()

@@ -438,16 +438,6 @@ Expected<std::vector<ProbeResult>> probePixels(const Scene& scene, const std::ve
   return results;
 }
 
-Status checkProbePixel(const Scene& scene, int x, int y) {
-  if (x >= 0 && y >= 0 && x < scene.camera.width && y < scene.camera.height) return Status{};
-  const std::string where = scene.sourcePath.empty() ? std::string("scene") : scene.sourcePath;
-  std::ostringstream s;
-  s << where << ": pixel " << x << "," << y << " lies outside the " << scene.camera.width << "x"
-    << scene.camera.height << " image (x in [0, " << scene.camera.width - 1 << "], y in [0, "
-    << scene.camera.height - 1 << "], row 0 at the top)";
-  return Status::badInput(s.str());
-}
-
 Expected<ProbeResult> probePixel(const Scene& scene, int x, int y) {
   Expected<std::vector<ProbeResult>> r = probePixels(scene, {{x, y}});
   if (!r) return r.status();
