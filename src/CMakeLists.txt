@@ -43,6 +43,8 @@ add_library(peakcast_io STATIC
   io/histogram.cpp
   io/image_metrics.cpp
   io/probe_json.cpp
+  io/render_overrides.cpp
+  io/render_stats_json.cpp
   io/volume_writer.cpp
   # peakcast convert (data_gen/real/): NIfTI and .vtu through VTK, classic NetCDF our own.
   io/convert.cpp

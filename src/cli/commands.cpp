@@ -27,6 +27,7 @@
 #include "io/atomic_file.h"
 #include "volume/sampler_packet.h"
 #include "io/image_io.h"
+#include "io/render_stats_json.h"
 #include "io/scene_io.h"
 #include "io/volume_io.h"
 #include "peakcast/renderer.h"
@@ -37,110 +38,12 @@ namespace peakcast::cli {
 namespace fs = std::filesystem;
 using io::Json;
 
-/// Command-line values are checked here so that the message names the flag.
-/// kBadInput naming `flag` unless `value` is one of E's names (its table, peakcast/enum_names.h);
-/// `extra` lists names the option accepts besides them.
-template <class E>
-Status checkEnumName(const std::string& flag, const std::string& value, const std::string& extra = "") {
-  if (parseEnumName<E>(value)) return Status::ok();
-  std::string names = extra;
-  for (const std::string& n : enumNameList<E>()) names += (names.size() > extra.size() ? ", " : "") + n;
-  return Status::badInput(flag + ": '" + value + "' must be one of " + names);
-}
-
-Expected<Json> overridesToPatch(const RenderOverrides& o) {
-  Json patch = Json::object();
-  Json r = Json::object();
-  if (o.mode) {
-    if (!parseMode(*o.mode) && *o.mode != kIsosurfaceMeshName)
-      return Status::badInput("--mode: '" + *o.mode + "' is not an implemented mode (implemented: " + renderModeNameList() + ")");
-    r["mode"] = *o.mode;
-  }
-  if (o.dt) {
-    if (!(std::isfinite(*o.dt) && *o.dt > 0.0)) return Status::badInput("--dt: must be finite and > 0");
-    r["dt"] = *o.dt;
-  }
-  if (o.ds) {
-    if (!(std::isfinite(*o.ds) && *o.ds > 0.0)) return Status::badInput("--ds: must be finite and > 0");
-    r["ds"] = *o.ds;
-  }
-  if (o.tfRes) {
-    if (*o.tfRes < 1) return Status::badInput("--tf-res: must be ≥ 1");
-    r["tf_res"] = *o.tfRes;
-  }
-  if (o.threads) {
-    if (*o.threads < 0) return Status::badInput("--threads: must be ≥ 0 (0 = all cores)");
-    r["threads"] = *o.threads;
-  }
-  if (o.tile) {
-    if (*o.tile < 1) return Status::badInput("--tile: must be ≥ 1");
-    r["tile"] = *o.tile;
-  }
-  if (o.precision) {
-    if (Status st = checkEnumName<Precision>("--precision", *o.precision); !st) return st;
-    r["precision"] = *o.precision;
-  }
-  if (o.packetMath) {
-    if (Status st = checkEnumName<PacketMath>("--packet-math", *o.packetMath); !st) return st;
-    r["packet_math"] = *o.packetMath;
-  }
-  if (o.channelLayout) {
-    if (*o.channelLayout != "auto")
-      if (Status st = checkEnumName<ChannelLayout>("--channel-layout", *o.channelLayout, "auto, "); !st) return st;
-    r["channel_layout"] = *o.channelLayout;
-  }
-  if (o.simd) {  // not a scene field: it picks how the packet lane runs, never a pixel
-    if (Status st = setSimdTarget(*o.simd); !st) return Status::badInput("--simd: " + st.message());
-  }
-  if (o.volumeBox) {
-    if (Status st = checkEnumName<VolumeBox>("--volume-box", *o.volumeBox); !st) return st;
-    r["volume_box"] = *o.volumeBox;
-  }
-  if (o.size) {
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    std::istringstream s(*o.size);
-    if (!(s >> w >> x >> h) || (x != 'x' && x != 'X') || (s >> extra) || w < 1 || h < 1)
-      return Status::badInput("--size: '" + *o.size + "' is not WxH with W, H ≥ 1 (e.g. 512x512)");
-    patch["camera"]["size"] = {w, h};
-  }
-  if (!r.empty()) patch["render"] = r;
-  return patch;
-}
-
 namespace {
 
 std::string withExtension(const std::string& path, const std::string& ext) {
   fs::path p(path);
   p.replace_extension(ext);
   return p.string();
-}
-
-Json statsJson(const RenderStats& s) {
-  Json j{{"rays", s.rays},
-              {"rays_hit", s.raysHit},
-              {"segments", s.segments},
-              {"samples", s.samples},
-              {"rays_terminated_early", s.terminatedEarly},
-              {"tf_sample_cap_hits", s.tfSampleCapHits},
-              {"rays_capped", s.raysCapped},
-              {"first_capped_pixel", s.raysCapped ? Json{s.firstCappedX, s.firstCappedY} : Json()},
-              {"solver_iterations", s.solverIterations},
-              {"segments_skipped_empty", s.segmentsSkippedEmpty},
-              {"segments_skipped_monotonic", s.segmentsSkippedMonotonic},
-              {"skipping", {{"empty", s.skipEmptyActive}, {"monotonic", s.skipMonotonicActive}, {"macrocell", s.macrocellSize}}},
-              {"simd_target", s.simdTarget.empty() ? Json() : Json(s.simdTarget)},
-              {"simd_classify", s.simdClassify},
-              {"channel_layout", channelLayoutName(s.channelLayout)},
-              {"table_seconds", s.tableSeconds},
-              {"wall_seconds", s.wallSeconds},
-              {"samples_per_second", s.samplesPerSecond},
-              {"threads", s.threads}};
-  if (s.maxErrorEstimate > 0.0 || s.piecesAtMinimum > 0) {  // adaptive postclass (render.postclass)
-    j["max_error_estimate"] = s.maxErrorEstimate;
-    j["pieces_at_min_piece"] = s.piecesAtMinimum;
-  }
-  return j;
 }
 
 Json sanitizeJson(const Volume& v) {
@@ -321,7 +224,7 @@ int runDistributedRender(const RenderArgs& args, const Json& patch, const std::f
   record["scene_hash"] = loaded->hash;
   record["scene"] = loaded->resolved;
   record["backend"] = "cpu";
-  record["stats"] = statsJson(total);
+  record["stats"] = io::renderStatsJson(total);
   record["timings"] = {{"load_seconds", loadSeconds}, {"table_seconds", total.tableSeconds},
                        {"render_seconds", total.wallSeconds}, {"composite_seconds", compositeSeconds}};
   record["distributed"] = {{"ranks", ranks},
@@ -371,36 +274,6 @@ int runDistributedRender(const RenderArgs& args, const Json& patch, const std::f
 }
 
 }  // namespace
-
-Status blameOverrides(const Status& s, const RenderOverrides& o) {
-  if (s || s.code() != ErrorCode::kBadInput) return s;
-  const std::pair<bool, std::pair<const char*, const char*>> fields[] = {
-      {bool(o.mode), {"render.mode", "--mode"}},
-      {bool(o.precision), {"render.precision", "--precision"}},
-      {bool(o.size), {"camera.size", "--size"}},
-      {bool(o.volumeBox), {"render.volume_box", "--volume-box"}},
-      {bool(o.packetMath), {"render.packet_math", "--packet-math"}},
-      {bool(o.channelLayout), {"render.channel_layout", "--channel-layout"}},
-      {bool(o.dt), {"render.dt", "--dt"}},
-      {bool(o.ds), {"render.ds", "--ds"}},
-      {bool(o.tfRes), {"render.tf_res", "--tf-res"}},
-      {bool(o.threads), {"render.threads", "--threads"}},
-      {bool(o.tile), {"render.tile", "--tile"}}};
-  std::string msg = s.message();
-  const auto wordChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
-  for (const auto& [set, names] : fields) {
-    if (!set) continue;
-    const std::string field = names.first;
-    for (std::size_t at = msg.find(field); at != std::string::npos; at = msg.find(field, at + 1)) {
-      const std::size_t end = at + field.size();
-      if ((at > 0 && (wordChar(msg[at - 1]) || msg[at - 1] == '.')) || (end < msg.size() && wordChar(msg[end])))
-        continue;
-      msg.replace(at, field.size(), std::string(names.second) + " (" + field + ")");
-      break;
-    }
-  }
-  return Status::badInput(msg);
-}
 
 namespace {
 
@@ -547,7 +420,7 @@ int runRender(const RenderArgs& args) {
   if (gpu) record["gpu"] = (*backend)->info();
   record["stats"] = oracleMode ? Json{{"rays", oracleStats.rays}, {"rays_hit", oracleStats.raysHit},
                                       {"triangles", oracleStats.triangles}, {"threads", oracleStats.threads}}
-                              : statsJson(stats);
+                              : io::renderStatsJson(stats);
   record["timings"] = {{"load_seconds", loaded->loadSeconds},
                        {"table_seconds", stats.tableSeconds},
                        {"render_seconds", oracleMode ? oracleStats.traceSeconds : stats.wallSeconds}};

@@ -6,31 +6,16 @@
 #include <string>
 
 #include "core/json_reader.h"
+#include "io/render_overrides.h"
 #include "peakcast/status.h"
 
 namespace peakcast::cli {
 
-/// Overrides that `render` and `demo` accept on top of the scene file.
-struct RenderOverrides {
-  std::optional<std::string> mode, precision, size;
-  std::optional<std::string> volumeBox;  ///< render.volume_box: node or opengl-half-texel (§1.2)
-  /// --simd: the packet lane's ISA (process-wide, work only; stats record the one used).
-  std::optional<std::string> simd;
-  /// --packet-math: render.packet_math (simd or libm).
-  std::optional<std::string> packetMath;
-  std::optional<std::string> channelLayout;
-  std::optional<double> dt, ds;
-  std::optional<int> tfRes, threads, tile;
-};
-
-/// The scene merge patch (RFC 7386) that the overrides stand for; a bad value is bad input
-/// naming the flag.
-Expected<io::Json> overridesToPatch(const RenderOverrides& o);
-
-/// A bad-input message about a field an override set names the option the user typed (#24):
-/// "scene.json: render.threads = 100000: ..." → "scene.json: --threads (render.threads) =
-/// 100000: ...". Other statuses are returned unchanged.
-Status blameOverrides(const Status& s, const RenderOverrides& o);
+/// Overrides that `render`, `probe` and `demo` accept on top of the scene file, their merge
+/// patch and the messages that name them (src/io/render_overrides.h, shared with python/).
+using io::blameOverrides;
+using io::overridesToPatch;
+using io::RenderOverrides;
 
 struct RenderArgs {
   std::string scene;  ///< empty: the embedded demo scene

@@ -68,10 +68,32 @@ std::string fnvHex(const std::string& text, const Volume& v) {
   return buf;
 }
 
-}  // namespace
+// A supplied volume (SuppliedVolume): built with the channels the scene needs, then checked
+// as a reader's volume would be (geometry, one value per node, non-finite values sanitised).
+std::shared_ptr<Volume> suppliedVolume(const SuppliedVolume& supplied, const std::set<std::string>& needed,
+                                       const std::string& name) {
+  if (!supplied.build) throwInput(name + ": volume: no volume was supplied");
+  Expected<Volume> built = supplied.build(needed);
+  if (!built) throwInput(built.status().message());
+  auto v = std::make_shared<Volume>(std::move(built.value()));
+  const std::string where = name + ": volume";
+  if (Status s = validateGeometry(v->dims, v->spacing, v->origin, where); !s) throwInput(s.message());
+  if (v->layout != ChannelLayout::kLinear || !v->slab.whole())
+    throwInput(where + ": a supplied volume must be whole and linear (x fastest)");
+  for (Channel& c : v->channels) {
+    if (c.kind != FieldKind::kGrid) continue;
+    if (std::uint64_t(c.data.size()) != v->nodeCount())
+      throwInput(where + ": channel '" + c.name + "' holds " + std::to_string(c.data.size()) + " values, not " +
+                 std::to_string(v->nodeCount()) + " (" + std::to_string(v->dims.x) + "×" + std::to_string(v->dims.y) +
+                 "×" + std::to_string(v->dims.z) + " nodes)");
+    sanitizeChannel(c);
+  }
+  return v;
+}
 
-Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name, const std::string& baseDir,
-                                    const Json& overrides, VolumeCache* cache, const SlabRequest* slab) {
+Expected<LoadedScene> loadSceneImpl(const std::string& text, const std::string& name, const std::string& baseDir,
+                                    const Json& overrides, VolumeCache* cache, const SlabRequest* slab,
+                                    const SuppliedVolume* supplied) {
   const auto start = std::chrono::steady_clock::now();
   try {
     Json doc = parseJsonText(text, name);
@@ -83,7 +105,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     LoadedScene out;
     Json& res = out.resolved;
     JsonObject top(doc, name, "", &res);
-    if (!doc.contains("peakcast") && !doc.contains("volume")) {  // another peakcast file, or none (#24)
+    if (!doc.contains("peakcast") && !doc.contains("volume") && supplied == nullptr) {  // another peakcast file, or none (#24)
       const std::string what = doc.contains("peakcast_sweep") ? "a sweep spec (run it with peakcast sweep)"
                                : doc.contains("scenes")       ? "a suite or list of scenes, not a scene"
                                                               : "not a peakcast scene";
@@ -164,7 +186,7 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
 
     std::shared_ptr<Volume> volume;
     std::string cacheKey;
-    if (cache != nullptr && doc.contains("volume") && slab == nullptr) {
+    if (cache != nullptr && doc.contains("volume") && slab == nullptr && supplied == nullptr) {
       cacheKey = doc["volume"].dump() + "\n" + baseDir + "\n";
       for (const std::string& n : needed) cacheKey += n + "\n";
       cacheKey += std::string("layout ") + (ropt.channelLayout ? channelLayoutName(*ropt.channelLayout) : "auto") + "\n";
@@ -176,7 +198,13 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
     }
     if (!volume) {
       try {
-        volume = p.volume(top.object("volume"), needed);
+        if (supplied != nullptr) {  // replaces the scene's block, which is not read
+          if (top.has("volume")) top.raw("volume");
+          top.resolve("volume", supplied->resolved);
+          volume = suppliedVolume(*supplied, needed, name);
+        } else {
+          volume = p.volume(top.object("volume"), needed);
+        }
       } catch (const InputError& e) {
         // Every reader and generator says "... has no channel 'X'; it has: ...".
         for (const auto& [channel, field] : neededBy) {
@@ -301,13 +329,43 @@ Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& 
   }
 }
 
-Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides, VolumeCache* cache,
-                                const SlabRequest* slab) {
+}  // namespace
+
+Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name, const std::string& baseDir,
+                                    const Json& overrides, VolumeCache* cache, const SlabRequest* slab) {
+  return loadSceneImpl(text, name, baseDir, overrides, cache, slab, nullptr);
+}
+
+Expected<LoadedScene> loadSceneTextWithVolume(const std::string& text, const std::string& name,
+                                              const std::string& baseDir, const SuppliedVolume& volume,
+                                              const Json& overrides) {
+  return loadSceneImpl(text, name, baseDir, overrides, nullptr, nullptr, &volume);
+}
+
+namespace {
+
+Expected<std::string> readSceneFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::badInput(path + ": cannot open the scene file (no such file or not readable)");
   std::stringstream ss;
   ss << in.rdbuf();
-  return loadSceneText(ss.str(), path, fs::path(path).parent_path().string(), overrides, cache, slab);
+  return ss.str();
+}
+
+}  // namespace
+
+Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides, VolumeCache* cache,
+                                const SlabRequest* slab) {
+  Expected<std::string> text = readSceneFile(path);
+  if (!text) return text.status();
+  return loadSceneText(*text, path, fs::path(path).parent_path().string(), overrides, cache, slab);
+}
+
+Expected<LoadedScene> loadSceneWithVolume(const std::string& path, const SuppliedVolume& volume,
+                                          const Json& overrides) {
+  Expected<std::string> text = readSceneFile(path);
+  if (!text) return text.status();
+  return loadSceneTextWithVolume(*text, path, fs::path(path).parent_path().string(), volume, overrides);
 }
 
 const std::string& demoSceneJson() {

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 
 #include "core/json_reader.h"
@@ -63,6 +64,32 @@ Expected<LoadedScene> loadScene(const std::string& path, const Json& overrides =
 Expected<LoadedScene> loadSceneText(const std::string& text, const std::string& name,
                                     const std::string& baseDir, const Json& overrides = Json(),
                                     VolumeCache* cache = nullptr, const SlabRequest* slab = nullptr);
+
+/// A volume the caller holds in memory, used in place of the scene's "volume" block (the
+/// Python package's numpy arrays, python/). `build` receives the channels the scene uses
+/// (tf_space, render.shading.gradient, render.isosurface.channel) and returns a linear volume
+/// with at least those, each grid channel holding dims.x·dims.y·dims.z values; a missing one
+/// is bad input "<what> has no channel 'X'; it has: a, b" (as every reader says it, so the
+/// loader can name the scene field). The loader then validates the geometry and the channel
+/// sizes, sanitises non-finite values (§1.2: counted in Channel::sanitized) and applies
+/// render.channel_layout, as for a volume it read. `resolved` is what the resolved scene
+/// records as "volume" (the scene hash also covers the node values).
+struct SuppliedVolume {
+  std::function<Expected<Volume>(const std::set<std::string>& needed)> build;
+  Json resolved;
+};
+
+/// loadSceneText with `volume` in place of the scene's "volume" block: the block may be
+/// absent, and one that is given is replaced, not read (its keys are not checked). Errors as
+/// loadSceneText's; a geometry or channel size that does not hold is bad input naming
+/// `name: volume`.
+Expected<LoadedScene> loadSceneTextWithVolume(const std::string& text, const std::string& name,
+                                              const std::string& baseDir, const SuppliedVolume& volume,
+                                              const Json& overrides = Json());
+
+/// The same for a scene file (relative TF paths resolve against its directory).
+Expected<LoadedScene> loadSceneWithVolume(const std::string& path, const SuppliedVolume& volume,
+                                          const Json& overrides = Json());
 
 /// The embedded default scene of `peakcast demo`: an analytic Marschner–Lobb volume with a
 /// sharp 1-D TF, shaded.
