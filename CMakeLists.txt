@@ -11,6 +11,7 @@ endif()
 
 option(PEAKCAST_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PEAKCAST_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(PEAKCAST_BUILD_PYTHON "Build the Python package (python/) when pybind11 and the Python headers are found" ON)
 option(PEAKCAST_BUILD_FUZZ "Build the libFuzzer targets (tests/fuzz; clang only, the fuzz preset)" OFF)
 
 # A compiler cache between builds (Debian ccache; scripts/install-deps.sh): its directory is
@@ -63,4 +64,9 @@ if(PEAKCAST_BUILD_TESTS)
 endif()
 if(PEAKCAST_BUILD_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+# The Python package (docs/python.md); left out, with a message, without pybind11. Not in the
+# sanitizer tree: an extension module cannot carry ASan into an uninstrumented interpreter.
+if(PEAKCAST_BUILD_PYTHON AND NOT PEAKCAST_BUILD_FUZZ)
+  add_subdirectory(python)
 endif()

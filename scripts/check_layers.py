@@ -19,7 +19,7 @@ below it, never above):
   gpu                the GLSL path's host
   eval/sweep, eval/conformance, eval/flip   the evaluation libraries
   src/cli            the command
-  eval/bench, eval/peers, tests             programs on top of everything
+  eval/bench, eval/peers, tests, python     programs on top of everything (python: the Python package)
 
 Usage: scripts/check_layers.py [--root DIR]. Prints FILE:LINE: message per violation; exit 0
 when there is none, 1 otherwise.
@@ -45,7 +45,7 @@ LAYERS = [
     ['gpu'],
     ['eval/sweep', 'eval/conformance', 'eval/flip'],
     ['src/cli'],
-    ['eval/bench', 'eval/peers', 'tests'],
+    ['eval/bench', 'eval/peers', 'tests', 'python'],
 ]
 INCLUDE_ROOTS = ['src', 'include', '.']
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
@@ -69,7 +69,7 @@ def main():
     root = os.path.abspath(args.root)
     problems = []
     checked = 0
-    for top in ['include', 'src', 'data_gen', 'gpu', 'eval', 'tests']:
+    for top in ['include', 'src', 'data_gen', 'gpu', 'eval', 'tests', 'python']:
         for d, dirs, files in os.walk(os.path.join(root, top)):
             dirs[:] = [x for x in dirs if x not in ('corpus', 'regressions')]
             for name in files:

@@ -15,6 +15,8 @@ packages=(
   python3 python3-matplotlib
   # Perceptual error (eval/flip/): a venv for the PyPI package flip-evaluator, below.
   python3-venv python3-numpy
+  # The Python package (python/, docs/python.md): pybind11, the interpreter's headers, pytest.
+  pybind11-dev python3-dev python3-pytest
   # The labels of sweep mosaics (OpenImageIO draws them with DejaVu Sans).
   fonts-dejavu-core
   # An X server for VTK's render windows (eval/peers runs under xvfb-run).
