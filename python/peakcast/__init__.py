@@ -22,7 +22,10 @@ import json
 import os
 import warnings
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError:  # `import peakcast` works without numpy; what takes or returns arrays needs it
+    np = None
 
 from . import _peakcast
 
@@ -78,6 +81,20 @@ def _bad(message):
     return Error(message, "bad_input", 2)
 
 
+def _need_numpy(what):
+    if np is None:
+        raise ImportError(f"peakcast.{what} needs numpy, which this interpreter lacks "
+                          "(apt-get install python3-numpy for Debian's python3, or pip install numpy)")
+
+
+def _ints():
+    return (int, np.integer)
+
+
+def _numbers():
+    return (int, float, np.integer, np.floating)
+
+
 def _call(fn, *args):
     try:
         return fn(*args)
@@ -121,7 +138,7 @@ def _overrides(given):
                 w, h = value
             except (TypeError, ValueError):
                 raise _bad(f"size: {value!r} is not (width, height)") from None
-            if not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in (w, h)):
+            if not all(isinstance(v, _ints()) and not isinstance(v, bool) for v in (w, h)):
                 raise _bad(f"size: {value!r} is not (width, height) in whole pixels")
             out[key] = f"{int(w)}x{int(h)}"
         elif kind is str:
@@ -129,13 +146,13 @@ def _overrides(given):
                 raise _bad(f"{key}: must be a string, got {value!r}")
             out[key] = value
         elif kind is int:
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            if isinstance(value, bool) or not isinstance(value, _ints()):
                 raise _bad(f"{key}: must be an integer, got {value!r}")
             if not -2**31 <= int(value) < 2**31:
                 raise _bad(f"{key}: {value} is out of range")
             out[key] = int(value)
         else:
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            if isinstance(value, bool) or not isinstance(value, _numbers()):
                 raise _bad(f"{key}: must be a number, got {value!r}")
             out[key] = float(value)
     return out
@@ -158,7 +175,7 @@ def _scene_source(scene):
     raise _bad(f"scene: must be a scene file path (str or pathlib.Path) or a dict, got {type(scene).__name__}")
 
 
-_VOLUME_DTYPES = (np.dtype(np.float32), np.dtype(np.uint8), np.dtype(np.uint16))
+_VOLUME_DTYPES = ("float32", "uint8", "uint16")
 
 
 def _volume(volume):
@@ -248,6 +265,7 @@ def render(scene, volume=None, *, spacing=None, origin=None, patch=None, **overr
         Error: with the command's message; ``kind`` ``"bad_input"`` (exit code 2) for a bad
             scene, option or array. Interrupted: on Ctrl-C, within about a second.
     """
+    _need_numpy("render")
     r = _call(_peakcast.render, *_scene_args(scene, volume, spacing, origin, patch, overrides))
     for key in ("stats", "scene", "timings", "sanitized_voxels"):
         r[key] = json.loads(r[key])
@@ -282,6 +300,7 @@ def probe(scene, pixel, volume=None, *, spacing=None, origin=None, patch=None, o
     Raises:
         Error: as ``render``; a pixel outside the image is bad input naming ``pixel``.
     """
+    _need_numpy("probe")
     try:
         x, y = pixel
         x, y = int(x), int(y)
@@ -326,8 +345,9 @@ def compare(a, b, threshold=1e-2, *, allow_fraction=None, ssim_min=None):
         ``feature_recall``, ...; None where not finite, e.g. ``psnr`` of identical images),
         ``"criteria"``, ``"pass"`` and ``"depth"`` (when both have Z, else None).
     """
+    _need_numpy("compare")
     for name, v in (("threshold", threshold), ("allow_fraction", allow_fraction), ("ssim_min", ssim_min)):
-        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating))):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, _numbers())):
             raise _bad(f"{name}: must be a number, got {v!r}")
     return json.loads(_call(_peakcast.compare, _image(a, "a"), _image(b, "b"), float(threshold),
                             None if allow_fraction is None else float(allow_fraction),
@@ -350,6 +370,7 @@ def gen(name, dims=None, seed=1, params=None, channels=None):
         1 and origin 0: ready for ``render(scene, volume=...)``. The arrays hold the generated
         buffers (no copy).
     """
+    _need_numpy("gen")
     small = False
     if dims is None or dims == "full":
         dims = None
@@ -362,7 +383,7 @@ def gen(name, dims=None, seed=1, params=None, channels=None):
             raise _bad(f"gen {name}: dims: {dims!r} is not (nx, ny, nz), 'small' or 'full'") from None
         if len(dims) != 3:
             raise _bad(f"gen {name}: dims: {dims!r} is not (nx, ny, nz), 'small' or 'full'")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+    if isinstance(seed, bool) or not isinstance(seed, _ints()):
         raise _bad(f"gen {name}: seed: must be an integer, got {seed!r}")
     if params is not None and not isinstance(params, dict):
         raise _bad(f"gen {name}: params: must be a dict {{name: number}}")
@@ -407,7 +428,7 @@ def set_max_memory(size):
     """Sets the memory budget (the command's ``--max-memory``): bytes as an int, or a size such as
     ``"512M"`` or ``"8G"``; ``None`` restores the default (half the physical memory). Returns
     the budget in bytes. Volumes, tables and films above it are refused as bad input."""
-    if size is not None and not isinstance(size, str) and (isinstance(size, bool) or not isinstance(size, (int, np.integer))):
+    if size is not None and not isinstance(size, str) and (isinstance(size, bool) or not isinstance(size, int)):
         raise _bad(f"max_memory: {size!r} is not a size (bytes, or e.g. '512M')")
     return _call(_peakcast.set_max_memory, size if size is None or isinstance(size, str) else int(size))
 

@@ -78,3 +78,15 @@ def test_the_memory_budget_applies_to_arrays(scene):
     finally:
         peakcast.set_max_memory(None)
     assert peakcast.max_memory() > 65536
+
+
+def test_the_package_imports_without_numpy():
+    import subprocess
+    import sys
+    code = ("import sys; sys.modules['numpy'] = None\n"
+            "import peakcast\n"
+            "assert 'ct-phantom' in peakcast.generators() and peakcast.demo_scene()['peakcast'] == 1\n"
+            "try:\n    peakcast.render(peakcast.demo_scene())\nexcept ImportError as e:\n    print(e)\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "peakcast.render needs numpy" in p.stdout
