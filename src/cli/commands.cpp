@@ -255,13 +255,7 @@ int runDistributedRender(const RenderArgs& args, const Json& patch, const std::f
   if (Status s = io::writeExr(film, outputs.add(out), meta); !s) return fail(s);
   if (!png.empty())
     if (Status s = io::writePng(film, outputs.add(png)); !s) return fail(s);
-  {
-    const std::string temp = outputs.add(side);
-    std::ofstream f(temp, std::ios::binary);
-    f << record.dump(2) << "\n";
-    f.close();
-    if (!f) return fail(Status::failure(side + ": cannot write"));
-  }
+  if (Status s = outputs.addText(side, record.dump(2) + "\n"); !s) return fail(s);
   if (int code = 0; interruptedBeforeCommit(code)) return code;
   if (Status s = outputs.commit(); !s) return fail(s);
   if (!args.quiet) {
@@ -459,13 +453,7 @@ int runRender(const RenderArgs& args) {
   }
   record["timings"]["write_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - writeStart).count();
-  {
-    const std::string temp = outputs.add(side);
-    std::ofstream f(temp, std::ios::binary);
-    f << record.dump(2) << "\n";
-    f.close();
-    if (!f) return fail(Status::failure(side + ": cannot write"));
-  }
+  if (Status s = outputs.addText(side, record.dump(2) + "\n"); !s) return fail(s);
   if (int code = 0; interruptedBeforeCommit(code)) return code;  // the temporaries go with `outputs`
   if (Status s = outputs.commit(); !s) return fail(s);
 

@@ -231,13 +231,7 @@ int runDemo(const DemoArgs& args) {
       if (Status w = io::writePng(joined, target); !w) return fail(w);
     }
   }
-  {
-    const std::string temp = outputs.add(side);
-    std::ofstream f(temp, std::ios::binary);
-    f << record.dump(2) << "\n";
-    f.close();
-    if (!f) return fail(Status::failure(side + ": cannot write"));
-  }
+  if (Status s = outputs.addText(side, record.dump(2) + "\n"); !s) return fail(s);
   if (int code = 0; interruptedBeforeCommit(code)) return code;
   if (Status s = outputs.commit(); !s) return fail(s);
   if (!ra.quiet) {

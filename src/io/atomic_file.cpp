@@ -20,6 +20,15 @@ AtomicOutputs::~AtomicOutputs() {
   }
 }
 
+Status AtomicOutputs::addText(const std::string& target, const std::string& text) {
+  const std::string temp = add(target);
+  std::ofstream f(temp, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) return Status::failure(target + ": cannot write");
+  return Status::ok();
+}
+
 std::string AtomicOutputs::add(const std::string& target) {
   const fs::path t(target);
   const fs::path temp = t.parent_path() / ("." + t.stem().string() + ".tmp" + std::to_string(::getpid()) +

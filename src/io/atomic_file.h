@@ -22,6 +22,8 @@ class AtomicOutputs {
   /// Registers `target` and returns the temporary path to write it to. The temporary keeps
   /// the target's extension, so format-by-extension writers work on it.
   std::string add(const std::string& target);
+  /// Registers `target` and writes `text` to its temporary (a JSON sidecar, a report).
+  Status addText(const std::string& target, const std::string& text);
   /// Renames every temporary onto its target (in order of add()).
   Status commit();
 
