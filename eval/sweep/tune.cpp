@@ -182,16 +182,20 @@ Expected<TuneResult> runTune(const TuneOptions& opt, const std::function<void(co
       const std::vector<std::string> f = splitCsv(line);
       if (f.size() != 10) continue;  // a torn last line: rendered again
       TuneRow r;
-      r.key = f[0];
-      r.family = f[1];
-      r.mode = f[2];
-      r.dt = std::stod(f[3]);
-      if (!f[4].empty()) r.ds = std::stod(f[4]);
-      if (!f[5].empty()) r.tfRes = std::stoi(f[5]);
-      if (!f[6].empty()) r.peakOpacity = f[6];
-      r.seconds = std::stod(f[7]);
-      r.value = std::stod(f[8]);
-      r.stage = f[9];
+      try {
+        r.key = f[0];
+        r.family = f[1];
+        r.mode = f[2];
+        r.dt = std::stod(f[3]);
+        if (!f[4].empty()) r.ds = std::stod(f[4]);
+        if (!f[5].empty()) r.tfRes = std::stoi(f[5]);
+        if (!f[6].empty()) r.peakOpacity = f[6];
+        r.seconds = std::stod(f[7]);
+        r.value = std::stod(f[8]);
+        r.stage = f[9];
+      } catch (const std::exception&) {
+        continue;  // a damaged row: rendered again
+      }
       earlier[r.key] = r;
     }
   }
