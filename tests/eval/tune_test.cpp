@@ -86,6 +86,11 @@ TEST(Tune, FindsTheLargestDtMeetingAnRmseBudgetToTheBisectionsResolution) {
   ASSERT_TRUE(again->families[0].best);
   EXPECT_EQ(again->rows[*again->families[0].best].dt, dtBest);
   EXPECT_EQ(test::readText(dir.file("tune/tune.csv")), csvBefore) << "nothing rendered again";
+  // A damaged row (numbers that are not) is rendered again, never a crash.
+  { std::ofstream(dir.file("tune/tune.csv"), std::ios::app) << "rmse postclass dt=9,postclass,postclass,x,,,,y,z,grid\n"; }
+  Expected<eval::TuneResult> damaged = eval::runTune(o, nullptr);
+  ASSERT_TRUE(damaged) << damaged.status().message();
+  EXPECT_EQ(damaged->rows[*damaged->families[0].best].dt, dtBest);
 }
 
 TEST(Tune, AFeatureBudgetIsJudgedAgainstTheFeatureTruthAndImpossibleBudgetsSaySo) {
