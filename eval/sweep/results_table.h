@@ -74,4 +74,7 @@ Expected<std::vector<ResultRow>> readResults(const std::string& path);
 /// atomically: the merge of a sharded sweep.
 Status writeResults(const std::string& path, const std::vector<ResultRow>& rows);
 
+/// One CSV line's fields (RFC 4180 quoting: "…" with "" for a quote), as results.csv writes them.
+std::vector<std::string> splitCsv(const std::string& line);
+
 }  // namespace peakcast::eval

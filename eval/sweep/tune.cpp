@@ -14,6 +14,7 @@
 #include "eval/sweep/feature_truth.h"
 #include "eval/sweep/flip.h"
 #include "eval/sweep/ground_truth.h"
+#include "eval/sweep/results_table.h"
 #include "io/atomic_file.h"
 #include "io/image_io.h"
 #include "io/scene_io.h"
@@ -72,20 +73,6 @@ bool better(const TuneBudget& b, double x, double y) { return b.atMost ? x < y :
 
 const char* kCsvHeader = "key,family,mode,dt,ds,tf_res,peak_opacity,seconds,value,stage";
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
 
 /// The scene document with its file paths made absolute (so best_scene.json renders anywhere).
 void absolutePaths(Json& doc, const fs::path& baseDir) {

@@ -53,6 +53,17 @@ Json sanitizeJson(const Volume& v) {
   return j;
 }
 
+/// The EXR metadata of a render: the resolved scene and the record's stats and timings.
+std::map<std::string, std::string> exrMetadata(const io::LoadedScene& loaded, const Scene& scene, const Json& record) {
+  return {{"scene", loaded.resolved.dump()},
+          {"scene_hash", loaded.hash},
+          {"version", PEAKCAST_VERSION},
+          {"mode", std::string(renderModeName(scene.render))},
+          {"stats", record["stats"].dump()},
+          {"timings", record["timings"].dump()},
+          {"backend", record["backend"].get<std::string>()}};
+}
+
 void warnSanitized(const Volume& v) {
   for (const Channel& c : v.channels) {
     if (c.sanitized.total() == 0) continue;
@@ -243,14 +254,8 @@ int runDistributedRender(const RenderArgs& args, const Json& patch, const std::f
   record["outputs"] = {{"exr", out}, {"png", png.empty() ? Json() : Json(png)}, {"stats", side}};
   record["aovs"] = {{"Z", "ray parameter t (world units from the ray origin) of the first contribution; +inf where none"},
                     {"samples", "TF classifications per pixel (summed over ranks)"}};
-  std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
-                                          {"scene_hash", loaded->hash},
-                                          {"version", PEAKCAST_VERSION},
-                                          {"mode", std::string(renderModeName(scene.render))},
-                                          {"stats", record["stats"].dump()},
-                                          {"timings", record["timings"].dump()},
-                                          {"backend", "cpu"},
-                                          {"distributed", std::to_string(ranks) + " ranks"}};
+  std::map<std::string, std::string> meta = exrMetadata(*loaded, scene, record);
+  meta["distributed"] = std::to_string(ranks) + " ranks";
   io::AtomicOutputs outputs;
   if (Status s = io::writeExr(film, outputs.add(out), meta); !s) return fail(s);
   if (!png.empty())
@@ -432,13 +437,7 @@ int runRender(const RenderArgs& args) {
                       {"N", "unit mesh normal facing the camera (N.X, N.Y, N.Z); 0 where no hit"},
                       {"samples", "0 (the oracle classifies nothing)"}};
 
-  std::map<std::string, std::string> meta{{"scene", loaded->resolved.dump()},
-                                          {"scene_hash", loaded->hash},
-                                          {"version", PEAKCAST_VERSION},
-                                          {"mode", std::string(renderModeName(scene.render))},
-                                          {"stats", record["stats"].dump()},
-                                          {"timings", record["timings"].dump()},
-                                          {"backend", record["backend"].get<std::string>()}};
+  std::map<std::string, std::string> meta = exrMetadata(*loaded, scene, record);
   if (gpu) meta["gpu"] = (*backend)->info().dump();
   io::AtomicOutputs outputs;
   if (Status s = io::writeExr(*film, outputs.add(out), meta); !s) return fail(s);
